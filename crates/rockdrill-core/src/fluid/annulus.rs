@@ -1,0 +1,116 @@
+//! Thin annular clearance between a bore and a sliding inner member (piston or spool land).
+//!
+//! Laminar flow in a gap of radial clearance `h`, diameter `d`, length `L`, eccentricity ratio
+//! `eps`, pressure difference `dp = p_a - p_b` (a -> b along +s) and inner-wall velocity `u`
+//! along +s (Merritt 1967; physics-notes §3.2, §3.6):
+//!   Q = pi d h^3 (1 + 1.5 eps^2) dp / (12 mu L) + pi d h u / 2        (Poiseuille + Couette)
+//!   F = -mu pi d L u / (h sqrt(1 - eps^2)) + pi d h dp / 2           (force on the inner wall along +s)
+//! so that the gap dissipates `dp Q - F u = G dp^2 + c u^2 >= 0` exactly.
+//! Hydraulic clamping (lock) from a tapered, eccentric land: lateral force `tau l d |dp|`,
+//! turned into axial friction by the friction coefficient (physics-notes §3.4).
+
+use crate::real::Real;
+use std::f64::consts::PI;
+
+#[derive(Debug, Clone, Copy)]
+pub struct Annulus {
+    pub diameter: f64,
+    pub length: f64,
+    pub clearance: f64,
+    pub eccentricity: f64,
+}
+
+impl Annulus {
+    /// Pressure-flow conductance G (m^3/s/Pa).
+    pub fn conductance(&self, viscosity: f64) -> f64 {
+        let e = self.eccentricity;
+        PI * self.diameter * self.clearance.powi(3) * (1.0 + 1.5 * e * e) / (12.0 * viscosity * self.length)
+    }
+
+    /// Couette flow per unit wall velocity (m^2).
+    pub fn drag_area(&self) -> f64 {
+        PI * self.diameter * self.clearance / 2.0
+    }
+
+    /// Viscous shear coefficient c (N s/m) of the wall.
+    pub fn shear_coefficient(&self, viscosity: f64) -> f64 {
+        let e = self.eccentricity;
+        viscosity * PI * self.diameter * self.length / (self.clearance * (1.0 - e * e).sqrt())
+    }
+
+    /// Flow a -> b (m^3/s).
+    #[inline]
+    pub fn flow<T: Real>(&self, dp: T, u: T, viscosity: f64) -> T {
+        dp * self.conductance(viscosity) + u * self.drag_area()
+    }
+
+    /// Axial force of the oil on the inner wall, along +s (N).
+    #[inline]
+    pub fn wall_force<T: Real>(&self, dp: T, u: T, viscosity: f64) -> T {
+        dp * self.drag_area() - u * self.shear_coefficient(viscosity)
+    }
+
+    /// Lateral clamping force `tau l d |dp|` (N).
+    #[inline]
+    pub fn clamping_force<T: Real>(&self, dp: T, tau: f64) -> T {
+        dp.abs() * (tau * self.length * self.diameter)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MU: f64 = 3.893e-2;
+    const LPM: f64 = 1.0 / 60_000.0;
+
+    fn land(d_mm: f64, l_mm: f64, ecc: f64) -> Annulus {
+        Annulus { diameter: d_mm * 1e-3, length: l_mm * 1e-3, clearance: 10e-6, eccentricity: ecc }
+    }
+
+    // reference-numbers.md I: the four lands d/L = 83/47.5, 81/27, 78/81, 75/43 mm, h = 10 um.
+    const LANDS: [(f64, f64); 4] = [(83.0, 47.5), (81.0, 27.0), (78.0, 81.0), (75.0, 43.0)];
+
+    #[test]
+    fn poiseuille_and_couette_leakage() {
+        let pois = [0.0203, 0.0349, 0.0112, 0.0203];
+        let cou = [0.60, 0.59, 0.57, 0.54];
+        for (i, &(d, l)) in LANDS.iter().enumerate() {
+            let a = land(d, l, 0.9);
+            let qp = a.flow(13e6_f64, 0.0, MU) / LPM;
+            assert!((qp / pois[i] - 1.0).abs() < 5e-3, "land {i}: {qp} vs {}", pois[i]);
+            let qc = a.flow(0.0_f64, 7.7, MU) / LPM;
+            assert!((qc - cou[i]).abs() < 0.006, "land {i}: {qc} vs {}", cou[i]);
+        }
+    }
+
+    #[test]
+    fn viscous_friction_of_four_lands() {
+        let total = |ecc: f64| -> f64 { LANDS.iter().map(|&(d, l)| -land(d, l, ecc).wall_force(0.0_f64, 7.7, MU)).sum() };
+        assert!((total(0.0) / 1476.0 - 1.0).abs() < 1e-3, "{}", total(0.0));
+        assert!((total(0.9) / 3386.0 - 1.0).abs() < 1e-3, "{}", total(0.9));
+    }
+
+    #[test]
+    fn poiseuille_shear_on_a_land() {
+        let a = land(83.0, 47.5, 0.0);
+        assert!((a.wall_force(13e6_f64, 0.0, MU) / 16.9 - 1.0).abs() < 3e-3);
+    }
+
+    #[test]
+    fn clamping_force_of_reference_section_g() {
+        let a = Annulus { diameter: 83e-3, length: 100e-3, clearance: 10e-6, eccentricity: 0.9 };
+        assert!((a.clamping_force(13e6_f64, 0.209) / 22.6e3 - 1.0).abs() < 3e-3);
+        assert!((a.clamping_force(-13e6_f64, 0.261) / 28.2e3 - 1.0).abs() < 3e-3);
+        assert!((0.05 * a.clamping_force(13e6_f64, 0.209) / 1.13e3 - 1.0).abs() < 3e-3);
+    }
+
+    #[test]
+    fn gap_dissipation_is_non_negative() {
+        let a = land(83.0, 47.5, 0.9);
+        for &(dp, u) in &[(1e7, -5.0), (-3e6, 7.0), (2e6, 2.0), (0.0, -1.0)] {
+            let d = dp * a.flow(dp, u, MU) - a.wall_force(dp, u, MU) * u;
+            assert!(d >= 0.0, "dp={dp} u={u}: {d}");
+        }
+    }
+}

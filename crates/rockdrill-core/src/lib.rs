@@ -1,0 +1,21 @@
+//! rockdrill-core: the impact mechanism of a hydraulic rock drill with alternating front and
+//! rear return chambers — parameters, component laws, the assembled model, the solver wrapper
+//! and the blow metrics. Pure Rust, SI units throughout.
+
+// Units are part of names (impact_energy_J, pressure_Pa): keep their SI spelling.
+#![allow(non_snake_case)]
+
+pub mod error;
+pub mod fluid;
+pub mod metrics;
+pub mod model;
+pub mod params;
+pub mod parts;
+pub mod real;
+pub mod simulate;
+pub mod solve;
+
+pub use error::{Error, ParamError, SimulationError};
+pub use model::{Model, PistonMode};
+pub use params::{Params, ParamSpec, SPECS};
+pub use simulate::{simulate, Options, Outcome};

@@ -1,0 +1,163 @@
+//! Watches the run step by step and turns it into impacts, blow rows and energy snapshots.
+//! Crossings between accepted steps are placed by linear interpolation (steps are ~10 us,
+//! the quantities move over ms).
+
+use super::energy::Snapshot;
+use super::{Blow, ImpactEvent};
+use crate::model::{Model, N_STATES, PC1, PC2, PF, PR, PS, QH, X, Y};
+
+/// The spool has "arrived" within this fraction of its stroke from a stop.
+pub const ARRIVAL_FRACTION: f64 = 0.05;
+
+#[derive(Debug, Clone, Copy)]
+struct Cycle {
+    start: f64,
+    stroke: f64,
+    switch_return: f64,
+    peak_f: (f64, f64),
+    peak_r: (f64, f64),
+    peak_c1: f64,
+    peak_c2: f64,
+    peak_s: f64,
+    min_s: f64,
+    min_chamber: f64,
+    peak_qh: f64,
+}
+
+impl Cycle {
+    fn new(start: f64) -> Self {
+        Cycle {
+            start, stroke: 0.0, switch_return: f64::NAN, peak_f: (f64::MIN, start), peak_r: (f64::MIN, start),
+            peak_c1: f64::MIN, peak_c2: f64::MIN, peak_s: f64::MIN, min_s: f64::MAX, min_chamber: f64::MAX, peak_qh: 0.0,
+        }
+    }
+}
+
+pub struct Recorder<'m> {
+    model: &'m Model,
+    cycle: Cycle,
+    last: Option<(f64, [f64; N_STATES])>,
+    return_signal_at: Option<f64>,
+    stroke_signal_at: Option<f64>,
+    /// (signal time, duration) of a valve reset that finished before its blow was recorded.
+    pending_reset: Option<(f64, f64)>,
+    beyond_return_signal: bool,
+    last_primary: Option<f64>,
+    pub impacts: Vec<ImpactEvent>,
+    pub blows: Vec<Blow>,
+    pub snapshots: Vec<Snapshot>,
+    pub tool_energy: f64,
+    pub held_energy: f64,
+}
+
+fn crossing(t0: f64, a0: f64, t1: f64, a1: f64, level: f64) -> f64 {
+    if a1 == a0 { t1 } else { t0 + (level - a0) / (a1 - a0) * (t1 - t0) }
+}
+
+impl<'m> Recorder<'m> {
+    pub fn new(model: &'m Model) -> Self {
+        Recorder {
+            model, cycle: Cycle::new(0.0), last: None, return_signal_at: None, stroke_signal_at: None,
+            pending_reset: None, beyond_return_signal: false, last_primary: None,
+            impacts: Vec::new(), blows: Vec::new(), snapshots: Vec::new(), tool_energy: 0.0, held_energy: 0.0,
+        }
+    }
+
+    /// An accepted state (SI) at time `t`.
+    pub fn on_sample(&mut self, t: f64, y: &[f64; N_STATES]) {
+        let m = self.model;
+        let (s_r, s_s) = (m.params.return_signal_position_m, m.params.stroke_signal_position_m);
+        let stroke = m.valve.stroke;
+        if let Some((t0, y0)) = self.last {
+            if y0[X] < s_r && y[X] >= s_r {
+                self.return_signal_at = Some(crossing(t0, y0[X], t, y[X], s_r));
+                self.beyond_return_signal = true;
+            }
+            if self.beyond_return_signal && y0[X] > s_s && y[X] <= s_s {
+                self.stroke_signal_at = Some(crossing(t0, y0[X], t, y[X], s_s));
+            }
+            let top = stroke * (1.0 - ARRIVAL_FRACTION);
+            if let Some(ts) = self.return_signal_at {
+                if y0[Y] < top && y[Y] >= top {
+                    self.cycle.switch_return = crossing(t0, y0[Y], t, y[Y], top) - ts;
+                    self.return_signal_at = None;
+                }
+            }
+            let bottom = stroke * ARRIVAL_FRACTION;
+            if let Some(ts) = self.stroke_signal_at {
+                if y0[Y] > bottom && y[Y] <= bottom {
+                    let duration = crossing(t0, y0[Y], t, y[Y], bottom) - ts;
+                    self.stroke_signal_at = None;
+                    match self.blows.last_mut() {
+                        Some(b) if b.time_s > ts => b.valve_switch_impact_s = duration,
+                        _ => self.pending_reset = Some((ts, duration)),
+                    }
+                }
+            }
+        }
+        let c = &mut self.cycle;
+        c.stroke = c.stroke.max(y[X]);
+        if y[PF] > c.peak_f.0 {
+            c.peak_f = (y[PF], t);
+        }
+        if y[PR] > c.peak_r.0 {
+            c.peak_r = (y[PR], t);
+        }
+        c.peak_c1 = c.peak_c1.max(y[PC1]);
+        c.peak_c2 = c.peak_c2.max(y[PC2]);
+        c.peak_s = c.peak_s.max(y[PS]);
+        c.min_s = c.min_s.min(y[PS]);
+        c.min_chamber = c.min_chamber.min(y[PF].min(y[PR]));
+        if y[QH].abs() > c.peak_qh.abs() {
+            c.peak_qh = y[QH];
+        }
+        self.last = Some((t, *y));
+    }
+
+    /// An impact at `t` with velocity `v_i` that returns the piston at `v_b`. `snapshot` is the
+    /// energy state just before the impact (pre-reset).
+    pub fn on_impact(&mut self, t: f64, v_i: f64, v_b: f64, snapshot: Snapshot) {
+        let mass = self.model.piston.mass;
+        let delivered = 0.5 * mass * (v_i * v_i - v_b * v_b);
+        let primary = self.beyond_return_signal;
+        self.impacts.push(ImpactEvent { time_s: t, velocity_m_s: v_i, rebound_velocity_m_s: v_b, delivered_energy_J: delivered, primary });
+        if primary {
+            if let Some(t_prev) = self.last_primary {
+                let c = self.cycle;
+                let interval = t - t_prev;
+                let energy = 0.5 * mass * v_i * v_i;
+                let mut blow = Blow {
+                    index: self.blows.len(), time_s: t, impact_velocity_m_s: v_i, rebound_velocity_m_s: v_b,
+                    impact_energy_J: energy, interval_s: interval, frequency_Hz: 1.0 / interval, impact_power_W: energy / interval,
+                    stroke_m: c.stroke, valve_switch_return_s: c.switch_return, valve_switch_impact_s: f64::NAN,
+                    peak_front_pressure_Pa: c.peak_f.0, peak_rear_pressure_Pa: c.peak_r.0,
+                    peak_return_signal_pressure_Pa: c.peak_c1, peak_stroke_signal_pressure_Pa: c.peak_c2,
+                    peak_supply_pressure_Pa: c.peak_s, min_supply_pressure_Pa: c.min_s,
+                    front_peak_time_s: c.peak_f.1 - c.start, rear_peak_time_s: c.peak_r.1 - c.start,
+                    peak_hp_line_flow_m3_s: c.peak_qh, min_chamber_pressure_Pa: c.min_chamber,
+                    secondary_impacts: 0, secondary_energy_J: 0.0,
+                };
+                if let Some((ts, d)) = self.pending_reset.take() {
+                    if ts < t {
+                        blow.valve_switch_impact_s = d;
+                    }
+                }
+                self.blows.push(blow);
+            }
+            self.snapshots.push(snapshot);
+            self.cycle = Cycle::new(t);
+            self.beyond_return_signal = false;
+            self.last_primary = Some(t);
+        } else if let Some(b) = self.blows.last_mut() {
+            b.secondary_impacts += 1;
+            b.secondary_energy_J += delivered;
+        }
+        self.tool_energy += delivered;
+        self.held_energy = 0.5 * mass * v_b * v_b;
+    }
+
+    /// The held rebound energy went back to the piston.
+    pub fn on_release(&mut self) {
+        self.held_energy = 0.0;
+    }
+}

@@ -1,0 +1,460 @@
+//! The assembled machine ("M1" of physics-notes §8): 14 states, the right-hand side, the power
+//! terms of the energy audit and the event functions. Knows nothing of the solver.
+//!
+//! Nodes and their balances (`V/beta_e dp/dt = sum of inflows - dV/dt`, gauge pressures):
+//! supply (pump, relief, HP line, valve P), front and rear chambers (valve edges, signal holes,
+//! piston fits, piston motion), the two pilot chambers (signal holes, leakage, spool motion) and
+//! the return node (valve T, signal drains, middle groove, LP line, return line).
+
+use crate::error::ParamError;
+use crate::fluid::bulk::effective_bulk_modulus;
+use crate::fluid::orifice::orifice_flow;
+use crate::fluid::Oil;
+use crate::params::Params;
+use crate::parts::accumulator::{Accumulator, Line};
+use crate::parts::contact::Impact;
+use crate::parts::piston::{Piston, PistonForces, PistonPressures, FRONT_COLLAR, FRONT_ROD, REAR_COLLAR, REAR_ROD};
+use crate::parts::signal::SignalPort;
+use crate::parts::supply::Supply;
+use crate::parts::valve::{PortAreas, Valve, ValveForces};
+use crate::real::{c, Dual64, Real};
+
+pub const N_STATES: usize = 14;
+pub const X: usize = 0;
+pub const V: usize = 1;
+pub const Y: usize = 2;
+pub const W: usize = 3;
+pub const PS: usize = 4;
+pub const PF: usize = 5;
+pub const PR: usize = 6;
+pub const PC1: usize = 7;
+pub const PC2: usize = 8;
+pub const PT: usize = 9;
+pub const VH: usize = 10;
+pub const QH: usize = 11;
+pub const VL: usize = 12;
+pub const QL: usize = 13;
+
+pub const STATE_NAMES: [&str; N_STATES] = [
+    "piston_position", "piston_velocity", "spool_position", "spool_velocity",
+    "supply_pressure", "front_pressure", "rear_pressure", "return_signal_pressure",
+    "stroke_signal_pressure", "return_pressure", "hp_oil_volume", "hp_line_flow",
+    "lp_oil_volume", "lp_line_flow",
+];
+pub const STATE_UNITS: [&str; N_STATES] = [
+    "m", "m/s", "m", "m/s", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "m^3", "m^3/s", "m^3", "m^3/s",
+];
+/// Nominal sizes: the solver works on `state / scale`, all O(1) (mm, m/s, MPa, mL, L/s).
+pub const STATE_SCALES: [f64; N_STATES] = [1e-3, 1.0, 1e-3, 1.0, 1e6, 1e6, 1e6, 1e6, 1e6, 1e6, 1e-6, 1e-3, 1e-6, 1e-3];
+
+/// Power terms integrated for the energy audit (W). Index 0 is the input, the last is the
+/// compression storage; all others are losses.
+pub const POWER_NAMES: [&str; N_POWERS] = [
+    "hydraulic_input", "relief_valve", "valve_ports", "signal_holes", "piston_fits",
+    "piston_seals", "piston_clamping", "rear_stop", "spool_friction", "spool_cushions_and_stops",
+    "pilot_leakage", "accumulator_lines", "return_line", "oil_compression",
+];
+pub const N_POWERS: usize = 14;
+pub const P_INPUT: usize = 0;
+pub const P_COMPRESSION: usize = 13;
+
+/// Below this net rearward force (N) a piston resting on the shank stays there.
+pub const LIFT_THRESHOLD_N: f64 = 1.0;
+
+/// What the piston is doing: flying, held against the shank while the blow's wave travels, or
+/// resting on the shank while the pressures push it forward.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PistonMode {
+    Free,
+    Held { release_time: f64, rebound_velocity: f64 },
+    Resting,
+}
+
+/// Everything the equations compute at one state, in SI.
+#[derive(Debug, Clone, Copy)]
+pub struct Eval<T> {
+    pub dydt: [T; N_STATES],
+    pub ports: PortAreas<T>,
+    /// Valve edge flows: P->F, F->T, P->R, R->T.
+    pub port_flows: [T; 4],
+    /// Signal openings (return-signal pressure, drain; stroke-signal pressure, drain).
+    pub signal_areas: [T; 4],
+    /// Into pilot 1 from the front chamber, pilot 1 to drain, into pilot 2 from the rear, pilot 2 to drain.
+    pub signal_flows: [T; 4],
+    pub relief_flow: T,
+    pub return_flow: T,
+    pub piston: PistonForces<T>,
+    pub valve: ValveForces<T>,
+    pub powers: [T; N_POWERS],
+    pub hp_pressure: T,
+    pub lp_pressure: T,
+}
+
+/// Stored energies that are functions of the state (J).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StoredEnergy {
+    pub piston_kinetic: f64,
+    pub spool_kinetic: f64,
+    pub accumulators: f64,
+    pub line_kinetic: f64,
+    pub stops: f64,
+    pub gravity: f64,
+}
+
+impl StoredEnergy {
+    pub fn total(&self) -> f64 {
+        self.piston_kinetic + self.spool_kinetic + self.accumulators + self.line_kinetic + self.stops + self.gravity
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub params: Params,
+    pub oil: Oil,
+    pub piston: Piston,
+    pub valve: Valve,
+    pub return_signal: SignalPort,
+    pub stroke_signal: SignalPort,
+    pub hp: Accumulator,
+    pub lp: Accumulator,
+    pub hp_line: Line,
+    pub lp_line: Line,
+    pub supply: Supply,
+    pub impact: Impact,
+    /// Critical damping of an accumulator contact against its line, `2 sqrt(k I)` (Pa s/m^3).
+    pub contact_damping: f64,
+}
+
+impl Model {
+    pub fn new(p: &Params) -> Result<Self, ParamError> {
+        p.validate()?;
+        let oil = Oil {
+            density: p.oil_density_kg_m3,
+            viscosity: p.oil_viscosity_Pa_s,
+            bulk_modulus: p.oil_bulk_modulus_Pa,
+            air_fraction: p.entrained_air_fraction,
+            discharge_coefficient: p.discharge_coefficient,
+            critical_reynolds: p.orifice_critical_reynolds,
+            min_transition_pressure: p.orifice_min_transition_pressure_Pa,
+        };
+        let screen = p.oil_bulk_modulus_Pa / p.acc_screen_volume_m3;
+        let acc = |p0: f64, v0: f64| Accumulator::new(p0, v0, p.gas_polytropic_exponent, p.acc_min_gas_fraction, screen);
+        let line = || Line::new(p.acc_line_diameter_m, p.acc_line_length_m, p.acc_line_friction_factor, p.acc_line_minor_loss, p.oil_density_kg_m3, p.oil_viscosity_Pa_s);
+        let port = |position: f64, direction: f64| SignalPort { position, direction, hole_diameter: p.signal_hole_diameter_m, overlap: p.signal_overlap_m };
+        let piston = Piston::from_params(p);
+        if p.return_volume_m3 <= piston.area_middle.abs() * p.max_stroke_m {
+            return Err(ParamError::new("return_volume_m3", p.return_volume_m3,
+                format!("must exceed the middle groove's swept volume ({:e} m^3)", piston.area_middle.abs() * p.max_stroke_m)));
+        }
+        Ok(Model {
+            params: p.clone(),
+            oil,
+            piston,
+            valve: Valve::from_params(p),
+            return_signal: port(p.return_signal_position_m, 1.0),
+            stroke_signal: port(p.stroke_signal_position_m, -1.0),
+            hp: acc(p.hp_precharge_Pa, p.hp_volume_m3),
+            lp: acc(p.lp_precharge_Pa, p.lp_volume_m3),
+            hp_line: line(),
+            lp_line: line(),
+            supply: Supply::new(p.pump_flow_m3_s, p.relief_pressure_Pa, p.relief_override_Pa, p.return_line_drop_Pa, p.return_back_pressure_Pa, &oil),
+            impact: Impact::from_params(p),
+            contact_damping: 2.0 * (screen * line().inertance).sqrt(),
+        })
+    }
+
+    /// The start: oil at rest at 0 gauge everywhere, piston resting on the shank, spool in the
+    /// return position, accumulators at pre-charge with their diaphragms on the screens.
+    pub fn initial_state(&self) -> [f64; N_STATES] {
+        let mut y = [0.0; N_STATES];
+        y[VH] = self.hp.oil_at_pressure(0.0);
+        y[VL] = self.lp.oil_at_pressure(0.0);
+        y
+    }
+
+    /// All quantities at state `y` (SI) in piston mode `mode`.
+    #[inline]
+    pub fn evaluate<T: Real>(&self, mode: &PistonMode, y: &[T; N_STATES]) -> Eval<T> {
+        let (p, oil) = (&self.params, &self.oil);
+        let mu = oil.viscosity;
+        let frozen = !matches!(mode, PistonMode::Free);
+        let x = y[X];
+        let v = if frozen { c(0.0) } else { y[V] };
+        let (spool_y, w) = (y[Y], y[W]);
+        let (ps, pf, pr, pc1, pc2, pt) = (y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT]);
+
+        // valve edges
+        let ports = self.valve.port_areas(spool_y);
+        let q_pf = orifice_flow(ports.p_to_front, ps - pf, oil);
+        let q_ft = orifice_flow(ports.front_to_tank, pf - pt, oil);
+        let q_pr = orifice_flow(ports.p_to_rear, ps - pr, oil);
+        let q_rt = orifice_flow(ports.rear_to_tank, pr - pt, oil);
+
+        // signal holes: pilot 1 from the front chamber, pilot 2 from the rear chamber
+        let (a_rp, a_rd) = self.return_signal.areas(x);
+        let (a_sp, a_sd) = self.stroke_signal.areas(x);
+        let q_rp = orifice_flow(a_rp, pf - pc1, oil);
+        let q_rd = orifice_flow(a_rd, pc1 - pt, oil);
+        let q_sp = orifice_flow(a_sp, pr - pc2, oil);
+        let q_sd = orifice_flow(a_sd, pc2 - pt, oil);
+        let zero: T = c(0.0);
+        let q_leak1 = self.valve.pilot_leak.flow(pc1 - pt, zero, mu);
+        let q_leak2 = self.valve.pilot_leak.flow(pc2 - pt, zero, mu);
+
+        // supply and return
+        let q_rv = self.supply.relief_flow(ps);
+        let q_ret = self.supply.return_flow(pt, oil);
+        let q_pump = p.pump_flow_m3_s;
+
+        // piston
+        let pf_forces = self.piston.forces(x, v, PistonPressures { front: pf, rear: pr, middle: pt }, mu);
+        let fits = pf_forces.fit_flows;
+        // valve spool
+        let vf = self.valve.forces(spool_y, w, pc1, pc2, ps - pt, mu);
+
+        // accumulators
+        let (vh, qh, vl, ql) = (y[VH], y[QH], y[VL], y[QL]);
+        let p_hp = self.hp.pressure(vh);
+        let p_lp = self.lp.pressure(vl);
+
+        // node volumes and their rates of change
+        let (sw1, sw2) = self.valve.pilot_swept(spool_y);
+        let vol_f = x * self.piston.area_front + p.front_dead_volume_m3;
+        let vol_r = (-x + p.max_stroke_m) * self.piston.area_rear + p.rear_dead_volume_m3;
+        let vol_t = -(x * self.piston.area_middle) + p.return_volume_m3;
+        let vol_c1 = sw1 + p.pilot_dead_volume_m3;
+        let vol_c2 = sw2 + p.pilot_dead_volume_m3;
+
+        let net_s = -q_rv - qh - q_pf - q_pr + q_pump;
+        let net_f = q_pf - q_ft - q_rp + fits[FRONT_ROD] - fits[FRONT_COLLAR] - v * self.piston.area_front;
+        let net_r = q_pr - q_rt - q_sp + fits[REAR_COLLAR] - fits[REAR_ROD] + v * self.piston.area_rear;
+        let net_c1 = q_rp - q_rd - q_leak1 - w * self.valve.pilot_area;
+        let net_c2 = q_sp - q_sd - q_leak2 + w * self.valve.pilot_area;
+        let net_t = q_ft + q_rt + q_rd + q_sd + q_leak1 + q_leak2 + fits[FRONT_COLLAR] - fits[REAR_COLLAR] - ql - q_ret
+            + v * self.piston.area_middle;
+
+        let bulk = |pres: T| effective_bulk_modulus(pres, oil);
+        let rate = |pres: T, net: T, vol: T| bulk(pres) * net / vol;
+        let dps = rate(ps, net_s, c(p.supply_volume_m3));
+        let dpf = rate(pf, net_f, vol_f);
+        let dpr = rate(pr, net_r, vol_r);
+        let dpc1 = rate(pc1, net_c1, vol_c1);
+        let dpc2 = rate(pc2, net_c2, vol_c2);
+        let dpt = rate(pt, net_t, vol_t);
+
+        let mut dydt = [zero; N_STATES];
+        if !frozen {
+            dydt[X] = v;
+            dydt[V] = pf_forces.total * (1.0 / self.piston.mass);
+        }
+        dydt[Y] = w;
+        dydt[W] = vf.total * (1.0 / self.valve.mass);
+        dydt[PS] = dps;
+        dydt[PF] = dpf;
+        dydt[PR] = dpr;
+        dydt[PC1] = dpc1;
+        dydt[PC2] = dpc2;
+        dydt[PT] = dpt;
+        dydt[VH] = qh;
+        let hp_loss = self.hp_line.loss(qh) + qh * self.hp.contact_engagement(vh) * self.contact_damping;
+        let lp_loss = self.lp_line.loss(ql) + ql * self.lp.contact_engagement(vl) * self.contact_damping;
+        dydt[QH] = (ps - p_hp - hp_loss) * (1.0 / self.hp_line.inertance);
+        dydt[VL] = ql;
+        dydt[QL] = (pt - p_lp - lp_loss) * (1.0 / self.lp_line.inertance);
+
+        // power terms
+        let mut powers = [zero; N_POWERS];
+        powers[P_INPUT] = ps * q_pump;
+        powers[1] = ps * q_rv;
+        powers[2] = (ps - pf) * q_pf + (pf - pt) * q_ft + (ps - pr) * q_pr + (pr - pt) * q_rt;
+        powers[3] = (pf - pc1) * q_rp + (pc1 - pt) * q_rd + (pr - pc2) * q_sp + (pc2 - pt) * q_sd;
+        let mut fit_loss = zero;
+        for i in 0..4 {
+            let shear = self.piston.fits[i].wall_force(pf_forces.fit_dp[i], v, mu);
+            fit_loss += pf_forces.fit_dp[i] * fits[i] - shear * v;
+        }
+        powers[4] = fit_loss;
+        powers[5] = -(pf_forces.seal_friction * v);
+        powers[6] = -(pf_forces.clamping_friction * v);
+        powers[7] = self.piston.rear_stop.dissipation(x - self.piston.max_stroke, v);
+        powers[8] = -(vf.friction * w);
+        powers[9] = -(vf.cushion * w) + self.valve.stops.dissipation(-spool_y, -w) + self.valve.stops.dissipation(spool_y - self.valve.stroke, w);
+        powers[10] = (pc1 - pt) * q_leak1 + (pc2 - pt) * q_leak2;
+        powers[11] = hp_loss * qh + lp_loss * ql;
+        powers[12] = pt * q_ret;
+        let comp = |pres: T, vol: T, dp: T| pres * vol * dp / bulk(pres);
+        powers[P_COMPRESSION] = comp(ps, c(p.supply_volume_m3), dps) + comp(pf, vol_f, dpf) + comp(pr, vol_r, dpr)
+            + comp(pc1, vol_c1, dpc1) + comp(pc2, vol_c2, dpc2) + comp(pt, vol_t, dpt);
+
+        Eval {
+            dydt,
+            ports,
+            port_flows: [q_pf, q_ft, q_pr, q_rt],
+            signal_areas: [a_rp, a_rd, a_sp, a_sd],
+            signal_flows: [q_rp, q_rd, q_sp, q_sd],
+            relief_flow: q_rv,
+            return_flow: q_ret,
+            piston: pf_forces,
+            valve: vf,
+            powers,
+            hp_pressure: p_hp,
+            lp_pressure: p_lp,
+        }
+    }
+
+    /// Right-hand side in scaled states: `out = (dy/dt)_SI / scale`.
+    pub fn rhs_scaled(&self, mode: &PistonMode, ys: &[f64], out: &mut [f64]) {
+        let y = unscale(ys);
+        let e = self.evaluate(mode, &y);
+        for i in 0..N_STATES {
+            out[i] = e.dydt[i] / STATE_SCALES[i];
+        }
+    }
+
+    /// Exact Jacobian-vector product in scaled states, by forward-mode dual numbers.
+    pub fn jvp_scaled(&self, mode: &PistonMode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
+        let mut y = [Dual64::from(0.0); N_STATES];
+        for i in 0..N_STATES {
+            y[i] = Dual64::new(ys[i] * STATE_SCALES[i], dir[i] * STATE_SCALES[i]);
+        }
+        let e = self.evaluate(mode, &y);
+        for i in 0..N_STATES {
+            out[i] = e.dydt[i].eps / STATE_SCALES[i];
+        }
+    }
+
+    /// Power terms (W) at scaled state `ys`.
+    pub fn powers_scaled(&self, mode: &PistonMode, ys: &[f64], out: &mut [f64]) {
+        let e = self.evaluate(mode, &unscale(ys));
+        out[..N_POWERS].copy_from_slice(&e.powers);
+    }
+
+    /// Directional derivative of the power terms (for the solver's output Jacobian).
+    pub fn powers_jvp_scaled(&self, mode: &PistonMode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
+        let mut y = [Dual64::from(0.0); N_STATES];
+        for i in 0..N_STATES {
+            y[i] = Dual64::new(ys[i] * STATE_SCALES[i], dir[i] * STATE_SCALES[i]);
+        }
+        let e = self.evaluate(mode, &y);
+        for i in 0..N_POWERS {
+            out[i] = e.powers[i].eps;
+        }
+    }
+
+    /// Event function of the current mode: impact (`x` reaches 0), end of the hold, or lift-off
+    /// from rest (the net pressure force turns rearward).
+    /// Impact is located 1 nm past contact so that a piston leaving the shank from x = 0 does
+    /// not start on the event surface.
+    pub fn event_function(&self, mode: &PistonMode, t: f64, y_si: &[f64; N_STATES]) -> f64 {
+        match mode {
+            PistonMode::Free => (y_si[X] + 1e-9) * 1e3,
+            PistonMode::Held { release_time, .. } => (release_time - t) * 1e3,
+            PistonMode::Resting => (self.lift_force(y_si) - LIFT_THRESHOLD_N) * 1e-3,
+        }
+    }
+
+    /// Net rearward pressure-and-gravity force on a piston at rest (N).
+    pub fn lift_force(&self, y: &[f64; N_STATES]) -> f64 {
+        self.piston.lift_force(PistonPressures { front: y[PF], rear: y[PR], middle: y[PT] })
+    }
+
+    /// Energies stored in the state's kinetic and potential terms.
+    pub fn stored_energy(&self, mode: &PistonMode, y: &[f64; N_STATES]) -> StoredEnergy {
+        let v = if matches!(mode, PistonMode::Free) { y[V] } else { 0.0 };
+        StoredEnergy {
+            piston_kinetic: 0.5 * self.piston.mass * v * v,
+            spool_kinetic: 0.5 * self.valve.mass * y[W] * y[W],
+            accumulators: self.hp.potential(y[VH]) + self.lp.potential(y[VL]),
+            line_kinetic: 0.5 * (self.hp_line.inertance * y[QH] * y[QH] + self.lp_line.inertance * y[QL] * y[QL]),
+            stops: self.piston.rear_stop.energy(y[X] - self.piston.max_stroke)
+                + self.valve.stops.energy(-y[Y])
+                + self.valve.stops.energy(y[Y] - self.valve.stroke),
+            gravity: -self.piston.gravity_force * y[X],
+        }
+    }
+}
+
+/// Scaled solver state to SI.
+pub fn unscale(ys: &[f64]) -> [f64; N_STATES] {
+    let mut y = [0.0; N_STATES];
+    for i in 0..N_STATES {
+        y[i] = ys[i] * STATE_SCALES[i];
+    }
+    y
+}
+
+/// SI state to the solver's scaled state.
+pub fn scale(y: &[f64; N_STATES]) -> [f64; N_STATES] {
+    let mut ys = [0.0; N_STATES];
+    for i in 0..N_STATES {
+        ys[i] = y[i] / STATE_SCALES[i];
+    }
+    ys
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::test_drill;
+
+    fn some_state() -> [f64; N_STATES] {
+        [0.02, 3.0, 2e-3, 0.5, 13e6, 12e6, 2e6, 8e6, 1.5e6, 1.8e6, 80e-6, 0.5e-3, 10e-6, -0.2e-3]
+    }
+
+    #[test]
+    fn jvp_matches_finite_differences() {
+        let m = Model::new(&test_drill()).unwrap();
+        let ys = scale(&some_state());
+        let mode = PistonMode::Free;
+        let mut f0 = [0.0; N_STATES];
+        m.rhs_scaled(&mode, &ys, &mut f0);
+        for j in 0..N_STATES {
+            let mut dir = [0.0; N_STATES];
+            dir[j] = 1.0;
+            let mut jv = [0.0; N_STATES];
+            m.jvp_scaled(&mode, &ys, &dir, &mut jv);
+            let h = 1e-6 * (1.0 + ys[j].abs());
+            let (mut yp, mut ym) = (ys, ys);
+            yp[j] += h;
+            ym[j] -= h;
+            let (mut fp, mut fm) = ([0.0; N_STATES], [0.0; N_STATES]);
+            m.rhs_scaled(&mode, &yp, &mut fp);
+            m.rhs_scaled(&mode, &ym, &mut fm);
+            for i in 0..N_STATES {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                let tol = 1e-5 * (fd.abs() + jv[i].abs()) + 1e-6 * (1.0 + f0[i].abs());
+                assert!((fd - jv[i]).abs() <= tol, "d f{i} / d y{j}: dual {} fd {fd}", jv[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn node_powers_close_the_instantaneous_identity() {
+        // P_in = d/dt(stored) + losses + compression, at an arbitrary state (physics-notes §4.2)
+        let m = Model::new(&test_drill()).unwrap();
+        let y = some_state();
+        let mode = PistonMode::Free;
+        let e = m.evaluate(&mode, &y);
+        let dt = 1e-9;
+        let mut y2 = y;
+        for i in 0..N_STATES {
+            y2[i] += e.dydt[i] * dt;
+        }
+        let mut y1 = y;
+        for i in 0..N_STATES {
+            y1[i] -= e.dydt[i] * dt;
+        }
+        let d_stored = (m.stored_energy(&mode, &y2).total() - m.stored_energy(&mode, &y1).total()) / (2.0 * dt);
+        let losses: f64 = e.powers[1..P_COMPRESSION].iter().sum();
+        let balance = e.powers[P_INPUT] - d_stored - losses - e.powers[P_COMPRESSION];
+        assert!(balance.abs() < 1e-6 * e.powers[P_INPUT], "residual {balance} W of {} W", e.powers[P_INPUT]);
+    }
+
+    #[test]
+    fn frozen_piston_does_not_move() {
+        let m = Model::new(&test_drill()).unwrap();
+        let e = m.evaluate(&PistonMode::Resting, &some_state());
+        assert_eq!(e.dydt[X], 0.0);
+        assert_eq!(e.dydt[V], 0.0);
+    }
+}

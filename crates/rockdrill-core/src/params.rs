@@ -1,0 +1,309 @@
+//! The drill's parameters: one declaration gives the typed struct (SI values), the metadata
+//! table every front end derives from (name, unit, paper symbol, range, meaning) and the
+//! per-value range check. Cross-parameter (geometry) rules live in [`Params::validate`].
+
+use crate::error::ParamError;
+
+/// Metadata of one parameter. Values are SI; `display_unit` is what people read and type.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamSpec {
+    pub name: &'static str,
+    /// SI unit of the stored value (pint syntax).
+    pub unit: &'static str,
+    /// Unit used for display and for bare numbers given under the paper symbol.
+    pub display_unit: &'static str,
+    /// The paper's symbol, or "" where the paper has none.
+    pub symbol: &'static str,
+    pub group: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// true: the value must be strictly greater than `min`.
+    pub min_exclusive: bool,
+    pub description: &'static str,
+}
+
+impl ParamSpec {
+    /// The range rule as people read it, e.g. "must be in (0, 1000] kg".
+    pub fn rule(&self) -> String {
+        let lo = if self.min_exclusive { "(" } else { "[" };
+        format!("must be in {lo}{}, {}] {}", fmt_num(self.min), fmt_num(self.max), self.unit)
+    }
+
+    pub fn check(&self, value: f64) -> Result<(), ParamError> {
+        let below = if self.min_exclusive { value <= self.min } else { value < self.min };
+        if !value.is_finite() {
+            return Err(ParamError::new(self.name, value, "must be a finite number".into()));
+        }
+        if below || value > self.max {
+            return Err(ParamError::new(self.name, value, self.rule()));
+        }
+        Ok(())
+    }
+}
+
+fn fmt_num(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if x.abs() >= 1e4 || x.abs() < 1e-3 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+macro_rules! parameters {
+    ($( $group:literal {
+        $( $field:ident : $unit:literal, $disp:literal, $sym:literal,
+           $lo:tt $min:expr, $max:expr ; $desc:literal )*
+    } )*) => {
+        /// All parameters of the drill model, SI units (the unit is the last part of each name).
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Params { $( $( pub $field: f64, )* )* }
+
+        /// The metadata of every parameter, in declaration order.
+        pub static SPECS: &[ParamSpec] = &[ $( $( ParamSpec {
+            name: stringify!($field), unit: $unit, display_unit: $disp, symbol: $sym,
+            group: $group, min: $min, max: $max, min_exclusive: parameters!(@excl $lo),
+            description: $desc,
+        }, )* )* ];
+
+        impl Params {
+            /// Values in the order of [`SPECS`].
+            pub fn to_vec(&self) -> Vec<f64> { vec![ $( $( self.$field, )* )* ] }
+
+            /// Builds from values in the order of [`SPECS`], checking each range and the geometry.
+            pub fn from_slice(values: &[f64]) -> Result<Self, ParamError> {
+                if values.len() != SPECS.len() {
+                    return Err(ParamError::new("<parameter set>", values.len() as f64,
+                        format!("must hold exactly {} values", SPECS.len())));
+                }
+                for (spec, &v) in SPECS.iter().zip(values) { spec.check(v)?; }
+                let mut it = values.iter().copied();
+                let p = Params { $( $( $field: it.next().unwrap(), )* )* };
+                p.validate()?;
+                Ok(p)
+            }
+
+            /// Value by canonical name.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name { $( $( stringify!($field) => Some(self.$field), )* )* _ => None }
+            }
+        }
+    };
+    (@excl gt) => { true };
+    (@excl ge) => { false };
+}
+
+parameters! {
+"oil" {
+    oil_density_kg_m3: "kg/m^3", "kg/m^3", "rho", gt 500.0, 1500.0; "Oil density"
+    oil_viscosity_Pa_s: "Pa*s", "Pa*s", "mu", gt 0.0, 10.0; "Oil dynamic viscosity"
+    oil_bulk_modulus_Pa: "Pa", "MPa", "K", gt 1e7, 1e12; "Effective bulk modulus of the oil (pure oil, hoses and walls)"
+    entrained_air_fraction: "", "", "", ge 0.0, 0.2; "Free-air volume fraction at atmospheric pressure (collapses the bulk modulus near cavitation)"
+    discharge_coefficient: "", "", "C_d", gt 0.05, 1.0; "Discharge coefficient of ports, signal holes and orifices"
+    orifice_critical_reynolds: "", "", "", gt 0.0, 5000.0; "Reynolds number of the laminar-turbulent transition of the regularised orifice law"
+    orifice_min_transition_pressure_Pa: "Pa", "kPa", "", gt 0.0, 1e6; "Lower bound of the orifice law's transition pressure (numerical floor)"
+}
+"supply" {
+    pump_flow_m3_s: "m^3/s", "L/min", "Q", gt 0.0, 1.0; "Pump flow (constant-flow source)"
+    relief_pressure_Pa: "Pa", "MPa", "", gt 1e5, 1e8; "Relief valve cracking pressure"
+    relief_override_Pa: "Pa", "MPa", "", gt 1e3, 5e7; "Pressure rise above cracking at which the relief valve passes the full pump flow"
+    supply_volume_m3: "m^3", "mL", "", gt 1e-7, 1.0; "Oil volume of the supply node (hose, passages, valve P port)"
+    return_volume_m3: "m^3", "mL", "", gt 1e-7, 1.0; "Oil volume of the return node (passages, piston middle groove, valve T port)"
+    return_line_drop_Pa: "Pa", "MPa", "", gt 1e2, 5e7; "Pressure drop of the return line to tank at the pump flow (turbulent)"
+    return_back_pressure_Pa: "Pa", "MPa", "", ge 0.0, 5e7; "Back pressure at the end of the return line (tank and external drains are at 0 gauge)"
+}
+"accumulators" {
+    hp_precharge_Pa: "Pa", "MPa", "P_H", gt 1e4, 1e8; "HP accumulator gas pre-charge"
+    hp_volume_m3: "m^3", "mL", "V_H", gt 1e-7, 1.0; "HP accumulator gas volume at pre-charge"
+    lp_precharge_Pa: "Pa", "MPa", "P_L", gt 1e4, 1e8; "LP (return) accumulator gas pre-charge"
+    lp_volume_m3: "m^3", "mL", "V_L", gt 1e-7, 1.0; "LP accumulator gas volume at pre-charge"
+    acc_line_diameter_m: "m", "mm", "d", gt 1e-4, 0.2; "Bore of the accumulator connecting lines"
+    acc_line_length_m: "m", "mm", "l", gt 1e-4, 10.0; "Length of the accumulator connecting lines"
+    acc_line_friction_factor: "", "", "Lambda", ge 0.0, 1.0; "Darcy friction factor of the accumulator lines"
+    acc_line_minor_loss: "", "", "", ge 0.0, 20.0; "Minor-loss coefficient of the accumulator lines (entry + exit)"
+    gas_polytropic_exponent: "", "", "", gt 1.0, 1.7; "Polytropic exponent of the nitrogen charge"
+    acc_min_gas_fraction: "", "", "", gt 0.0, 0.9; "Smallest gas volume the diaphragm allows, as a fraction of the gas volume"
+    acc_screen_volume_m3: "m^3", "mL", "", gt 1e-9, 1e-3; "Oil volume behind the diaphragm screen (stiffness of the diaphragm at rest)"
+}
+"piston" {
+    piston_mass_kg: "kg", "kg", "m_p", gt 0.0, 1000.0; "Impact piston mass"
+    front_collar_diameter_m: "m", "mm", "d1", gt 0.0, 1.0; "Front collar diameter (front chamber bore, fit with the cylinder body)"
+    front_rod_diameter_m: "m", "mm", "d2", gt 0.0, 1.0; "Front rod diameter (fit with the front guide sleeve; striking end)"
+    rear_collar_diameter_m: "m", "mm", "d3", gt 0.0, 1.0; "Rear collar diameter (rear chamber bore, fit with the cylinder body)"
+    rear_rod_diameter_m: "m", "mm", "d4", gt 0.0, 1.0; "Rear rod diameter (fit with the rear guide sleeve)"
+    front_collar_length_m: "m", "mm", "l1", gt 0.0, 1.0; "Length of the front collar fit"
+    front_rod_fit_length_m: "m", "mm", "l2", gt 0.0, 1.0; "Length of the front rod fit"
+    rear_collar_length_m: "m", "mm", "l3", gt 0.0, 1.0; "Length of the rear collar fit"
+    rear_rod_fit_length_m: "m", "mm", "l4", gt 0.0, 1.0; "Length of the rear rod fit"
+    front_collar_clearance_m: "m", "mm", "h1", gt 1e-7, 1e-3; "Radial clearance of the front collar fit"
+    front_rod_clearance_m: "m", "mm", "h2", gt 1e-7, 1e-3; "Radial clearance of the front rod fit"
+    rear_collar_clearance_m: "m", "mm", "h3", gt 1e-7, 1e-3; "Radial clearance of the rear collar fit"
+    rear_rod_clearance_m: "m", "mm", "h4", gt 1e-7, 1e-3; "Radial clearance of the rear rod fit"
+    eccentricity: "", "", "epsilon", ge 0.0, 0.99; "Relative eccentricity of the piston and spool fits"
+    piston_clamping_coefficient: "", "", "tau1", ge 0.0, 0.3; "Hydraulic clamping coefficient of the piston fits (F = tau l d dp)"
+    friction_coefficient: "", "", "f", ge 0.0, 1.0; "Friction coefficient of seals and of clamped fits"
+    seal_width_m: "m", "mm", "l5", gt 0.0, 0.1; "Contact width of each piston rod seal"
+    seal_pressure_coefficient: "", "", "zeta", ge 0.0, 1.0; "Share of the sealed pressure the O-ring puts on its contact"
+    seal_preload_pressure_Pa: "Pa", "MPa", "", ge 0.0, 1e8; "Seal contact pressure from its squeeze alone"
+    seal_breakaway_ratio: "", "", "", ge 1.0, 5.0; "Static over Coulomb seal friction (Stribeck peak)"
+    stribeck_velocity_m_s: "m/s", "m/s", "", gt 0.0, 10.0; "Stribeck velocity of the seal friction"
+    friction_smoothing_velocity_m_s: "m/s", "m/s", "", gt 0.0, 1.0; "Velocity over which friction changes sign (tanh smoothing)"
+    front_dead_volume_m3: "m^3", "mL", "", gt 1e-8, 1.0; "Front chamber volume at the impact position, with its passages"
+    rear_dead_volume_m3: "m^3", "mL", "", gt 1e-8, 1.0; "Rear chamber volume at the maximum stroke, with its passages"
+    max_stroke_m: "m", "mm", "S_max", gt 0.0, 1.0; "Maximum design stroke: the rear stop"
+    rear_stop_stiffness_N_m: "N/m", "N/m", "", gt 0.0, 1e13; "Stiffness of the rear stop"
+    rear_stop_damping_s_m: "s/m", "s/m", "", ge 0.0, 1e3; "Hunt-Crossley damping of the rear stop (force = k d (1 + c d'))"
+    inclination_deg: "deg", "deg", "", ge -90.0, 90.0; "Feed inclination below horizontal (gravity pushes the piston forward)"
+}
+"signal" {
+    return_signal_position_m: "m", "mm", "S_R", gt 0.0, 1.0; "Return-signal advance: piston travel at which the return signal hole starts to open"
+    stroke_signal_position_m: "m", "mm", "", gt 0.0, 1.0; "Distance before the impact point at which the stroke signal hole starts to open"
+    signal_hole_diameter_m: "m", "mm", "d0", gt 0.0, 0.05; "Diameter of the signal holes"
+    signal_overlap_m: "m", "mm", "", ge 0.0, 0.05; "Land overlap between a signal hole's pressure and drain openings"
+    pilot_dead_volume_m3: "m^3", "mL", "", gt 1e-9, 1e-2; "Volume of each pilot chamber with its signal passage at the spool's nearest position"
+}
+"valve" {
+    spool_mass_kg: "kg", "kg", "m_v", gt 0.0, 100.0; "Reversing valve spool mass"
+    spool_large_diameter_m: "m", "mm", "d6", gt 0.0, 0.5; "Spool large diameter (outer edge of the pilot annulus)"
+    spool_small_diameter_m: "m", "mm", "d7", gt 0.0, 0.5; "Spool small diameter (inner edge of the pilot annulus)"
+    spool_stroke_m: "m", "mm", "", gt 0.0, 0.1; "Spool travel between its stops"
+    spool_overlap_m: "m", "mm", "", ge 0.0, 0.05; "Overlap of the metering edges (all ports closed over this travel at mid-stroke)"
+    spool_land_length_m: "m", "mm", "l6", gt 0.0, 0.5; "Mating length of each spool land (friction and clamping)"
+    spool_clearance_m: "m", "mm", "", gt 1e-7, 1e-3; "Radial clearance of the spool lands"
+    valve_clamping_coefficient: "", "", "tau2", ge 0.0, 0.3; "Hydraulic clamping coefficient of the spool"
+    valve_port_diameter_m: "m", "mm", "", gt 0.0, 0.2; "Diameter of the drilled passages behind the valve ports (caps the port area)"
+    cushion_land_length_m: "m", "mm", "l7", gt 0.0, 0.1; "Length of the end-cushion land"
+    cushion_clearance_m: "m", "mm", "h5", gt 1e-7, 1e-3; "Radial clearance of the end-cushion land"
+    cushion_length_m: "m", "mm", "", gt 0.0, 0.05; "Travel before each stop over which the cushion engages"
+    spool_stop_stiffness_N_m: "N/m", "N/m", "", gt 0.0, 1e13; "Stiffness of the spool end stops"
+    spool_stop_damping_s_m: "s/m", "s/m", "", ge 0.0, 1e3; "Hunt-Crossley damping of the spool end stops"
+}
+"impact" {
+    steel_youngs_modulus_Pa: "Pa", "GPa", "", gt 1e9, 1e12; "Young's modulus of piston and shank steel"
+    steel_density_kg_m3: "kg/m^3", "kg/m^3", "", gt 1000.0, 20000.0; "Density of piston and shank steel"
+    shank_diameter_m: "m", "mm", "", gt 0.0, 0.5; "Shank adapter diameter (its wave impedance)"
+    shank_length_m: "m", "mm", "", gt 0.0, 10.0; "Shank adapter length (the wave's round trip sets the contact time)"
+    rock_stiffness_N_m: "N/m", "GN/m", "K_rock", gt 0.0, 1e13; "Loading stiffness of rock (or rig impact cylinder) at the shank"
+    min_bounce_velocity_m_s: "m/s", "m/s", "", gt 0.0, 10.0; "Impacts slower than this end in rest on the shank instead of a bounce"
+}
+}
+
+impl Params {
+    /// Rules that tie parameters together (the geometry must be buildable and the signals must
+    /// lie inside the stroke).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let p = self;
+        let err = |name: &str, value: f64, rule: String| Err(ParamError::new(name, value, rule));
+        if p.front_collar_diameter_m <= p.front_rod_diameter_m {
+            return err("front_collar_diameter_m", p.front_collar_diameter_m,
+                format!("must exceed front_rod_diameter_m ({} m) so the front chamber has an area", p.front_rod_diameter_m));
+        }
+        if p.rear_collar_diameter_m <= p.rear_rod_diameter_m {
+            return err("rear_collar_diameter_m", p.rear_collar_diameter_m,
+                format!("must exceed rear_rod_diameter_m ({} m) so the rear chamber has an area", p.rear_rod_diameter_m));
+        }
+        if p.spool_large_diameter_m <= p.spool_small_diameter_m {
+            return err("spool_large_diameter_m", p.spool_large_diameter_m,
+                format!("must exceed spool_small_diameter_m ({} m) so the pilot annulus has an area", p.spool_small_diameter_m));
+        }
+        if p.return_signal_position_m + p.signal_hole_diameter_m > p.max_stroke_m {
+            return err("return_signal_position_m", p.return_signal_position_m,
+                format!("plus signal_hole_diameter_m ({} m) must not exceed max_stroke_m ({} m): the return signal hole must open fully inside the stroke",
+                    p.signal_hole_diameter_m, p.max_stroke_m));
+        }
+        let gap = p.stroke_signal_position_m + p.signal_hole_diameter_m + p.signal_overlap_m;
+        if gap >= p.return_signal_position_m {
+            return err("stroke_signal_position_m", p.stroke_signal_position_m,
+                format!("plus signal_hole_diameter_m and signal_overlap_m ({gap} m in all) must stay below return_signal_position_m ({} m)",
+                    p.return_signal_position_m));
+        }
+        if p.stroke_signal_position_m >= p.max_stroke_m {
+            return err("stroke_signal_position_m", p.stroke_signal_position_m,
+                format!("must be less than max_stroke_m ({} m)", p.max_stroke_m));
+        }
+        if p.spool_overlap_m >= p.spool_stroke_m {
+            return err("spool_overlap_m", p.spool_overlap_m,
+                format!("must be less than spool_stroke_m ({} m) or the valve never opens", p.spool_stroke_m));
+        }
+        if 2.0 * p.cushion_length_m >= p.spool_stroke_m {
+            return err("cushion_length_m", p.cushion_length_m,
+                format!("must be less than half of spool_stroke_m ({} m)", p.spool_stroke_m));
+        }
+        if p.return_back_pressure_Pa >= p.relief_pressure_Pa {
+            return err("relief_pressure_Pa", p.relief_pressure_Pa,
+                format!("must exceed return_back_pressure_Pa ({} Pa)", p.return_back_pressure_Pa));
+        }
+        Ok(())
+    }
+
+    /// The spec of a parameter by canonical name.
+    pub fn spec(name: &str) -> Option<&'static ParamSpec> {
+        SPECS.iter().find(|s| s.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_symbols_unique() {
+        let mut names: Vec<_> = SPECS.iter().map(|s| s.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), SPECS.len());
+        let mut syms: Vec<_> = SPECS.iter().map(|s| s.symbol).filter(|s| !s.is_empty()).collect();
+        let n = syms.len();
+        syms.sort();
+        syms.dedup();
+        assert_eq!(syms.len(), n);
+    }
+
+    #[test]
+    fn range_rule_names_value_and_bounds() {
+        let spec = Params::spec("piston_mass_kg").unwrap();
+        let e = spec.check(-1.0).unwrap_err();
+        assert_eq!(e.name, "piston_mass_kg");
+        assert!(e.rule.contains("(0, 1000]"), "{}", e.rule);
+        assert!(spec.check(f64::NAN).unwrap_err().rule.contains("finite"));
+        assert!(spec.check(11.5).is_ok());
+    }
+}
+
+/// A complete parameter set for the core's own unit tests (the paper's values and the
+/// assumptions of the shipped reference drill). The shipped, documented set is
+/// `python/rockdrill/data/reference.toml`; the Python tests check the full model with it.
+#[doc(hidden)]
+pub fn test_drill() -> Params {
+    let mm = 1e-3;
+    Params {
+        oil_density_kg_m3: 850.0, oil_viscosity_Pa_s: 3.893e-2, oil_bulk_modulus_Pa: 700e6,
+        entrained_air_fraction: 1e-3, discharge_coefficient: 0.6, orifice_critical_reynolds: 12.0,
+        orifice_min_transition_pressure_Pa: 1e4,
+        pump_flow_m3_s: 140.0 / 60_000.0, relief_pressure_Pa: 20e6, relief_override_Pa: 1.5e6,
+        supply_volume_m3: 0.5e-3, return_volume_m3: 0.5e-3, return_line_drop_Pa: 2e6, return_back_pressure_Pa: 0.0,
+        hp_precharge_Pa: 6e6, hp_volume_m3: 208e-6, lp_precharge_Pa: 1.5e6, lp_volume_m3: 208e-6,
+        acc_line_diameter_m: 10.0 * mm, acc_line_length_m: 100.0 * mm, acc_line_friction_factor: 0.1,
+        acc_line_minor_loss: 1.5, gas_polytropic_exponent: 1.4, acc_min_gas_fraction: 0.1, acc_screen_volume_m3: 1e-6,
+        piston_mass_kg: 11.5, front_collar_diameter_m: 83.0 * mm, front_rod_diameter_m: 78.0 * mm,
+        rear_collar_diameter_m: 81.0 * mm, rear_rod_diameter_m: 75.0 * mm,
+        front_collar_length_m: 47.5 * mm, front_rod_fit_length_m: 27.0 * mm, rear_collar_length_m: 81.0 * mm,
+        rear_rod_fit_length_m: 43.0 * mm, front_collar_clearance_m: 0.01 * mm, front_rod_clearance_m: 0.01 * mm,
+        rear_collar_clearance_m: 0.01 * mm, rear_rod_clearance_m: 0.01 * mm, eccentricity: 0.9,
+        piston_clamping_coefficient: 0.209, friction_coefficient: 0.05, seal_width_m: 6.1 * mm,
+        seal_pressure_coefficient: 0.1, seal_preload_pressure_Pa: 1e6, seal_breakaway_ratio: 1.3,
+        stribeck_velocity_m_s: 0.05, friction_smoothing_velocity_m_s: 0.01,
+        front_dead_volume_m3: 25e-6, rear_dead_volume_m3: 25e-6, max_stroke_m: 57.0 * mm,
+        rear_stop_stiffness_N_m: 1e9, rear_stop_damping_s_m: 0.5, inclination_deg: 0.0,
+        return_signal_position_m: 28.5 * mm, stroke_signal_position_m: 8.0 * mm, signal_hole_diameter_m: 3.0 * mm,
+        signal_overlap_m: 0.5 * mm, pilot_dead_volume_m3: 2e-6,
+        spool_mass_kg: 0.5, spool_large_diameter_m: 37.0 * mm, spool_small_diameter_m: 35.0 * mm,
+        spool_stroke_m: 6.0 * mm, spool_overlap_m: 0.5 * mm, spool_land_length_m: 8.0 * mm,
+        spool_clearance_m: 0.01 * mm, valve_clamping_coefficient: 0.261, valve_port_diameter_m: 20.0 * mm,
+        cushion_land_length_m: 5.0 * mm, cushion_clearance_m: 0.05 * mm, cushion_length_m: 1.0 * mm,
+        spool_stop_stiffness_N_m: 1e8, spool_stop_damping_s_m: 0.5,
+        steel_youngs_modulus_Pa: 210e9, steel_density_kg_m3: 7850.0, shank_diameter_m: 50.0 * mm,
+        shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, min_bounce_velocity_m_s: 0.05,
+    }
+}

@@ -1,0 +1,372 @@
+//! The driver: integrates the model, handles the impact events, samples the time series and
+//! hands everything to the recorder; then finds the steady state and audits the energy.
+
+use crate::error::{Error, SimulationError};
+use crate::metrics::energy::{Audit, Snapshot};
+use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady};
+use crate::model::{scale, unscale, Model, PistonMode, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, X};
+use crate::params::Params;
+use crate::solve::{with_integrator, Integrator, Method, SolverSettings, Stats, StepOutcome};
+use std::cell::Cell;
+use std::time::Instant;
+
+
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub duration_s: f64,
+    /// Time-series output interval; `None` records no time series.
+    pub output_interval_s: Option<f64>,
+    pub method: Method,
+    pub rtol: f64,
+    /// Absolute tolerance on the scaled states (mm, m/s, MPa, mL, L/s).
+    pub atol: f64,
+    pub max_steps: usize,
+    pub max_wall_time_s: f64,
+    /// Stop as soon as the steady state holds for `steady_min_blows` blows.
+    pub stop_at_steady: bool,
+    pub steady_tolerance: f64,
+    pub steady_min_blows: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            duration_s: 3.0,
+            output_interval_s: None,
+            method: Method::Bdf,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+            max_steps: 5_000_000,
+            max_wall_time_s: 600.0,
+            stop_at_steady: false,
+            steady_tolerance: 5e-3,
+            steady_min_blows: 8,
+        }
+    }
+}
+
+/// Default accuracy, chosen by the convergence study (README "Accuracy").
+pub const DEFAULT_RTOL: f64 = 1e-5;
+pub const DEFAULT_ATOL: f64 = 1e-5;
+
+impl Options {
+    pub fn check(&self) -> Result<(), crate::error::ParamError> {
+        use crate::error::ParamError as E;
+        let bad = |n: &str, v: f64, r: &str| Err(E::new(n, v, r.to_string()));
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 3600.0) {
+            return bad("duration", self.duration_s, "must be in (0, 3600] s");
+        }
+        if let Some(dt) = self.output_interval_s {
+            if !(dt.is_finite() && dt > 0.0) || dt < self.duration_s * 1e-7 {
+                return bad("output_interval", dt, "must be positive and give at most 1e7 samples over the duration");
+            }
+        }
+        if !(self.rtol.is_finite() && self.rtol >= 1e-12 && self.rtol <= 1e-1) {
+            return bad("rtol", self.rtol, "must be in [1e-12, 0.1]");
+        }
+        if !(self.atol.is_finite() && self.atol >= 1e-14 && self.atol <= 1.0) {
+            return bad("atol", self.atol, "must be in [1e-14, 1]");
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", 0.0, "must be at least 1");
+        }
+        if !(self.max_wall_time_s.is_finite() && self.max_wall_time_s > 0.0) {
+            return bad("max_wall_time", self.max_wall_time_s, "must be positive");
+        }
+        if !(self.steady_tolerance.is_finite() && self.steady_tolerance > 0.0 && self.steady_tolerance < 1.0) {
+            return bad("steady_tolerance", self.steady_tolerance, "must be in (0, 1)");
+        }
+        if self.steady_min_blows < 2 {
+            return bad("steady_min_blows", self.steady_min_blows as f64, "must be at least 2");
+        }
+        Ok(())
+    }
+}
+
+/// Averages over the steady blows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    pub steady: Option<Steady>,
+    /// Blows averaged (the steady ones, or the last few if no steady state was found).
+    pub averaged: usize,
+    pub impact_velocity_m_s: f64,
+    pub impact_energy_J: f64,
+    pub frequency_Hz: f64,
+    pub impact_power_W: f64,
+    pub stroke_m: f64,
+    pub rebound_velocity_m_s: f64,
+    pub peak_front_pressure_Pa: f64,
+    pub peak_rear_pressure_Pa: f64,
+    pub peak_signal_pressure_Pa: f64,
+    pub mean_supply_pressure_Pa: f64,
+    pub hydraulic_input_power_W: f64,
+    pub efficiency: f64,
+    pub valve_switch_impact_s: f64,
+    pub valve_switch_return_s: f64,
+    pub peak_hp_line_flow_m3_s: f64,
+    pub front_peak_time_s: f64,
+    pub rear_peak_time_s: f64,
+    pub secondary_impacts_per_blow: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub time_s: Vec<f64>,
+    pub columns: Vec<(&'static str, &'static str)>,
+    /// Row-major: one row per time, in the order of `columns`.
+    pub values: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub impacts: Vec<ImpactEvent>,
+    pub blows: Vec<Blow>,
+    pub summary: Summary,
+    /// Over the averaged blows (whole cycles).
+    pub audit_steady: Option<Audit>,
+    /// Over the whole run.
+    pub audit_run: Audit,
+    pub series: Option<Series>,
+    pub stats: Stats,
+    pub end_time_s: f64,
+    pub wall_time_s: f64,
+    pub rhs_evaluations: usize,
+    pub warnings: Vec<String>,
+}
+
+struct Run<'m> {
+    model: &'m Model,
+    options: &'m Options,
+    rec: Recorder<'m>,
+    series: Option<Series>,
+    next_output: f64,
+    ys: [f64; N_STATES],
+    g: [f64; N_POWERS],
+}
+
+impl<'m> Run<'m> {
+    fn snapshot(&self, t: f64, mode: &PistonMode, y: &[f64; N_STATES], g: &[f64; N_POWERS]) -> Snapshot {
+        Snapshot { time_s: t, integrals: *g, stored: self.model.stored_energy(mode, y), tool: self.rec.tool_energy, held: self.rec.held_energy }
+    }
+
+    /// Output rows for every output time up to `t_limit` inside the last step.
+    fn sample(&mut self, integ: &dyn Integrator, t_limit: f64, mode: &PistonMode) -> Result<(), String> {
+        let Some(dt) = self.options.output_interval_s else { return Ok(()) };
+        let Some(series) = self.series.as_mut() else { return Ok(()) };
+        let mut buf = [0.0; N_STATES];
+        while self.next_output <= t_limit * (1.0 + 1e-14) {
+            integ.interpolate(self.next_output.min(t_limit), &mut buf)?;
+            series.time_s.push(self.next_output);
+            series.values.extend(series::row(self.model, mode, &unscale(&buf)));
+            self.next_output = (series.time_s.len() as f64) * dt;
+        }
+        Ok(())
+    }
+}
+
+/// Simulates the drill described by `params`.
+pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
+    options.check()?;
+    let model = Model::new(params)?;
+    let started = Instant::now();
+    let y0 = model.initial_state();
+    let initial_mode = if model.lift_force(&y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
+    let mode = Cell::new(initial_mode);
+    let settings = SolverSettings {
+        method: options.method,
+        rtol: options.rtol,
+        atol: vec![options.atol; N_STATES],
+        max_steps: options.max_steps,
+        first_step: 1e-7,
+    };
+    let mut run = Run {
+        model: &model,
+        options,
+        rec: Recorder::new(&model),
+        series: options.output_interval_s.map(|_| Series { time_s: Vec::new(), columns: series::columns(), values: Vec::new() }),
+        next_output: 0.0,
+        ys: scale(&y0),
+        g: [0.0; N_POWERS],
+    };
+    let start_snapshot = run.snapshot(0.0, &initial_mode, &y0, &[0.0; N_POWERS]);
+    run.rec.on_sample(0.0, &y0);
+
+    let result = with_integrator(&model, &mode, &scale(&y0), options.duration_s, &settings, |integ| -> Result<(), SimulationError> {
+        let fail = |integ: &dyn Integrator, reason: String| {
+            let mut ys = [0.0; N_STATES];
+            integ.state(&mut ys);
+            SimulationError { time_s: integ.t(), state: unscale(&ys).to_vec(), reason }
+        };
+        let mut n = 0usize;
+        loop {
+            n += 1;
+            if n % 256 == 0 && started.elapsed().as_secs_f64() > options.max_wall_time_s {
+                return Err(fail(integ, format!("wall-time limit of {} s reached", options.max_wall_time_s)));
+            }
+            let outcome = integ.step().map_err(|e| fail(integ, format!("solver failed: {e}")))?;
+            let m = mode.get();
+            match outcome {
+                StepOutcome::Step | StepOutcome::Done => {
+                    let t = integ.t();
+                    run.sample(integ, t, &m).map_err(|e| fail(integ, e))?;
+                    integ.state(&mut run.ys);
+                    let y = unscale(&run.ys);
+                    if y.iter().any(|v| !v.is_finite()) {
+                        return Err(fail(integ, "state became non-finite".into()));
+                    }
+                    run.rec.on_sample(t, &y);
+                    if std::env::var("RD_TRACE").is_ok() && t > std::env::var("RD_TRACE").unwrap().parse::<f64>().unwrap() {
+                        eprintln!("{t:.7} {:?} {}", m, y.iter().map(|v| format!("{v:.4e}")).collect::<Vec<_>>().join(" "));
+                    }
+                    if outcome == StepOutcome::Done {
+                        integ.quadratures(&mut run.g);
+                        return Ok(());
+                    }
+                    if options.stop_at_steady && run.rec.blows.len() > options.steady_min_blows
+                        && detect_steady(&run.rec.blows, options.steady_tolerance, options.steady_min_blows).is_some_and(|s| s.count >= options.steady_min_blows)
+                    {
+                        integ.quadratures(&mut run.g);
+                        return Ok(());
+                    }
+                }
+                StepOutcome::Event(te) => {
+                    run.sample(integ, te, &m).map_err(|e| fail(integ, e))?;
+                    integ.move_back_to(te).map_err(|e| fail(integ, e))?;
+                    integ.state(&mut run.ys);
+                    integ.quadratures(&mut run.g);
+                    let mut y = unscale(&run.ys);
+                    run.rec.on_sample(te, &y);
+                    let new_mode = handle_event(&model, &mut run, te, m, &mut y);
+                    mode.set(new_mode);
+                    let ys = scale(&y);
+                    let mut dydt = [0.0; N_STATES];
+                    model.rhs_scaled(&new_mode, &ys, &mut dydt);
+                    integ.restart_with(&ys, &dydt);
+                }
+            }
+        }
+    });
+    let (stats, end_time, rhs_evaluations) = match result {
+        Ok((Ok(()), stats, t, nf)) => (stats, t, nf),
+        Ok((Err(e), _, _, _)) => return Err(e.into()),
+        Err(e) => return Err(SimulationError { time_s: 0.0, state: y0.to_vec(), reason: format!("solver setup failed: {e}") }.into()),
+    };
+    let end_mode = mode.get();
+    let end_state = unscale(&run.ys);
+    let end_snapshot = run.snapshot(end_time, &end_mode, &end_state, &run.g);
+    let audit_run = Audit::between(&start_snapshot, &end_snapshot);
+    let rec = run.rec;
+    let mut warnings = Vec::new();
+    let steady = detect_steady(&rec.blows, options.steady_tolerance, options.steady_min_blows);
+    let (first, count) = match steady {
+        Some(s) => (s.first, s.count),
+        None => {
+            warnings.push(format!(
+                "no periodic steady state within {:.3} s ({} blows): the summary averages the last blows, which may still be changing",
+                end_time, rec.blows.len()
+            ));
+            let k = rec.blows.len().min(options.steady_min_blows);
+            (rec.blows.len() - k, k)
+        }
+    };
+    // blow k ends at primary impact k+1; the window starts at primary impact `first`
+    let audit_steady = if count > 0 { Some(Audit::between(&rec.snapshots[first], &rec.snapshots[first + count])) } else { None };
+    let summary = summarise(&model, &rec.blows[first..first + count], steady, audit_steady.as_ref());
+    if rec.blows.is_empty() {
+        warnings.push("the piston completed no blow cycle".into());
+    }
+    let wall_time_s = started.elapsed().as_secs_f64();
+    Ok(Outcome {
+        impacts: rec.impacts,
+        blows: rec.blows,
+        summary,
+        audit_steady,
+        audit_run,
+        series: run.series,
+        stats,
+        end_time_s: end_time,
+        wall_time_s,
+        rhs_evaluations,
+        warnings,
+    })
+}
+
+/// Applies the event of `mode` at `t` to the SI state `y`; returns the next mode.
+fn handle_event(model: &Model, run: &mut Run, t: f64, mode: PistonMode, y: &mut [f64; N_STATES]) -> PistonMode {
+    let mass = model.piston.mass;
+    let rest_or_lift = |y: &[f64; N_STATES]| if model.lift_force(y) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
+    match mode {
+        PistonMode::Free => {
+            let v_i = (-y[V]).max(0.0);
+            let snap = run.snapshot(t, &mode, y, &run.g);
+            y[X] = 0.0;
+            y[V] = 0.0;
+            if v_i < model.impact.min_bounce_velocity {
+                run.rec.on_impact(t, v_i, 0.0, snap);
+                rest_or_lift(y)
+            } else {
+                let v_b = model.impact.rebound_coefficient * v_i;
+                run.rec.on_impact(t, v_i, v_b, snap);
+                let _ = mass;
+                PistonMode::Held { release_time: t + model.impact.hold_time, rebound_velocity: v_b }
+            }
+        }
+        PistonMode::Held { rebound_velocity, .. } => {
+            run.rec.on_release();
+            y[X] = 0.0;
+            if rebound_velocity > 0.0 {
+                y[V] = rebound_velocity;
+                PistonMode::Free
+            } else {
+                y[V] = 0.0;
+                rest_or_lift(y)
+            }
+        }
+        PistonMode::Resting => {
+            y[X] = 0.0;
+            y[V] = 0.0;
+            PistonMode::Free
+        }
+    }
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = values.filter(|v| v.is_finite()).fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, audit: Option<&Audit>) -> Summary {
+    let m = |f: fn(&Blow) -> f64| mean(blows.iter().map(f));
+    let energy = m(|b| b.impact_energy_J);
+    let interval = m(|b| b.interval_s);
+    let (input_power, mean_ps) = match audit {
+        Some(a) if a.end_s > a.start_s => {
+            let p = a.input_J / (a.end_s - a.start_s);
+            (p, p / model.params.pump_flow_m3_s)
+        }
+        _ => (f64::NAN, f64::NAN),
+    };
+    let power = energy / interval;
+    Summary {
+        steady,
+        averaged: blows.len(),
+        impact_velocity_m_s: m(|b| b.impact_velocity_m_s),
+        impact_energy_J: energy,
+        frequency_Hz: 1.0 / interval,
+        impact_power_W: power,
+        stroke_m: m(|b| b.stroke_m),
+        rebound_velocity_m_s: m(|b| b.rebound_velocity_m_s),
+        peak_front_pressure_Pa: m(|b| b.peak_front_pressure_Pa),
+        peak_rear_pressure_Pa: m(|b| b.peak_rear_pressure_Pa),
+        peak_signal_pressure_Pa: m(|b| b.peak_return_signal_pressure_Pa),
+        mean_supply_pressure_Pa: mean_ps,
+        hydraulic_input_power_W: input_power,
+        efficiency: power / input_power,
+        valve_switch_impact_s: m(|b| b.valve_switch_impact_s),
+        valve_switch_return_s: m(|b| b.valve_switch_return_s),
+        peak_hp_line_flow_m3_s: m(|b| b.peak_hp_line_flow_m3_s),
+        front_peak_time_s: m(|b| b.front_peak_time_s),
+        rear_peak_time_s: m(|b| b.rear_peak_time_s),
+        secondary_impacts_per_blow: m(|b| b.secondary_impacts as f64),
+    }
+}

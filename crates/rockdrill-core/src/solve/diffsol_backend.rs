@@ -1,0 +1,143 @@
+//! The one file that meets diffsol (pinned =0.19.0). Builds the problem from the model's
+//! closures and drives BDF or ESDIRK34 behind [`Integrator`].
+
+use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
+use crate::model::{unscale, Model, PistonMode, N_POWERS, N_STATES};
+use diffsol::{
+    NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
+};
+use std::cell::Cell;
+use std::marker::PhantomData;
+
+type M = NalgebraMat<f64>;
+type LS = NalgebraLU<f64>;
+type V = NalgebraVec<f64>;
+
+struct Wrapped<'a, Eqn, S> {
+    solver: S,
+    _eqn: PhantomData<&'a Eqn>,
+}
+
+fn copy_out(v: &V, out: &mut [f64]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = v.get_index(i);
+    }
+}
+
+impl<'a, Eqn, S> Integrator for Wrapped<'a, Eqn, S>
+where
+    Eqn: OdeEquations<T = f64, V = V> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    fn t(&self) -> f64 {
+        self.solver.state().t
+    }
+
+    fn state(&self, y: &mut [f64]) {
+        copy_out(self.solver.state().y, y);
+    }
+
+    fn quadratures(&self, g: &mut [f64]) {
+        copy_out(self.solver.state().g, g);
+    }
+
+    fn step(&mut self) -> Result<StepOutcome, String> {
+        match self.solver.step() {
+            Ok(OdeSolverStopReason::InternalTimestep) => Ok(StepOutcome::Step),
+            Ok(OdeSolverStopReason::RootFound(t, _)) => Ok(StepOutcome::Event(t)),
+            Ok(OdeSolverStopReason::TstopReached) => Ok(StepOutcome::Done),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    fn interpolate(&self, t: f64, y: &mut [f64]) -> Result<(), String> {
+        let v = self.solver.interpolate(t).map_err(|e| e.to_string())?;
+        copy_out(&v, y);
+        Ok(())
+    }
+
+    fn move_back_to(&mut self, t: f64) -> Result<(), String> {
+        self.solver.state_mut_back(t).map_err(|e| e.to_string())
+    }
+
+    fn restart_with(&mut self, y: &[f64], dydt: &[f64]) {
+        let s = self.solver.state_mut();
+        for i in 0..y.len() {
+            s.y.set_index(i, y[i]);
+            s.dy.set_index(i, dydt[i]);
+        }
+        // a jump in the state: restart with a small first step
+        *s.h = s.h.abs().min(1e-7);
+    }
+
+    fn stats(&self) -> Stats {
+        let s = self.solver.get_statistics();
+        Stats {
+            steps: s.number_of_steps,
+            error_test_failures: s.number_of_error_test_failures,
+            newton_iterations: s.number_of_nonlinear_solver_iterations,
+            newton_failures: s.number_of_nonlinear_solver_fails,
+            jacobian_setups: s.number_of_linear_solver_setups,
+        }
+    }
+}
+
+/// Builds the problem for `model` starting from scaled state `y0` at t = 0, runs `body` with a
+/// live integrator that stops at `t_end`, and returns what `body` returns. `mode` is read by the
+/// right-hand side and event closures; the driver changes it at events.
+pub fn with_integrator<R>(
+    model: &Model,
+    mode: &Cell<PistonMode>,
+    y0: &[f64; N_STATES],
+    t_end: f64,
+    settings: &SolverSettings,
+    body: impl FnOnce(&mut dyn Integrator) -> R,
+) -> Result<(R, Stats, f64, usize), String> {
+    let y_init = *y0;
+    let rhs_calls = Cell::new(0usize);
+    let mut problem = OdeBuilder::<M>::new()
+        .t0(0.0)
+        .h0(settings.first_step)
+        .rtol(settings.rtol)
+        .atol(settings.atol.clone())
+        .rhs_implicit(
+            |x: &[f64], _p: &[f64], _t: f64, y: &mut [f64]| {
+                rhs_calls.set(rhs_calls.get() + 1);
+                model.rhs_scaled(&mode.get(), x, y)
+            },
+            |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| model.jvp_scaled(&mode.get(), x, v, y),
+        )
+        .init(move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init), N_STATES)
+        .root(
+            |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| y[0] = model.event_function(&mode.get(), t, &unscale(x)),
+            1,
+        )
+        .out_implicit(
+            |x: &[f64], _p: &[f64], _t: f64, y: &mut [f64]| model.powers_scaled(&mode.get(), x, y),
+            |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| model.powers_jvp_scaled(&mode.get(), x, v, y),
+            N_POWERS,
+        )
+        .integrate_out(true)
+        .turn_off_output_error_control()
+        .build()
+        .map_err(|e| e.to_string())?;
+    problem.ode_options.max_number_timesteps = settings.max_steps;
+    // Stiff pressure transients and impacts: allow many step rejections before giving up.
+    problem.ode_options.max_error_test_failures = 100;
+    match settings.method {
+        Method::Bdf => {
+            let mut solver = problem.bdf::<LS>().map_err(|e| e.to_string())?;
+            solver.set_stop_time(t_end).map_err(|e| e.to_string())?;
+            let mut w = Wrapped { solver, _eqn: PhantomData };
+            let r = body(&mut w);
+            Ok((r, w.stats(), w.t(), rhs_calls.get()))
+        }
+        Method::Esdirk34 => {
+            let mut solver = problem.esdirk34::<LS>().map_err(|e| e.to_string())?;
+            solver.set_stop_time(t_end).map_err(|e| e.to_string())?;
+            let mut w = Wrapped { solver, _eqn: PhantomData };
+            let r = body(&mut w);
+            Ok((r, w.stats(), w.t(), rhs_calls.get()))
+        }
+    }
+}

@@ -1,0 +1,250 @@
+//! `rockdrill._core`: the Python face of rockdrill-core. Values cross as plain lists/dicts and
+//! NumPy arrays; simulations run with the GIL released; a panic never crosses the boundary.
+
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rockdrill_core::metrics::{energy::Audit, BLOW_FIELDS};
+use rockdrill_core::model::{self, Model, PistonMode, N_STATES, POWER_NAMES};
+use rockdrill_core::simulate::{Options, Outcome};
+use rockdrill_core::solve::Method;
+use rockdrill_core::{Error, ParamError, Params, SPECS};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pyo3::create_exception!(_core, CoreParameterError, PyValueError, "args: (message, name, value, rule)");
+pyo3::create_exception!(_core, CoreSimulationError, PyRuntimeError, "args: (message, time_s, state)");
+
+fn param_err(e: &ParamError) -> PyErr {
+    CoreParameterError::new_err((e.to_string(), e.name.clone(), e.value, e.rule.clone()))
+}
+
+fn core_err(e: Error) -> PyErr {
+    match e {
+        Error::Param(p) => param_err(&p),
+        Error::Simulation(s) => CoreSimulationError::new_err((s.to_string(), s.time_s, s.state)),
+    }
+}
+
+fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, Error>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r.map_err(core_err),
+        Err(panic) => {
+            let msg = panic.downcast_ref::<String>().cloned().or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
+            Err(CoreSimulationError::new_err((format!("internal error in {what}: {msg}"), f64::NAN, Vec::<f64>::new())))
+        }
+    }
+}
+
+fn params_from(values: Vec<f64>) -> PyResult<Params> {
+    Params::from_slice(&values).map_err(|e| param_err(&e))
+}
+
+/// Metadata of every parameter, in order: list of dicts.
+#[pyfunction]
+fn parameter_specs(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let list = PyList::empty(py);
+    for s in SPECS {
+        let d = PyDict::new(py);
+        d.set_item("name", s.name)?;
+        d.set_item("unit", s.unit)?;
+        d.set_item("display_unit", s.display_unit)?;
+        d.set_item("symbol", s.symbol)?;
+        d.set_item("group", s.group)?;
+        d.set_item("min", s.min)?;
+        d.set_item("max", s.max)?;
+        d.set_item("min_exclusive", s.min_exclusive)?;
+        d.set_item("rule", s.rule())?;
+        d.set_item("description", s.description)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
+
+/// Checks a full parameter vector (ranges and geometry); raises CoreParameterError.
+#[pyfunction]
+fn validate(values: Vec<f64>) -> PyResult<()> {
+    let p = params_from(values)?;
+    guarded("validate", || Model::new(&p).map(|_| ()).map_err(Error::from))
+}
+
+/// Names and units of the states, the power terms and the time-series columns.
+#[pyfunction]
+fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("states", model::STATE_NAMES.to_vec())?;
+    d.set_item("state_units", model::STATE_UNITS.to_vec())?;
+    d.set_item("state_scales", model::STATE_SCALES.to_vec())?;
+    d.set_item("powers", POWER_NAMES.to_vec())?;
+    d.set_item("series", rockdrill_core::metrics::series::columns())?;
+    d.set_item("blow_fields", BLOW_FIELDS.to_vec())?;
+    Ok(d)
+}
+
+fn parse_mode(mode: &str, release_time: f64, rebound: f64) -> PyResult<PistonMode> {
+    match mode {
+        "free" => Ok(PistonMode::Free),
+        "held" => Ok(PistonMode::Held { release_time, rebound_velocity: rebound }),
+        "resting" => Ok(PistonMode::Resting),
+        _ => Err(PyValueError::new_err(format!("mode '{mode}': must be one of free, held, resting"))),
+    }
+}
+
+fn state_array(state: Vec<f64>) -> PyResult<[f64; N_STATES]> {
+    state.try_into().map_err(|v: Vec<f64>| PyValueError::new_err(format!("state has {} values: must have {N_STATES}", v.len())))
+}
+
+/// Right-hand side dy/dt (SI) and the power terms at an SI state: for independent checks.
+#[pyfunction]
+#[pyo3(signature = (values, state, mode="free"))]
+fn evaluate(values: Vec<f64>, state: Vec<f64>, mode: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let p = params_from(values)?;
+    let y = state_array(state)?;
+    let mode = parse_mode(mode, 0.0, 0.0)?;
+    guarded("evaluate", || {
+        let m = Model::new(&p)?;
+        let e = m.evaluate(&mode, &y);
+        Ok((e.dydt.to_vec(), e.powers.to_vec()))
+    })
+}
+
+/// Derived constants of a parameter set (areas, rebound coefficient, hold time, ...).
+#[pyfunction]
+fn derived(py: Python<'_>, values: Vec<f64>) -> PyResult<Bound<'_, PyDict>> {
+    let p = params_from(values)?;
+    let m = guarded("derived", || Model::new(&p).map_err(Error::from))?;
+    let d = PyDict::new(py);
+    d.set_item("front_area_m2", m.piston.area_front)?;
+    d.set_item("rear_area_m2", m.piston.area_rear)?;
+    d.set_item("middle_area_m2", m.piston.area_middle)?;
+    d.set_item("pilot_area_m2", m.valve.pilot_area)?;
+    d.set_item("cushion_damping_N_s_m", m.valve.cushion_coefficient)?;
+    d.set_item("rebound_coefficient", m.impact.rebound_coefficient)?;
+    d.set_item("hold_time_s", m.impact.hold_time)?;
+    d.set_item("rock_beta", m.impact.beta)?;
+    d.set_item("line_inertance_kg_m4", m.hp_line.inertance)?;
+    d.set_item("initial_state", m.initial_state().to_vec())?;
+    Ok(d)
+}
+
+fn audit_dict<'py>(py: Python<'py>, a: &Audit) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("start_s", a.start_s)?;
+    d.set_item("end_s", a.end_s)?;
+    d.set_item("input_J", a.input_J)?;
+    d.set_item("tool_J", a.tool_J)?;
+    d.set_item("losses", a.losses.clone())?;
+    d.set_item("storage", a.storage.clone())?;
+    d.set_item("residual_J", a.residual_J)?;
+    d.set_item("closure_error", a.closure_error)?;
+    Ok(d)
+}
+
+fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values().to_vec()).collect();
+    d.set_item("blows", blows)?;
+    let impacts: Vec<(f64, f64, f64, f64, bool)> =
+        o.impacts.iter().map(|i| (i.time_s, i.velocity_m_s, i.rebound_velocity_m_s, i.delivered_energy_J, i.primary)).collect();
+    d.set_item("impacts", impacts)?;
+    let s = &o.summary;
+    let sm = PyDict::new(py);
+    sm.set_item("steady", s.steady.is_some())?;
+    sm.set_item("steady_first_blow", s.steady.map(|x| x.first))?;
+    sm.set_item("period", s.steady.map(|x| x.period))?;
+    sm.set_item("averaged", s.averaged)?;
+    for (k, v) in [
+        ("impact_velocity_m_s", s.impact_velocity_m_s), ("impact_energy_J", s.impact_energy_J), ("frequency_Hz", s.frequency_Hz),
+        ("impact_power_W", s.impact_power_W), ("stroke_m", s.stroke_m), ("rebound_velocity_m_s", s.rebound_velocity_m_s),
+        ("peak_front_pressure_Pa", s.peak_front_pressure_Pa), ("peak_rear_pressure_Pa", s.peak_rear_pressure_Pa),
+        ("peak_signal_pressure_Pa", s.peak_signal_pressure_Pa), ("mean_supply_pressure_Pa", s.mean_supply_pressure_Pa),
+        ("hydraulic_input_power_W", s.hydraulic_input_power_W), ("efficiency", s.efficiency),
+        ("valve_switch_impact_s", s.valve_switch_impact_s), ("valve_switch_return_s", s.valve_switch_return_s),
+        ("peak_hp_line_flow_m3_s", s.peak_hp_line_flow_m3_s), ("front_peak_time_s", s.front_peak_time_s),
+        ("rear_peak_time_s", s.rear_peak_time_s), ("secondary_impacts_per_blow", s.secondary_impacts_per_blow),
+    ] {
+        sm.set_item(k, v)?;
+    }
+    d.set_item("summary", sm)?;
+    d.set_item("audit_steady", o.audit_steady.as_ref().map(|a| audit_dict(py, a)).transpose()?)?;
+    d.set_item("audit_run", audit_dict(py, &o.audit_run)?)?;
+    if let Some(series) = o.series {
+        let ncol = series.columns.len();
+        let nrow = series.time_s.len();
+        let arr = series.values.into_pyarray(py).reshape([nrow, ncol])?;
+        let arr: Bound<'py, PyArray2<f64>> = arr;
+        d.set_item("series_time", series.time_s.into_pyarray(py))?;
+        d.set_item("series_values", arr)?;
+        d.set_item("series_columns", series.columns)?;
+    }
+    let st = PyDict::new(py);
+    st.set_item("steps", o.stats.steps)?;
+    st.set_item("error_test_failures", o.stats.error_test_failures)?;
+    st.set_item("newton_iterations", o.stats.newton_iterations)?;
+    st.set_item("newton_failures", o.stats.newton_failures)?;
+    st.set_item("jacobian_setups", o.stats.jacobian_setups)?;
+    st.set_item("rhs_evaluations", o.rhs_evaluations)?;
+    st.set_item("wall_time_s", o.wall_time_s)?;
+    st.set_item("end_time_s", o.end_time_s)?;
+    d.set_item("stats", st)?;
+    d.set_item("warnings", o.warnings)?;
+    Ok(d)
+}
+
+fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
+    let mut o = Options::default();
+    for (k, v) in opts.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "duration_s" => o.duration_s = v.extract()?,
+            "output_interval_s" => o.output_interval_s = v.extract()?,
+            "method" => {
+                let name: String = v.extract()?;
+                o.method = Method::parse(&name)
+                    .ok_or_else(|| CoreParameterError::new_err((format!("option 'method' = {name}: must be bdf or esdirk34"), "method", f64::NAN, "must be bdf or esdirk34")))?;
+            }
+            "rtol" => o.rtol = v.extract()?,
+            "atol" => o.atol = v.extract()?,
+            "max_steps" => o.max_steps = v.extract()?,
+            "max_wall_time_s" => o.max_wall_time_s = v.extract()?,
+            "stop_at_steady" => o.stop_at_steady = v.extract()?,
+            "steady_tolerance" => o.steady_tolerance = v.extract()?,
+            "steady_min_blows" => o.steady_min_blows = v.extract()?,
+            other => return Err(PyValueError::new_err(format!("unknown simulation option '{other}'"))),
+        }
+    }
+    Ok(o)
+}
+
+/// Runs a simulation (GIL released). Returns a dict of plain values and NumPy arrays.
+#[pyfunction]
+#[pyo3(signature = (values, options=None))]
+fn simulate<'py>(py: Python<'py>, values: Vec<f64>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_from(values)?;
+    let o = match options {
+        Some(d) => options_from(d)?,
+        None => Options::default(),
+    };
+    let outcome = py.detach(|| guarded("simulate", || rockdrill_core::simulate(&p, &o)))?;
+    outcome_dict(py, outcome)
+}
+
+/// Default solver accuracy (for docs and tests).
+#[pyfunction]
+fn default_tolerances() -> (f64, f64) {
+    (rockdrill_core::simulate::DEFAULT_RTOL, rockdrill_core::simulate::DEFAULT_ATOL)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("CoreParameterError", m.py().get_type::<CoreParameterError>())?;
+    m.add("CoreSimulationError", m.py().get_type::<CoreSimulationError>())?;
+    m.add_function(wrap_pyfunction!(parameter_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(layout, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(derived, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
+    Ok(())
+}

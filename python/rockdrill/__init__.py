@@ -1,0 +1,28 @@
+"""rockdrill: simulator and design workbench for the impact mechanism of hydraulic rock drills.
+
+    import rockdrill as rd
+    p = rd.load_params("reference").replace(S_R="30.5 mm")
+    r = rd.simulate(p)
+    r.metrics()["impact_velocity_m_s"], r.blows, r.series, r.audit.table()
+    rd.plots.plot_pressures(r)
+"""
+
+from .errors import ParameterError, SimulationError
+from .params import ParameterSet, load as load_params, specs
+from .result import METRIC_KEYS, Result
+from .simulation import default_tolerances, simulate
+
+__all__ = [
+    "METRIC_KEYS", "ParameterError", "ParameterSet", "Result", "SimulationError",
+    "default_tolerances", "load_params", "simulate", "specs",
+]
+__version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # plots pull in matplotlib: only when asked
+    if name == "plots":
+        from . import plots
+
+        return plots
+    raise AttributeError(name)

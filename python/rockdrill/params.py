@@ -1,0 +1,235 @@
+"""Parameter sets: named, cited drill descriptions with a unit on every value.
+
+The names, SI units, paper symbols, ranges and meanings are declared once, in the Rust core
+(`crates/rockdrill-core/src/params.rs`); this module reads them from there. A parameter set is a
+TOML file with one table per parameter:
+
+    [parameters.return_signal_position_m]
+    value = "28.5 mm"
+    provenance = "paper"
+    note = "improved design (as built: 26.5 mm)"
+
+`provenance` is one of PROVENANCE; `note` says where the value comes from or why it was chosen.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Iterator, Literal, Mapping
+
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from . import _core
+from .errors import ParameterError
+from .units import from_si, to_si
+
+PROVENANCE = ("paper", "paper-text", "assumed", "calibrated", "derived", "user")
+Provenance = Literal["paper", "paper-text", "assumed", "calibrated", "derived", "user"]
+
+
+@dataclass(frozen=True)
+class Spec:
+    name: str
+    unit: str
+    display_unit: str
+    symbol: str
+    group: str
+    min: float
+    max: float
+    min_exclusive: bool
+    rule: str
+    description: str
+
+
+@lru_cache(maxsize=1)
+def specs() -> dict[str, Spec]:
+    """Every parameter's metadata, in the core's order."""
+    return {d["name"]: Spec(**d) for d in _core.parameter_specs()}
+
+
+@lru_cache(maxsize=1)
+def aliases() -> dict[str, str]:
+    """Paper symbol -> canonical name (bare numbers given under a symbol are in its display unit)."""
+    return {s.symbol: s.name for s in specs().values() if s.symbol}
+
+
+class _Entry(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    value: float | int | str
+    provenance: Provenance
+    note: str = ""
+
+
+class _File(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str
+    title: str = ""
+    description: str = ""
+    parameters: dict[str, _Entry]
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A parameter's SI value and where it comes from."""
+
+    value: float
+    provenance: str
+    note: str
+    given: str
+
+
+@dataclass(frozen=True)
+class ParameterSet(Mapping[str, float]):
+    """An immutable, validated drill description. Maps canonical names to SI values."""
+
+    name: str
+    entries: dict[str, Entry]
+    title: str = ""
+    description: str = ""
+    source: str = field(default="", compare=False)
+
+    def __getitem__(self, key: str) -> float:
+        return self.entries[resolve_name(key, self.source)].value
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.entries)
+
+    def __len__(self) -> int:
+        return len(self.entries)
+
+    def vector(self) -> list[float]:
+        """SI values in the core's order."""
+        return [self.entries[n].value for n in specs()]
+
+    def replace(self, changes: Mapping[str, object] | None = None, /, **kwargs: object) -> "ParameterSet":
+        """A new set with some values changed. Keys may be canonical names or paper symbols;
+        values may carry units (bare numbers: SI for names, the display unit for symbols)."""
+        merged = {**(changes or {}), **kwargs}
+        entries = dict(self.entries)
+        for key, raw in merged.items():
+            name = resolve_name(key, "replace")
+            value = convert(key, raw, "replace")
+            entries[name] = Entry(value, "user", f"changed from {self.entries[name].given}", str(raw))
+        label = ", ".join(f"{k}={v}" for k, v in merged.items())
+        out = ParameterSet(f"{self.name}+" + label if merged else self.name, entries, self.title, self.description, self.source)
+        out.check()
+        return out
+
+    def check(self) -> None:
+        """Ranges and geometry, from the core; raises ParameterError."""
+        try:
+            _core.validate(self.vector())
+        except _core.CoreParameterError as e:
+            _, name, value, rule = e.args
+            spec = specs().get(name)
+            shown = value if spec is None else _shown(value, spec)
+            raise ParameterError(name, shown, rule, self.source or self.name) from None
+
+    def display(self, name: str) -> str:
+        spec = specs()[name]
+        return _shown(self.entries[name].value, spec)
+
+    def table(self):
+        """Every parameter with symbol, unit, value (display unit), provenance and note."""
+        import pandas as pd
+
+        rows = []
+        for n, s in specs().items():
+            e = self.entries[n]
+            rows.append({"name": n, "symbol": s.symbol, "unit": s.display_unit, "value": _display_value(e.value, s),
+                         "provenance": e.provenance, "note": e.note, "description": s.description})
+        return pd.DataFrame(rows)
+
+
+def _display_value(si_value: float, spec: Spec) -> float:
+    return from_si(si_value, spec.unit, spec.display_unit) if spec.display_unit else si_value
+
+
+def _shown(si_value: float, spec: Spec) -> str:
+    v = _display_value(si_value, spec)
+    unit = f" {spec.display_unit}" if spec.display_unit else ""
+    return f"{v:.6g}{unit}"
+
+
+def resolve_name(key: str, source: str | None = None) -> str:
+    """Canonical name of `key` (a canonical name or a paper symbol)."""
+    if key in specs():
+        return key
+    if key in aliases():
+        return aliases()[key]
+    close = _suggest(key)
+    hint = f"; did you mean {close}?" if close else "; `rockdrill params` lists them"
+    raise ParameterError(key, key, f"unknown parameter{hint}", source)
+
+
+def _suggest(key: str) -> str:
+    import difflib
+
+    names = list(specs()) + list(aliases())
+    m = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
+    return m[0] if m else ""
+
+
+def convert(key: str, raw: object, source: str | None = None) -> float:
+    """SI value of `raw` given under `key` (canonical name: bare numbers in SI; symbol: in the
+    display unit)."""
+    name = resolve_name(key, source)
+    spec = specs()[name]
+    default = spec.display_unit if key != name else spec.unit
+    value = to_si(name, raw, spec.unit, default, source)
+    low_ok = value > spec.min if spec.min_exclusive else value >= spec.min
+    if not (low_ok and value <= spec.max):
+        raise ParameterError(name, raw, spec.rule, source)
+    return value
+
+
+def builtin_names() -> list[str]:
+    return sorted(p.name[:-5] for p in resources.files("rockdrill.data").iterdir() if p.name.endswith(".toml"))
+
+
+def load(name_or_path: str | Path = "reference") -> ParameterSet:
+    """A shipped set by name (`reference`) or a TOML file by path."""
+    text, source = _read(name_or_path)
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ParameterError("file", source, f"is not valid TOML: {e}") from None
+    try:
+        doc = _File.model_validate(raw)
+    except ValidationError as e:
+        err = e.errors()[0]
+        where = ".".join(str(p) for p in err["loc"])
+        raise ParameterError(where, err.get("input"), err["msg"], source) from None
+    entries: dict[str, Entry] = {}
+    for key, entry in doc.parameters.items():
+        name = resolve_name(key, source)
+        if name in entries:
+            raise ParameterError(key, entry.value, f"given twice (also as {name})", source)
+        entries[name] = Entry(convert(key, entry.value, source), entry.provenance, entry.note, str(entry.value))
+    missing = [n for n in specs() if n not in entries]
+    if missing:
+        more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
+        raise ParameterError(missing[0], None, f"is missing: every parameter must be given{more} ({', '.join(missing[:5])})", source)
+    out = ParameterSet(doc.name, entries, doc.title, doc.description, source)
+    out.check()
+    return out
+
+
+def _read(name_or_path: str | Path) -> tuple[str, str]:
+    p = Path(name_or_path)
+    if isinstance(name_or_path, str) and name_or_path in builtin_names():
+        res = resources.files("rockdrill.data") / f"{name_or_path}.toml"
+        return res.read_text(encoding="utf-8"), f"built-in '{name_or_path}'"
+    if p.suffix == ".toml" or p.exists():
+        try:
+            return p.read_text(encoding="utf-8"), str(p)
+        except FileNotFoundError:
+            raise ParameterError("file", str(p), "does not exist") from None
+        except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
+            raise ParameterError("file", str(p), f"cannot be read: {e.__class__.__name__}") from None
+    raise ParameterError("parameter set", str(name_or_path),
+                         f"is neither a built-in set ({', '.join(builtin_names())}) nor a .toml file")

@@ -1,0 +1,132 @@
+"""The paper's figures: piston and valve displacement and velocity, front/rear/signal chamber
+pressures, accumulator line flow. Each function draws on `ax` (a new one if None) and returns
+it, so curves of several results overlay on one Axes (pass `label`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from .result import Result
+
+
+def window(result: Result, cycles: int = 3) -> tuple[float, float]:
+    """Time span of the last `cycles` blow cycles (the whole run if it has fewer)."""
+    s = result.series
+    if s is None:
+        raise ValueError("this result has no time series: simulate with output_interval set")
+    b = result.blows
+    if len(b) < cycles + 1:
+        return float(s["time"].iloc[0]), float(s["time"].iloc[-1])
+    return float(b["time"].iloc[-cycles - 1]), float(b["time"].iloc[-1]) + 0.002
+
+
+def _frame(result: Result, span):
+    s = result.series
+    if s is None:
+        raise ValueError("this result has no time series: simulate with output_interval set")
+    t0, t1 = span if span is not None else window(result)
+    sel = s[(s["time"] >= t0) & (s["time"] <= t1)]
+    return sel, (sel["time"] - t0) * 1e3
+
+
+def _axes(ax, ylabel: str):
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.2))
+    ax.set_xlabel("time in window [ms]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def _suffix(label: str | None) -> str:
+    return f" ({label})" if label else ""
+
+
+def plot_displacement(result: Result, part: str = "piston", ax=None, span=None, label: str | None = None, **kw):
+    """Piston (from the impact point, rearward +) or spool (from the return position) travel [mm]."""
+    col = {"piston": "piston_position", "valve": "spool_position"}[part]
+    ax = _axes(ax, f"{part} displacement [mm]")
+    s, t = _frame(result, span)
+    ax.plot(t, s[col] * 1e3, label=f"{part}{_suffix(label)}", **kw)
+    if part == "piston":
+        p = result.params
+        ax.axhline(p["return_signal_position_m"] * 1e3, color="0.6", ls=":", lw=0.8)
+        ax.axhline(p["max_stroke_m"] * 1e3, color="0.4", ls="--", lw=0.8)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_velocity(result: Result, part: str = "piston", ax=None, span=None, label: str | None = None, **kw):
+    """Piston or spool velocity [m/s] (rearward / toward the impact position positive)."""
+    col = {"piston": "piston_velocity", "valve": "spool_velocity"}[part]
+    ax = _axes(ax, f"{part} velocity [m/s]")
+    s, t = _frame(result, span)
+    ax.plot(t, s[col], label=f"{part}{_suffix(label)}", **kw)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_pressures(result: Result, ax=None, span=None, label: str | None = None,
+                   chambers=("front", "rear", "return_signal"), **kw):
+    """Front, rear and signal chamber pressures [MPa]."""
+    ax = _axes(ax, "pressure [MPa]")
+    s, t = _frame(result, span)
+    for c in chambers:
+        ax.plot(t, s[f"{c}_pressure"] * 1e-6, label=f"{c.replace('_', ' ')}{_suffix(label)}", **kw)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_accumulator_flow(result: Result, ax=None, span=None, label: str | None = None, which=("hp",), **kw):
+    """Flow in the accumulator line(s) [L/min], positive into the accumulator."""
+    ax = _axes(ax, "accumulator line flow [L/min]")
+    s, t = _frame(result, span)
+    for w in which:
+        ax.plot(t, s[f"{w}_line_flow"] * 6e4, label=f"{w.upper()} line{_suffix(label)}", **kw)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_overview(result: Result, span=None):
+    """All six panels on one figure."""
+    fig, axs = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+    plot_displacement(result, "piston", axs[0, 0], span)
+    plot_velocity(result, "piston", axs[0, 1], span)
+    plot_displacement(result, "valve", axs[1, 0], span)
+    plot_velocity(result, "valve", axs[1, 1], span)
+    plot_pressures(result, axs[2, 0], span)
+    plot_accumulator_flow(result, axs[2, 1], span)
+    fig.suptitle(result.params.name)
+    fig.tight_layout()
+    return fig
+
+
+def save_overview(result: Result, out_dir: Path) -> list[Path]:
+    """The overview and each panel as PNG files in `out_dir`."""
+    paths = []
+    panels = {
+        "piston_displacement": lambda ax: plot_displacement(result, "piston", ax),
+        "piston_velocity": lambda ax: plot_velocity(result, "piston", ax),
+        "valve_displacement": lambda ax: plot_displacement(result, "valve", ax),
+        "valve_velocity": lambda ax: plot_velocity(result, "valve", ax),
+        "chamber_pressures": lambda ax: plot_pressures(result, ax),
+        "accumulator_flow": lambda ax: plot_accumulator_flow(result, ax),
+    }
+    for name, draw in panels.items():
+        fig, ax = plt.subplots(figsize=(7, 3.2))
+        draw(ax)
+        fig.tight_layout()
+        path = out_dir / f"{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    fig = plot_overview(result)
+    path = out_dir / "overview.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    paths.append(path)
+    return paths

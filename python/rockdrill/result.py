@@ -1,0 +1,189 @@
+"""What a simulation returns: blows, impacts and time series as pandas tables (units in
+`df.attrs["units"]`), the steady-state summary, the energy audit and the metrics contract."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .params import ParameterSet
+
+# The metrics contract of `rockdrill simulate --json` (display units in the names).
+METRIC_KEYS = (
+    "impact_velocity_m_s", "impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm",
+    "rebound_velocity_m_s", "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "peak_signal_pressure_MPa",
+    "mean_supply_pressure_MPa", "hydraulic_input_power_kW", "efficiency", "valve_switch_impact_ms",
+    "valve_switch_return_ms", "energy_balance_error", "steady_blows",
+)
+
+# summary key (SI) -> (metric key, factor)
+_METRIC_FROM_SUMMARY = {
+    "impact_velocity_m_s": ("impact_velocity_m_s", 1.0),
+    "impact_energy_J": ("impact_energy_J", 1.0),
+    "frequency_Hz": ("frequency_Hz", 1.0),
+    "impact_power_W": ("impact_power_kW", 1e-3),
+    "stroke_m": ("stroke_mm", 1e3),
+    "rebound_velocity_m_s": ("rebound_velocity_m_s", 1.0),
+    "peak_front_pressure_Pa": ("peak_front_pressure_MPa", 1e-6),
+    "peak_rear_pressure_Pa": ("peak_rear_pressure_MPa", 1e-6),
+    "peak_signal_pressure_Pa": ("peak_signal_pressure_MPa", 1e-6),
+    "mean_supply_pressure_Pa": ("mean_supply_pressure_MPa", 1e-6),
+    "hydraulic_input_power_W": ("hydraulic_input_power_kW", 1e-3),
+    "efficiency": ("efficiency", 1.0),
+    "valve_switch_impact_s": ("valve_switch_impact_ms", 1e3),
+    "valve_switch_return_s": ("valve_switch_return_ms", 1e3),
+    "peak_hp_line_flow_m3_s": ("peak_hp_line_flow_L_min", 6e4),
+    "front_peak_time_s": ("front_peak_time_ms", 1e3),
+    "rear_peak_time_s": ("rear_peak_time_ms", 1e3),
+    "secondary_impacts_per_blow": ("secondary_impacts_per_blow", 1.0),
+}
+
+
+def _finite_or_none(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def headed(df) -> "Any":
+    """A copy with `name [unit]` column headers (for files)."""
+    units = df.attrs.get("units", {})
+    return df.rename(columns={c: f"{c} [{units.get(c) or '-'}]" for c in df.columns})
+
+
+@dataclass(frozen=True)
+class EnergyAudit:
+    """Input = tool + losses + change of stored energy, over [start_s, end_s]."""
+
+    start_s: float
+    end_s: float
+    input_J: float
+    tool_J: float
+    losses: dict[str, float]
+    storage: dict[str, float]
+    residual_J: float
+    closure_error: float
+
+    @classmethod
+    def from_core(cls, d: dict) -> "EnergyAudit":
+        return cls(d["start_s"], d["end_s"], d["input_J"], d["tool_J"], dict(d["losses"]), dict(d["storage"]),
+                   d["residual_J"], d["closure_error"])
+
+    def table(self):
+        import pandas as pd
+
+        rows = [("hydraulic_input", "input", self.input_J), ("delivered_to_tool", "tool", self.tool_J)]
+        rows += [(k, "loss", v) for k, v in self.losses.items()]
+        rows += [(k, "storage change", v) for k, v in self.storage.items()]
+        rows.append(("residual", "closure", self.residual_J))
+        df = pd.DataFrame(rows, columns=["term", "kind", "energy"])
+        df["share_of_input"] = df["energy"] / self.input_J if self.input_J else np.nan
+        df.attrs["units"] = {"energy": "J", "share_of_input": ""}
+        return df
+
+
+class Result:
+    """The outcome of one simulation."""
+
+    def __init__(self, params: ParameterSet, options: dict, raw: dict, layout: dict):
+        self.params = params
+        self.options = options
+        self._raw = raw
+        self._layout = layout
+        self.summary: dict[str, Any] = dict(raw["summary"])
+        self.stats: dict[str, Any] = dict(raw["stats"])
+        self.warnings: list[str] = list(raw["warnings"])
+        self.audit = EnergyAudit.from_core(raw["audit_steady"]) if raw["audit_steady"] else None
+        self.audit_run = EnergyAudit.from_core(raw["audit_run"])
+
+    @cached_property
+    def blows(self):
+        """One row per blow cycle (previous primary impact to this one), SI units."""
+        import pandas as pd
+
+        fields = self._layout["blow_fields"]
+        df = pd.DataFrame(self._raw["blows"], columns=[f for f, _ in fields])
+        df["index"] = df["index"].astype(int)
+        df["secondary_impacts"] = df["secondary_impacts"].astype(int)
+        df["steady"] = False
+        first = self.summary["steady_first_blow"]
+        if first is not None:
+            df.loc[first:, "steady"] = True
+        df.attrs["units"] = {f: u for f, u in fields}
+        return df
+
+    @cached_property
+    def impacts(self):
+        """Every impact on the shank, primary and secondary."""
+        import pandas as pd
+
+        df = pd.DataFrame(self._raw["impacts"], columns=["time", "velocity", "rebound_velocity", "delivered_energy", "primary"])
+        df.attrs["units"] = {"time": "s", "velocity": "m/s", "rebound_velocity": "m/s", "delivered_energy": "J", "primary": ""}
+        return df
+
+    @cached_property
+    def series(self):
+        """Every state and derived quantity at the output interval (None if none was asked)."""
+        import pandas as pd
+
+        if "series_values" not in self._raw:
+            return None
+        cols = self._raw["series_columns"]
+        df = pd.DataFrame(self._raw["series_values"], columns=[c for c, _ in cols])
+        df.insert(0, "time", self._raw["series_time"])
+        df.attrs["units"] = {"time": "s", **{c: u for c, u in cols}}
+        return df
+
+    @property
+    def steady(self) -> bool:
+        return bool(self.summary["steady"])
+
+    def metrics(self) -> dict[str, Any]:
+        """The steady-state metrics in display units (the `--json` contract and more)."""
+        m: dict[str, Any] = {}
+        for key, (name, factor) in _METRIC_FROM_SUMMARY.items():
+            v = self.summary[key]
+            m[name] = v * factor if v is not None and math.isfinite(v) else None
+        m["energy_balance_error"] = self.audit.closure_error if self.audit else self.audit_run.closure_error
+        m["steady_blows"] = int(self.summary["averaged"]) if self.steady else 0
+        m["steady_state"] = self.steady
+        m["period"] = self.summary["period"]
+        m["blows"] = len(self._raw["blows"])
+        m["simulated_s"] = self.stats["end_time_s"]
+        m["wall_time_s"] = self.stats["wall_time_s"]
+        m["parameter_set"] = self.params.name
+        m["warnings"] = self.warnings
+        return {k: _finite_or_none(v) for k, v in m.items()}
+
+    def to_json(self) -> str:
+        return json.dumps(self.metrics(), indent=2)
+
+    def write(self, out_dir: str | Path, plots: bool = True) -> list[Path]:
+        """Blow table, impacts and time series (CSV with `name [unit]` headers, and Parquet), the
+        energy audit, the metrics and, if asked, the paper's plots as PNG."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        written = []
+        tables = {"blows": self.blows, "impacts": self.impacts, "energy_audit": self.audit.table() if self.audit else self.audit_run.table()}
+        if self.series is not None:
+            tables["series"] = self.series
+        for name, df in tables.items():
+            h = headed(df)
+            for path, write in ((out / f"{name}.csv", lambda p: h.to_csv(p, index=False)), (out / f"{name}.parquet", lambda p: h.to_parquet(p, index=False))):
+                tmp = path.with_suffix(path.suffix + ".tmp")
+                write(tmp)
+                tmp.replace(path)
+                written.append(path)
+        (out / "metrics.json").write_text(self.to_json() + "\n")
+        written.append(out / "metrics.json")
+        if plots and self.series is not None:
+            from .plots import save_overview
+
+            written.extend(save_overview(self, out))
+        return written

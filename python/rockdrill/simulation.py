@@ -1,0 +1,80 @@
+"""`simulate`: one call from a parameter set to a Result."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from . import _core
+from .errors import ParameterError, SimulationError
+from .params import ParameterSet, load
+from .result import Result
+
+METHODS = ("bdf", "esdirk34")
+
+
+@lru_cache(maxsize=1)
+def layout() -> dict:
+    return _core.layout()
+
+
+def default_tolerances() -> tuple[float, float]:
+    """(rtol, atol) of the default accuracy, chosen by the convergence study."""
+    return _core.default_tolerances()
+
+
+def simulate(
+    params: ParameterSet | str | Path = "reference",
+    *,
+    duration: float = 3.0,
+    output_interval: float | None = 1e-4,
+    method: str = "bdf",
+    rtol: float | None = None,
+    atol: float | None = None,
+    stop_at_steady: bool = False,
+    max_steps: int = 5_000_000,
+    max_wall_time: float = 600.0,
+) -> Result:
+    """Simulates the drill for `duration` seconds (3 s like the paper).
+
+    `output_interval` (s) sets the time series' sampling (None: no time series). `method` is the
+    implicit integrator (bdf, or esdirk34 as a cross-check); `rtol`/`atol` default to the
+    accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
+    `stop_at_steady` ends the run once the blows have stopped changing. A failed or too long
+    integration raises SimulationError; bad parameters or options raise ParameterError."""
+    ps = params if isinstance(params, ParameterSet) else load(params)
+    if method not in METHODS:
+        raise ParameterError("method", method, f"must be one of {', '.join(METHODS)}")
+    d_rtol, d_atol = default_tolerances()
+    options = {
+        "duration_s": _number("duration", duration),
+        "output_interval_s": None if output_interval is None else _number("output_interval", output_interval),
+        "method": method,
+        "rtol": d_rtol if rtol is None else _number("rtol", rtol),
+        "atol": d_atol if atol is None else _number("atol", atol),
+        "stop_at_steady": bool(stop_at_steady),
+        "max_steps": _count("max_steps", max_steps),
+        "max_wall_time_s": _number("max_wall_time", max_wall_time),
+    }
+    try:
+        raw = _core.simulate(ps.vector(), options)
+    except _core.CoreParameterError as e:
+        _, name, value, rule = e.args
+        raise ParameterError(name, value, rule) from None
+    except _core.CoreSimulationError as e:
+        message, time_s, state = e.args
+        names = layout()["states"]
+        raise SimulationError(message, time_s, dict(zip(names, state))) from None
+    return Result(ps, options, raw, layout())
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(name, value, "must be a number")
+    return float(value)
+
+
+def _count(name: str, value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ParameterError(name, value, "must be a positive integer")
+    return value
