@@ -7,9 +7,9 @@
 //! the return node (valve T, signal drains, middle groove, LP line, return line).
 
 use crate::error::ParamError;
-use crate::fluid::bulk::effective_bulk_modulus;
+use crate::fluid::bulk::log_pressure_rate;
 use crate::fluid::orifice::orifice_flow;
-use crate::fluid::Oil;
+use crate::fluid::{Oil, P_ATM};
 use crate::params::Params;
 use crate::parts::accumulator::{Accumulator, Line};
 use crate::parts::contact::Impact;
@@ -44,8 +44,23 @@ pub const STATE_NAMES: [&str; N_STATES] = [
 pub const STATE_UNITS: [&str; N_STATES] = [
     "m", "m/s", "m", "m/s", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "m^3", "m^3/s", "m^3", "m^3/s",
 ];
-/// Nominal sizes: the solver works on `state / scale`, all O(1) (mm, m/s, MPa, mL, L/s).
-pub const STATE_SCALES: [f64; N_STATES] = [1e-3, 1.0, 1e-3, 1.0, 1e6, 1e6, 1e6, 1e6, 1e6, 1e6, 1e-6, 1e-3, 1e-6, 1e-3];
+/// How the solver sees a state: scaled to O(1) (`state / scale`: mm, m/s, mL, L/s), or, for the
+/// pressures, as `ln(p_abs / 1 MPa)`: every solver value is then a physical (positive absolute)
+/// pressure, so no overshoot can leave a chamber below vacuum, and the tolerance on a pressure
+/// is relative to its absolute value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Coordinate {
+    Scaled(f64),
+    LogPressure,
+}
+
+pub const COORDINATES: [Coordinate; N_STATES] = {
+    use Coordinate::{LogPressure as P, Scaled as S};
+    [S(1e-3), S(1.0), S(1e-3), S(1.0), P, P, P, P, P, P, S(1e-6), S(1e-3), S(1e-6), S(1e-3)]
+};
+
+/// Reference pressure of the log-pressure coordinate (Pa, absolute).
+pub const P_REF: f64 = 1e6;
 
 /// Power terms integrated for the energy audit (W). Index 0 is the input, the last is the
 /// compression storage; all others are losses.
@@ -74,6 +89,8 @@ pub enum PistonMode {
 #[derive(Debug, Clone, Copy)]
 pub struct Eval<T> {
     pub dydt: [T; N_STATES],
+    /// d ln(p_abs)/dt of the six pressure nodes (the solver's pressure coordinates).
+    pub dlnp: [T; 6],
     pub ports: PortAreas<T>,
     /// Valve edge flows: P->F, F->T, P->R, R->T.
     pub port_flows: [T; 4],
@@ -172,8 +189,9 @@ impl Model {
         y
     }
 
-    /// All quantities at state `y` (SI) in piston mode `mode`.
-    #[inline]
+    /// All quantities at state `y` (SI) in piston mode `mode`. Inlined into each caller so that
+    /// what a caller does not use (the power terms, for the right-hand side) is not computed.
+    #[inline(always)]
     pub fn evaluate<T: Real>(&self, mode: &PistonMode, y: &[T; N_STATES]) -> Eval<T> {
         let (p, oil) = (&self.params, &self.oil);
         let mu = oil.viscosity;
@@ -233,14 +251,14 @@ impl Model {
         let net_t = q_ft + q_rt + q_rd + q_sd + q_leak1 + q_leak2 + fits[FRONT_COLLAR] - fits[REAR_COLLAR] - ql - q_ret
             + v * self.piston.area_middle;
 
-        let bulk = |pres: T| effective_bulk_modulus(pres, oil);
-        let rate = |pres: T, net: T, vol: T| bulk(pres) * net / vol;
-        let dps = rate(ps, net_s, c(p.supply_volume_m3));
-        let dpf = rate(pf, net_f, vol_f);
-        let dpr = rate(pr, net_r, vol_r);
-        let dpc1 = rate(pc1, net_c1, vol_c1);
-        let dpc2 = rate(pc2, net_c2, vol_c2);
-        let dpt = rate(pt, net_t, vol_t);
+        let nodes = [(ps, net_s, c(p.supply_volume_m3)), (pf, net_f, vol_f), (pr, net_r, vol_r), (pc1, net_c1, vol_c1), (pc2, net_c2, vol_c2), (pt, net_t, vol_t)];
+        let mut dlnp = [zero; 6];
+        let mut dp = [zero; 6];
+        for (k, &(pres, net, vol)) in nodes.iter().enumerate() {
+            dlnp[k] = log_pressure_rate(pres, net, vol, oil);
+            dp[k] = dlnp[k] * (pres + P_ATM);
+        }
+        let [dps, dpf, dpr, dpc1, dpc2, dpt] = dp;
 
         let mut dydt = [zero; N_STATES];
         if !frozen {
@@ -282,12 +300,12 @@ impl Model {
         powers[10] = (pc1 - pt) * q_leak1 + (pc2 - pt) * q_leak2;
         powers[11] = hp_loss * qh + lp_loss * ql;
         powers[12] = pt * q_ret;
-        let comp = |pres: T, vol: T, dp: T| pres * vol * dp / bulk(pres);
-        powers[P_COMPRESSION] = comp(ps, c(p.supply_volume_m3), dps) + comp(pf, vol_f, dpf) + comp(pr, vol_r, dpr)
-            + comp(pc1, vol_c1, dpc1) + comp(pc2, vol_c2, dpc2) + comp(pt, vol_t, dpt);
+        // p V/beta_e dp/dt, which is p times the node's net inflow
+        powers[P_COMPRESSION] = nodes.iter().fold(zero, |acc, &(pres, net, _)| acc + pres * net);
 
         Eval {
             dydt,
+            dlnp,
             ports,
             port_flows: [q_pf, q_ft, q_pr, q_rt],
             signal_areas: [a_rp, a_rd, a_sp, a_sd],
@@ -302,28 +320,24 @@ impl Model {
         }
     }
 
-    /// Right-hand side in scaled states: `out = (dy/dt)_SI / scale`.
+    /// Right-hand side in solver coordinates.
     pub fn rhs_scaled(&self, mode: &PistonMode, ys: &[f64], out: &mut [f64]) {
-        let y = unscale(ys);
-        let e = self.evaluate(mode, &y);
-        for i in 0..N_STATES {
-            out[i] = e.dydt[i] / STATE_SCALES[i];
-        }
+        let e = self.evaluate(mode, &unscale(ys));
+        rate_to_solver(&e, out);
     }
 
-    /// Exact Jacobian-vector product in scaled states, by forward-mode dual numbers.
+    /// Exact Jacobian-vector product in solver coordinates, by forward-mode dual numbers
+    /// through the same equations (and the coordinate map).
     pub fn jvp_scaled(&self, mode: &PistonMode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
-        let mut y = [Dual64::from(0.0); N_STATES];
+        let e = self.evaluate(mode, &unscale(&dual_direction(ys, dir)));
+        let mut d = [Dual64::from(0.0); N_STATES];
+        rate_to_solver(&e, &mut d);
         for i in 0..N_STATES {
-            y[i] = Dual64::new(ys[i] * STATE_SCALES[i], dir[i] * STATE_SCALES[i]);
-        }
-        let e = self.evaluate(mode, &y);
-        for i in 0..N_STATES {
-            out[i] = e.dydt[i].eps / STATE_SCALES[i];
+            out[i] = d[i].eps;
         }
     }
 
-    /// Power terms (W) at scaled state `ys`.
+    /// Power terms (W) at solver state `ys`.
     pub fn powers_scaled(&self, mode: &PistonMode, ys: &[f64], out: &mut [f64]) {
         let e = self.evaluate(mode, &unscale(ys));
         out[..N_POWERS].copy_from_slice(&e.powers);
@@ -331,11 +345,7 @@ impl Model {
 
     /// Directional derivative of the power terms (for the solver's output Jacobian).
     pub fn powers_jvp_scaled(&self, mode: &PistonMode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
-        let mut y = [Dual64::from(0.0); N_STATES];
-        for i in 0..N_STATES {
-            y[i] = Dual64::new(ys[i] * STATE_SCALES[i], dir[i] * STATE_SCALES[i]);
-        }
-        let e = self.evaluate(mode, &y);
+        let e = self.evaluate(mode, &unscale(&dual_direction(ys, dir)));
         for i in 0..N_POWERS {
             out[i] = e.powers[i].eps;
         }
@@ -374,22 +384,48 @@ impl Model {
     }
 }
 
-/// Scaled solver state to SI.
-pub fn unscale(ys: &[f64]) -> [f64; N_STATES] {
-    let mut y = [0.0; N_STATES];
+fn dual_direction(ys: &[f64], dir: &[f64]) -> [Dual64; N_STATES] {
+    let mut y = [Dual64::from(0.0); N_STATES];
     for i in 0..N_STATES {
-        y[i] = ys[i] * STATE_SCALES[i];
+        y[i] = Dual64::new(ys[i], dir[i]);
     }
     y
 }
 
-/// SI state to the solver's scaled state.
+/// Solver coordinates to SI (gauge pressures).
+#[inline]
+pub fn unscale<T: Real>(ys: &[T]) -> [T; N_STATES] {
+    let mut y = [c(0.0); N_STATES];
+    for i in 0..N_STATES {
+        y[i] = match COORDINATES[i] {
+            Coordinate::Scaled(s) => ys[i] * s,
+            Coordinate::LogPressure => ys[i].exp() * P_REF - P_ATM,
+        };
+    }
+    y
+}
+
+/// SI state to solver coordinates. A pressure must be above vacuum.
 pub fn scale(y: &[f64; N_STATES]) -> [f64; N_STATES] {
     let mut ys = [0.0; N_STATES];
     for i in 0..N_STATES {
-        ys[i] = y[i] / STATE_SCALES[i];
+        ys[i] = match COORDINATES[i] {
+            Coordinate::Scaled(s) => y[i] / s,
+            Coordinate::LogPressure => ((y[i] + P_ATM).max(1e-3) / P_REF).ln(),
+        };
     }
     ys
+}
+
+/// Time derivatives in solver coordinates.
+#[inline]
+fn rate_to_solver<T: Real>(e: &Eval<T>, out: &mut [T]) {
+    for i in 0..N_STATES {
+        out[i] = match COORDINATES[i] {
+            Coordinate::Scaled(s) => e.dydt[i] * (1.0 / s),
+            Coordinate::LogPressure => e.dlnp[i - PS],
+        };
+    }
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use crate::error::{Error, SimulationError};
 use crate::metrics::energy::{Audit, Snapshot};
 use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady};
-use crate::model::{scale, unscale, Model, PistonMode, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, X};
+use crate::model::{scale, unscale, Coordinate, Model, PistonMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, X};
 use crate::params::Params;
 use crate::solve::{with_integrator, Integrator, Method, SolverSettings, Stats, StepOutcome};
 use std::cell::Cell;
@@ -18,7 +18,7 @@ pub struct Options {
     pub output_interval_s: Option<f64>,
     pub method: Method,
     pub rtol: f64,
-    /// Absolute tolerance on the scaled states (mm, m/s, MPa, mL, L/s).
+    /// Absolute tolerance on the solver coordinates (mm, m/s, relative pressure, L/s).
     pub atol: f64,
     pub max_steps: usize,
     pub max_wall_time_s: f64,
@@ -46,8 +46,8 @@ impl Default for Options {
 }
 
 /// Default accuracy, chosen by the convergence study (README "Accuracy").
-pub const DEFAULT_RTOL: f64 = 1e-5;
-pub const DEFAULT_ATOL: f64 = 1e-5;
+pub const DEFAULT_RTOL: f64 = 1e-4;
+pub const DEFAULT_ATOL: f64 = 1e-3;
 
 impl Options {
     pub fn check(&self) -> Result<(), crate::error::ParamError> {
@@ -175,7 +175,7 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
     let settings = SolverSettings {
         method: options.method,
         rtol: options.rtol,
-        atol: vec![options.atol; N_STATES],
+        atol: absolute_tolerances(&model, options.atol),
         max_steps: options.max_steps,
         first_step: 1e-7,
     };
@@ -215,9 +215,6 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
                         return Err(fail(integ, "state became non-finite".into()));
                     }
                     run.rec.on_sample(t, &y);
-                    if std::env::var("RD_TRACE").is_ok() && t > std::env::var("RD_TRACE").unwrap().parse::<f64>().unwrap() {
-                        eprintln!("{t:.7} {:?} {}", m, y.iter().map(|v| format!("{v:.4e}")).collect::<Vec<_>>().join(" "));
-                    }
                     if outcome == StepOutcome::Done {
                         integ.quadratures(&mut run.g);
                         return Ok(());
@@ -289,6 +286,20 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
         rhs_evaluations,
         warnings,
     })
+}
+
+/// Per-state absolute tolerances. `atol` applies to the solver coordinates as they are (mm, m/s,
+/// relative pressure, L/s), except the accumulator oil volumes: on its screen an accumulator's
+/// pressure moves `k_screen` Pa per m^3, so their tolerance is `atol` MPa over that stiffness.
+fn absolute_tolerances(model: &Model, atol: f64) -> Vec<f64> {
+    let mut a = vec![atol; N_STATES];
+    let volume = atol * 1e6 / model.hp.screen_stiffness;
+    for i in [VH, VL] {
+        if let Coordinate::Scaled(s) = COORDINATES[i] {
+            a[i] = volume / s;
+        }
+    }
+    a
 }
 
 /// Applies the event of `mode` at `t` to the SI state `y`; returns the next mode.

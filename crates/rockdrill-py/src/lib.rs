@@ -74,7 +74,6 @@ fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("states", model::STATE_NAMES.to_vec())?;
     d.set_item("state_units", model::STATE_UNITS.to_vec())?;
-    d.set_item("state_scales", model::STATE_SCALES.to_vec())?;
     d.set_item("powers", POWER_NAMES.to_vec())?;
     d.set_item("series", rockdrill_core::metrics::series::columns())?;
     d.set_item("blow_fields", BLOW_FIELDS.to_vec())?;

@@ -50,10 +50,11 @@ impl Annulus {
         dp * self.drag_area() - u * self.shear_coefficient(viscosity)
     }
 
-    /// Lateral clamping force `tau l d |dp|` (N).
+    /// Lateral clamping force `tau l d |dp|` (N); |dp| rounded within 10 kPa of zero so the
+    /// friction it causes has no kink for the Newton iterations.
     #[inline]
     pub fn clamping_force<T: Real>(&self, dp: T, tau: f64) -> T {
-        dp.abs() * (tau * self.length * self.diameter)
+        (dp * dp + 1e8).sqrt() * (tau * self.length * self.diameter)
     }
 }
 

@@ -101,9 +101,10 @@ impl Valve {
     pub fn forces<T: Real>(&self, y: T, w: T, p1: T, p2: T, dp_st: T, viscosity: f64) -> ValveForces<T> {
         let pilot = (p1 - p2) * self.pilot_area;
         let clamp = self.land.clamping_force(dp_st, self.clamping_coefficient) * self.friction_coefficient;
-        let friction = self.land.wall_force(T::from(0.0), w, viscosity) - clamp * ssign(w, self.smoothing_velocity);
+        let sgn = ssign(w, self.smoothing_velocity);
+        let friction = self.land.wall_force(T::from(0.0), w, viscosity) - clamp * sgn;
         // cushion at each end, acting only while moving into it
-        let toward_top = (ssign(w, self.smoothing_velocity) + 1.0) * 0.5;
+        let toward_top = (sgn + 1.0) * 0.5;
         let toward_bottom = -toward_top + 1.0;
         let engage_bottom = step01(-y + self.cushion_length, self.cushion_length);
         let engage_top = step01(y - (self.stroke - self.cushion_length), self.cushion_length);

@@ -67,7 +67,7 @@ where
             s.dy.set_index(i, dydt[i]);
         }
         // a jump in the state: restart with a small first step
-        *s.h = s.h.abs().min(1e-7);
+        *s.h = s.h.abs().min(1e-6);
     }
 
     fn stats(&self) -> Stats {
