@@ -22,7 +22,7 @@ __version__ = "0.1.0"
 def __getattr__(name):
     # plots pull in matplotlib: only when asked
     if name == "plots":
-        from . import plots
+        import importlib
 
-        return plots
+        return importlib.import_module("rockdrill.plots")
     raise AttributeError(name)

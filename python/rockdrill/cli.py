@@ -122,6 +122,7 @@ def simulate(
 def params(
     name: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
     json_out: bool = typer.Option(False, "--json", help="JSON list instead of a table."),
+    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the README)."),
 ) -> None:
     """List every parameter with unit, paper symbol, value and provenance."""
     from .params import load
@@ -133,6 +134,9 @@ def params(
     df = p.table()
     if json_out:
         typer.echo(df.to_json(orient="records"))
+        return
+    if markdown:
+        typer.echo(p.markdown())
         return
     typer.echo(f"{p.name}: {p.title}")
     for group_rows in [df]:

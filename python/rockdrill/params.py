@@ -133,6 +133,14 @@ class ParameterSet(Mapping[str, float]):
         spec = specs()[name]
         return _shown(self.entries[name].value, spec)
 
+    def markdown(self) -> str:
+        """The parameter table as Markdown (the README's table is this, for the reference set)."""
+        lines = ["| name | symbol | unit | meaning | value | provenance | note |", "|---|---|---|---|---|---|---|"]
+        for _, r in self.table().iterrows():
+            note = r["note"].replace("|", "/")
+            lines.append(f"| `{r['name']}` | {r['symbol']} | {r['unit']} | {r['description']} | {r['value']:.6g} | {r['provenance']} | {note} |")
+        return "\n".join(lines)
+
     def table(self):
         """Every parameter with symbol, unit, value (display unit), provenance and note."""
         import pandas as pd

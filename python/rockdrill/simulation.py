@@ -11,6 +11,7 @@ from .params import ParameterSet, load
 from .result import Result
 
 METHODS = ("bdf", "esdirk34")
+VALVES = ("dynamic", "ideal")
 
 
 @lru_cache(maxsize=1)
@@ -29,6 +30,7 @@ def simulate(
     duration: float = 3.0,
     output_interval: float | None = 1e-4,
     method: str = "bdf",
+    valve: str = "dynamic",
     rtol: float | None = None,
     atol: float | None = None,
     stop_at_steady: bool = False,
@@ -38,18 +40,23 @@ def simulate(
     """Simulates the drill for `duration` seconds (3 s like the paper).
 
     `output_interval` (s) sets the time series' sampling (None: no time series). `method` is the
-    implicit integrator (bdf, or esdirk34 as a cross-check); `rtol`/`atol` default to the
+    implicit integrator (bdf, or esdirk34 as a cross-check). `valve="ideal"` replaces the spool's
+    dynamics by the constant-pressure theory's valve (it jumps to the impact position at the
+    return signal and back at impact). `rtol`/`atol` default to the
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
     `stop_at_steady` ends the run once the blows have stopped changing. A failed or too long
     integration raises SimulationError; bad parameters or options raise ParameterError."""
     ps = params if isinstance(params, ParameterSet) else load(params)
     if method not in METHODS:
         raise ParameterError("method", method, f"must be one of {', '.join(METHODS)}")
+    if valve not in VALVES:
+        raise ParameterError("valve", valve, f"must be one of {', '.join(VALVES)}")
     d_rtol, d_atol = default_tolerances()
     options = {
         "duration_s": _number("duration", duration),
         "output_interval_s": None if output_interval is None else _number("output_interval", output_interval),
         "method": method,
+        "ideal_valve": valve == "ideal",
         "rtol": d_rtol if rtol is None else _number("rtol", rtol),
         "atol": d_atol if atol is None else _number("atol", atol),
         "stop_at_steady": bool(stop_at_steady),

@@ -16,6 +16,6 @@ pub mod simulate;
 pub mod solve;
 
 pub use error::{Error, ParamError, SimulationError};
-pub use model::{Model, PistonMode};
+pub use model::{Mode, Model, PistonMode, ValveMode};
 pub use params::{Params, ParamSpec, SPECS};
 pub use simulate::{simulate, Options, Outcome};

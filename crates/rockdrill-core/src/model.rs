@@ -85,6 +85,32 @@ pub enum PistonMode {
     Resting,
 }
 
+/// How the reversing valve moves: by its own dynamics (spool, pilots, cushions), or ideally:
+/// it jumps to the impact position when the piston reaches the return signal and back to the
+/// return position at impact (the constant-pressure theory's valve, for comparison with it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ValveMode {
+    Dynamic,
+    IdealReturn,
+    IdealImpact,
+}
+
+/// The discrete state of the hybrid system.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    pub piston: PistonMode,
+    pub valve: ValveMode,
+}
+
+impl Mode {
+    pub fn free() -> Self {
+        Mode { piston: PistonMode::Free, valve: ValveMode::Dynamic }
+    }
+}
+
+/// Number of event functions: the piston's, the ideal valve's.
+pub const N_EVENTS: usize = 2;
+
 /// Everything the equations compute at one state, in SI.
 #[derive(Debug, Clone, Copy)]
 pub struct Eval<T> {
@@ -192,10 +218,11 @@ impl Model {
     /// All quantities at state `y` (SI) in piston mode `mode`. Inlined into each caller so that
     /// what a caller does not use (the power terms, for the right-hand side) is not computed.
     #[inline(always)]
-    pub fn evaluate<T: Real>(&self, mode: &PistonMode, y: &[T; N_STATES]) -> Eval<T> {
+    pub fn evaluate<T: Real>(&self, mode: &Mode, y: &[T; N_STATES]) -> Eval<T> {
         let (p, oil) = (&self.params, &self.oil);
         let mu = oil.viscosity;
-        let frozen = !matches!(mode, PistonMode::Free);
+        let frozen = !matches!(mode.piston, PistonMode::Free);
+        let valve_fixed = mode.valve != ValveMode::Dynamic;
         let x = y[X];
         let v = if frozen { c(0.0) } else { y[V] };
         let (spool_y, w) = (y[Y], y[W]);
@@ -265,8 +292,10 @@ impl Model {
             dydt[X] = v;
             dydt[V] = pf_forces.total * (1.0 / self.piston.mass);
         }
-        dydt[Y] = w;
-        dydt[W] = vf.total * (1.0 / self.valve.mass);
+        if !valve_fixed {
+            dydt[Y] = w;
+            dydt[W] = vf.total * (1.0 / self.valve.mass);
+        }
         dydt[PS] = dps;
         dydt[PF] = dpf;
         dydt[PR] = dpr;
@@ -321,14 +350,14 @@ impl Model {
     }
 
     /// Right-hand side in solver coordinates.
-    pub fn rhs_scaled(&self, mode: &PistonMode, ys: &[f64], out: &mut [f64]) {
+    pub fn rhs_scaled(&self, mode: &Mode, ys: &[f64], out: &mut [f64]) {
         let e = self.evaluate(mode, &unscale(ys));
         rate_to_solver(&e, out);
     }
 
     /// Exact Jacobian-vector product in solver coordinates, by forward-mode dual numbers
     /// through the same equations (and the coordinate map).
-    pub fn jvp_scaled(&self, mode: &PistonMode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
+    pub fn jvp_scaled(&self, mode: &Mode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
         let e = self.evaluate(mode, &unscale(&dual_direction(ys, dir)));
         let mut d = [Dual64::from(0.0); N_STATES];
         rate_to_solver(&e, &mut d);
@@ -338,13 +367,13 @@ impl Model {
     }
 
     /// Power terms (W) at solver state `ys`.
-    pub fn powers_scaled(&self, mode: &PistonMode, ys: &[f64], out: &mut [f64]) {
+    pub fn powers_scaled(&self, mode: &Mode, ys: &[f64], out: &mut [f64]) {
         let e = self.evaluate(mode, &unscale(ys));
         out[..N_POWERS].copy_from_slice(&e.powers);
     }
 
     /// Directional derivative of the power terms (for the solver's output Jacobian).
-    pub fn powers_jvp_scaled(&self, mode: &PistonMode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
+    pub fn powers_jvp_scaled(&self, mode: &Mode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
         let e = self.evaluate(mode, &unscale(&dual_direction(ys, dir)));
         for i in 0..N_POWERS {
             out[i] = e.powers[i].eps;
@@ -354,13 +383,19 @@ impl Model {
     /// Event function of the current mode: impact (`x` reaches 0), end of the hold, or lift-off
     /// from rest (the net pressure force turns rearward).
     /// Impact is located 1 nm past contact so that a piston leaving the shank from x = 0 does
-    /// not start on the event surface.
-    pub fn event_function(&self, mode: &PistonMode, t: f64, y_si: &[f64; N_STATES]) -> f64 {
-        match mode {
+    /// not start on the event surface. The second function is the ideal valve's switch to the
+    /// impact position (the piston reaching the return signal); it never fires otherwise.
+    pub fn event_functions(&self, mode: &Mode, t: f64, y_si: &[f64; N_STATES]) -> [f64; N_EVENTS] {
+        let piston = match mode.piston {
             PistonMode::Free => (y_si[X] + 1e-9) * 1e3,
             PistonMode::Held { release_time, .. } => (release_time - t) * 1e3,
             PistonMode::Resting => (self.lift_force(y_si) - LIFT_THRESHOLD_N) * 1e-3,
-        }
+        };
+        let valve = match mode.valve {
+            ValveMode::IdealReturn => (self.params.return_signal_position_m - y_si[X]) * 1e3,
+            _ => 1.0,
+        };
+        [piston, valve]
     }
 
     /// Net rearward pressure-and-gravity force on a piston at rest (N).
@@ -369,8 +404,8 @@ impl Model {
     }
 
     /// Energies stored in the state's kinetic and potential terms.
-    pub fn stored_energy(&self, mode: &PistonMode, y: &[f64; N_STATES]) -> StoredEnergy {
-        let v = if matches!(mode, PistonMode::Free) { y[V] } else { 0.0 };
+    pub fn stored_energy(&self, mode: &Mode, y: &[f64; N_STATES]) -> StoredEnergy {
+        let v = if matches!(mode.piston, PistonMode::Free) { y[V] } else { 0.0 };
         StoredEnergy {
             piston_kinetic: 0.5 * self.piston.mass * v * v,
             spool_kinetic: 0.5 * self.valve.mass * y[W] * y[W],
@@ -441,7 +476,7 @@ mod tests {
     fn jvp_matches_finite_differences() {
         let m = Model::new(&test_drill()).unwrap();
         let ys = scale(&some_state());
-        let mode = PistonMode::Free;
+        let mode = Mode::free();
         let mut f0 = [0.0; N_STATES];
         m.rhs_scaled(&mode, &ys, &mut f0);
         for j in 0..N_STATES {
@@ -469,7 +504,7 @@ mod tests {
         // P_in = d/dt(stored) + losses + compression, at an arbitrary state (physics-notes §4.2)
         let m = Model::new(&test_drill()).unwrap();
         let y = some_state();
-        let mode = PistonMode::Free;
+        let mode = Mode::free();
         let e = m.evaluate(&mode, &y);
         let dt = 1e-9;
         let mut y2 = y;
@@ -489,7 +524,7 @@ mod tests {
     #[test]
     fn frozen_piston_does_not_move() {
         let m = Model::new(&test_drill()).unwrap();
-        let e = m.evaluate(&PistonMode::Resting, &some_state());
+        let e = m.evaluate(&Mode { piston: PistonMode::Resting, valve: ValveMode::Dynamic }, &some_state());
         assert_eq!(e.dydt[X], 0.0);
         assert_eq!(e.dydt[V], 0.0);
     }

@@ -4,7 +4,7 @@
 use crate::error::{Error, SimulationError};
 use crate::metrics::energy::{Audit, Snapshot};
 use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady};
-use crate::model::{scale, unscale, Coordinate, Model, PistonMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, X};
+use crate::model::{scale, unscale, Coordinate, Mode, Model, PistonMode, ValveMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, W, X, Y};
 use crate::params::Params;
 use crate::solve::{with_integrator, Integrator, Method, SolverSettings, Stats, StepOutcome};
 use std::cell::Cell;
@@ -26,6 +26,9 @@ pub struct Options {
     pub stop_at_steady: bool,
     pub steady_tolerance: f64,
     pub steady_min_blows: usize,
+    /// Replace the spool's dynamics by the constant-pressure theory's ideal valve (see
+    /// [`ValveMode`]), for comparison with that theory.
+    pub ideal_valve: bool,
 }
 
 impl Default for Options {
@@ -41,6 +44,7 @@ impl Default for Options {
             stop_at_steady: false,
             steady_tolerance: 5e-3,
             steady_min_blows: 8,
+            ideal_valve: false,
         }
     }
 }
@@ -145,12 +149,12 @@ struct Run<'m> {
 }
 
 impl<'m> Run<'m> {
-    fn snapshot(&self, t: f64, mode: &PistonMode, y: &[f64; N_STATES], g: &[f64; N_POWERS]) -> Snapshot {
+    fn snapshot(&self, t: f64, mode: &Mode, y: &[f64; N_STATES], g: &[f64; N_POWERS]) -> Snapshot {
         Snapshot { time_s: t, integrals: *g, stored: self.model.stored_energy(mode, y), tool: self.rec.tool_energy, held: self.rec.held_energy }
     }
 
     /// Output rows for every output time up to `t_limit` inside the last step.
-    fn sample(&mut self, integ: &dyn Integrator, t_limit: f64, mode: &PistonMode) -> Result<(), String> {
+    fn sample(&mut self, integ: &dyn Integrator, t_limit: f64, mode: &Mode) -> Result<(), String> {
         let Some(dt) = self.options.output_interval_s else { return Ok(()) };
         let Some(series) = self.series.as_mut() else { return Ok(()) };
         let mut buf = [0.0; N_STATES];
@@ -170,7 +174,9 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
     let model = Model::new(params)?;
     let started = Instant::now();
     let y0 = model.initial_state();
-    let initial_mode = if model.lift_force(&y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
+    let piston = if model.lift_force(&y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
+    let valve = if options.ideal_valve { ValveMode::IdealReturn } else { ValveMode::Dynamic };
+    let initial_mode = Mode { piston, valve };
     let mode = Cell::new(initial_mode);
     let settings = SolverSettings {
         method: options.method,
@@ -226,14 +232,14 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
                         return Ok(());
                     }
                 }
-                StepOutcome::Event(te) => {
+                StepOutcome::Event(te, index) => {
                     run.sample(integ, te, &m).map_err(|e| fail(integ, e))?;
                     integ.move_back_to(te).map_err(|e| fail(integ, e))?;
                     integ.state(&mut run.ys);
                     integ.quadratures(&mut run.g);
                     let mut y = unscale(&run.ys);
                     run.rec.on_sample(te, &y);
-                    let new_mode = handle_event(&model, &mut run, te, m, &mut y);
+                    let new_mode = handle_event(&model, &mut run, te, index, m, &mut y);
                     mode.set(new_mode);
                     let ys = scale(&y);
                     let mut dydt = [0.0; N_STATES];
@@ -302,11 +308,30 @@ fn absolute_tolerances(model: &Model, atol: f64) -> Vec<f64> {
     a
 }
 
-/// Applies the event of `mode` at `t` to the SI state `y`; returns the next mode.
-fn handle_event(model: &Model, run: &mut Run, t: f64, mode: PistonMode, y: &mut [f64; N_STATES]) -> PistonMode {
-    let mass = model.piston.mass;
+/// Applies event `index` of `mode` at `t` to the SI state `y`; returns the next mode.
+fn handle_event(model: &Model, run: &mut Run, t: f64, index: usize, mode: Mode, y: &mut [f64; N_STATES]) -> Mode {
+    if index == 1 {
+        // the ideal valve reaches the impact position
+        y[Y] = model.valve.stroke;
+        y[W] = 0.0;
+        return Mode { valve: ValveMode::IdealImpact, ..mode };
+    }
+    let valve = if mode.valve == ValveMode::Dynamic {
+        ValveMode::Dynamic
+    } else if matches!(mode.piston, PistonMode::Free) {
+        // ... and back to the return position at impact
+        y[Y] = 0.0;
+        y[W] = 0.0;
+        ValveMode::IdealReturn
+    } else {
+        mode.valve
+    };
+    Mode { piston: piston_event(model, run, t, mode, y), valve }
+}
+
+fn piston_event(model: &Model, run: &mut Run, t: f64, mode: Mode, y: &mut [f64; N_STATES]) -> PistonMode {
     let rest_or_lift = |y: &[f64; N_STATES]| if model.lift_force(y) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
-    match mode {
+    match mode.piston {
         PistonMode::Free => {
             let v_i = (-y[V]).max(0.0);
             let snap = run.snapshot(t, &mode, y, &run.g);
@@ -318,7 +343,6 @@ fn handle_event(model: &Model, run: &mut Run, t: f64, mode: PistonMode, y: &mut 
             } else {
                 let v_b = model.impact.rebound_coefficient * v_i;
                 run.rec.on_impact(t, v_i, v_b, snap);
-                let _ = mass;
                 PistonMode::Held { release_time: t + model.impact.hold_time, rebound_velocity: v_b }
             }
         }

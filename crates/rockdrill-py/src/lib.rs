@@ -6,7 +6,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rockdrill_core::metrics::{energy::Audit, BLOW_FIELDS};
-use rockdrill_core::model::{self, Model, PistonMode, N_STATES, POWER_NAMES};
+use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_NAMES};
 use rockdrill_core::simulate::{Options, Outcome};
 use rockdrill_core::solve::Method;
 use rockdrill_core::{Error, ParamError, Params, SPECS};
@@ -80,13 +80,14 @@ fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
-fn parse_mode(mode: &str, release_time: f64, rebound: f64) -> PyResult<PistonMode> {
-    match mode {
-        "free" => Ok(PistonMode::Free),
-        "held" => Ok(PistonMode::Held { release_time, rebound_velocity: rebound }),
-        "resting" => Ok(PistonMode::Resting),
-        _ => Err(PyValueError::new_err(format!("mode '{mode}': must be one of free, held, resting"))),
-    }
+fn parse_mode(mode: &str) -> PyResult<Mode> {
+    let piston = match mode {
+        "free" => PistonMode::Free,
+        "held" => PistonMode::Held { release_time: 0.0, rebound_velocity: 0.0 },
+        "resting" => PistonMode::Resting,
+        _ => return Err(PyValueError::new_err(format!("mode '{mode}': must be one of free, held, resting"))),
+    };
+    Ok(Mode { piston, valve: ValveMode::Dynamic })
 }
 
 fn state_array(state: Vec<f64>) -> PyResult<[f64; N_STATES]> {
@@ -99,7 +100,7 @@ fn state_array(state: Vec<f64>) -> PyResult<[f64; N_STATES]> {
 fn evaluate(values: Vec<f64>, state: Vec<f64>, mode: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
     let p = params_from(values)?;
     let y = state_array(state)?;
-    let mode = parse_mode(mode, 0.0, 0.0)?;
+    let mode = parse_mode(mode)?;
     guarded("evaluate", || {
         let m = Model::new(&p)?;
         let e = m.evaluate(&mode, &y);
@@ -209,6 +210,7 @@ fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
             "stop_at_steady" => o.stop_at_steady = v.extract()?,
             "steady_tolerance" => o.steady_tolerance = v.extract()?,
             "steady_min_blows" => o.steady_min_blows = v.extract()?,
+            "ideal_valve" => o.ideal_valve = v.extract()?,
             other => return Err(PyValueError::new_err(format!("unknown simulation option '{other}'"))),
         }
     }

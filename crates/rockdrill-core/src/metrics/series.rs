@@ -1,7 +1,7 @@
 //! Time-series columns: every state and the derived quantities worth plotting (flows, port
 //! areas, forces), computed from the model's own evaluation at each output time.
 
-use crate::model::{Model, PistonMode, N_STATES, STATE_NAMES, STATE_UNITS};
+use crate::model::{Mode, Model, PistonMode, N_STATES, STATE_NAMES, STATE_UNITS};
 
 const DERIVED: [(&str, &str); 24] = [
     ("port_area_p_front", "m^2"), ("port_area_front_tank", "m^2"), ("port_area_p_rear", "m^2"), ("port_area_rear_tank", "m^2"),
@@ -22,7 +22,7 @@ pub fn columns() -> Vec<(&'static str, &'static str)> {
 
 /// Mode as a number: 0 flying, 1 held against the shank, 2 resting on it.
 pub fn mode_code(mode: &PistonMode) -> f64 {
-    match mode {
+    match *mode {
         PistonMode::Free => 0.0,
         PistonMode::Held { .. } => 1.0,
         PistonMode::Resting => 2.0,
@@ -30,10 +30,10 @@ pub fn mode_code(mode: &PistonMode) -> f64 {
 }
 
 /// One row (same order as [`columns`]) for SI state `y`.
-pub fn row(model: &Model, mode: &PistonMode, y: &[f64; N_STATES]) -> Vec<f64> {
+pub fn row(model: &Model, mode: &Mode, y: &[f64; N_STATES]) -> Vec<f64> {
     let e = model.evaluate(mode, y);
     let mut r: Vec<f64> = y.to_vec();
-    if !matches!(mode, PistonMode::Free) {
+    if !matches!(mode.piston, PistonMode::Free) {
         r[crate::model::V] = 0.0;
     }
     let f = &e.piston;
@@ -43,7 +43,7 @@ pub fn row(model: &Model, mode: &PistonMode, y: &[f64; N_STATES]) -> Vec<f64> {
         e.signal_areas[0], e.signal_areas[1], e.signal_areas[2], e.signal_areas[3],
         e.relief_flow, e.return_flow, e.hp_pressure, e.lp_pressure,
         f.pressure, f.fit_shear + f.seal_friction + f.clamping_friction, f.stop, f.total,
-        e.valve.pilot, e.valve.total, e.powers[crate::model::P_INPUT], mode_code(mode),
+        e.valve.pilot, e.valve.total, e.powers[crate::model::P_INPUT], mode_code(&mode.piston),
     ]);
     r
 }

@@ -2,7 +2,7 @@
 //! closures and drives BDF or ESDIRK34 behind [`Integrator`].
 
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
-use crate::model::{unscale, Model, PistonMode, N_POWERS, N_STATES};
+use crate::model::{unscale, Mode, Model, N_EVENTS, N_POWERS, N_STATES};
 use diffsol::{
     NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
@@ -44,7 +44,7 @@ where
     fn step(&mut self) -> Result<StepOutcome, String> {
         match self.solver.step() {
             Ok(OdeSolverStopReason::InternalTimestep) => Ok(StepOutcome::Step),
-            Ok(OdeSolverStopReason::RootFound(t, _)) => Ok(StepOutcome::Event(t)),
+            Ok(OdeSolverStopReason::RootFound(t, index)) => Ok(StepOutcome::Event(t, index)),
             Ok(OdeSolverStopReason::TstopReached) => Ok(StepOutcome::Done),
             Err(e) => Err(e.to_string()),
         }
@@ -87,7 +87,7 @@ where
 /// right-hand side and event closures; the driver changes it at events.
 pub fn with_integrator<R>(
     model: &Model,
-    mode: &Cell<PistonMode>,
+    mode: &Cell<Mode>,
     y0: &[f64; N_STATES],
     t_end: f64,
     settings: &SolverSettings,
@@ -109,8 +109,8 @@ pub fn with_integrator<R>(
         )
         .init(move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init), N_STATES)
         .root(
-            |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| y[0] = model.event_function(&mode.get(), t, &unscale(x)),
-            1,
+            |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| y.copy_from_slice(&model.event_functions(&mode.get(), t, &unscale(x))),
+            N_EVENTS,
         )
         .out_implicit(
             |x: &[f64], _p: &[f64], _t: f64, y: &mut [f64]| model.powers_scaled(&mode.get(), x, y),

@@ -29,8 +29,8 @@ impl Method {
 pub enum StepOutcome {
     /// An accepted internal step to [`Integrator::t`].
     Step,
-    /// The event function crossed zero at this time (inside the last step).
-    Event(f64),
+    /// Event function `index` crossed zero at this time (inside the last step).
+    Event(f64, usize),
     /// The stop time was reached.
     Done,
 }

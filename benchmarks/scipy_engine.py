@@ -1,0 +1,119 @@
+"""The same equations (rockdrill.verification.numpy_model), the same coordinates, events and
+tolerances as the Rust core, integrated by scipy's solve_ivp: the baseline of engine.py."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from rockdrill import _core
+from rockdrill.verification import numpy_model as nm
+
+P_REF = 1e6
+SCALES = np.array([1e-3, 1.0, 1e-3, 1.0, 0, 0, 0, 0, 0, 0, 1e-6, 1e-3, 1e-6, 1e-3])
+PRESSURES = slice(nm.PS, nm.PT + 1)
+
+
+def to_si(ys):
+    y = ys * SCALES
+    y[PRESSURES] = np.exp(ys[PRESSURES]) * P_REF - nm.P_ATM
+    return y
+
+
+def to_solver(y):
+    ys = np.where(SCALES > 0, y / np.where(SCALES > 0, SCALES, 1.0), 0.0)
+    ys[PRESSURES] = np.log((y[PRESSURES] + nm.P_ATM) / P_REF)
+    return ys
+
+
+def tolerances(p, atol):
+    a = np.full(14, atol)
+    volume = atol * 1e6 / (p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"])
+    a[nm.VH] = a[nm.VL] = volume / 1e-6
+    return a
+
+
+def run(params, duration: float, method: str, rtol: float, atol: float, max_wall: float = 3600.0) -> dict:
+    """Integrates the hybrid system; returns impacts, timing and step counts."""
+    p = dict(params)
+    derived = _core.derived(params.vector())
+    e_rebound, hold = derived["rebound_coefficient"], derived["hold_time_s"]
+    y = np.array(derived["initial_state"], dtype=float)
+    mode = "free" if nm.lift_force(p, y) > nm.LIFT_THRESHOLD_N else "resting"
+    release, v_b = 0.0, 0.0
+    nfev = steps = 0
+    impacts = []  # (time, velocity, primary)
+    beyond = False
+    t = 0.0
+    ys = to_solver(y)
+    a = tolerances(p, atol)
+    started = time.perf_counter()
+
+    def rhs(_t, s):
+        dy, _ = nm.evaluate(p, to_si(s), "free" if mode == "free" else "resting")
+        out = dy * 0.0
+        si = to_si(s)
+        for i in range(14):
+            if SCALES[i] > 0:
+                out[i] = dy[i] / SCALES[i]
+            else:
+                out[i] = dy[i] / (si[i] + nm.P_ATM)
+        return out
+
+    while t < duration and time.perf_counter() - started < max_wall:
+        if mode == "free":
+            def ev(_t, s):
+                return (to_si(s)[nm.X] + 1e-9) * 1e3
+            ev.direction = -1
+        elif mode == "held":
+            def ev(_t, s):
+                return (release - _t) * 1e3
+            ev.direction = -1
+        else:
+            def ev(_t, s):
+                return (nm.lift_force(p, to_si(s)) - nm.LIFT_THRESHOLD_N) * 1e-3
+            ev.direction = 1
+        ev.terminal = True
+        sol = solve_ivp(rhs, (t, duration), ys, method=method, rtol=rtol, atol=a, events=[ev])
+        nfev += sol.nfev
+        steps += len(sol.t) - 1
+        x_max = float(np.max(sol.y[0])) * 1e-3
+        if x_max >= p["return_signal_position_m"]:
+            beyond = True
+        if sol.status != 1:
+            break
+        t = float(sol.t_events[0][0])
+        y = to_si(sol.y_events[0][0])
+        if mode == "free":
+            v_i = max(-y[nm.V], 0.0)
+            impacts.append((t, v_i, beyond, x_max))
+            beyond = False
+            y[nm.X] = y[nm.V] = 0.0
+            if v_i < p["min_bounce_velocity_m_s"]:
+                mode = "free" if nm.lift_force(p, y) > nm.LIFT_THRESHOLD_N else "resting"
+            else:
+                mode, release, v_b = "held", t + hold, e_rebound * v_i
+        elif mode == "held":
+            y[nm.X] = 0.0
+            y[nm.V] = v_b
+            mode = "free" if v_b > 0 else ("free" if nm.lift_force(p, y) > nm.LIFT_THRESHOLD_N else "resting")
+        else:
+            y[nm.X] = y[nm.V] = 0.0
+            mode = "free"
+        ys = to_solver(y)
+    wall = time.perf_counter() - started
+    return {"wall_s": wall, "end_time_s": t if t < duration else duration, "nfev": nfev, "steps": steps,
+            "impacts": impacts, "finished": t >= duration or sol.status == 0}
+
+
+def tail_metrics(times, velocities, n_last: int) -> dict:
+    """Mean impact velocity and frequency over the last `n_last` primary blow cycles."""
+    times, velocities = np.asarray(times), np.asarray(velocities)
+    if len(times) < 3:
+        return {"impact_velocity_m_s": math.nan, "frequency_Hz": math.nan, "blows": len(times)}
+    k = min(n_last, len(times) - 1)
+    intervals = np.diff(times)[-k:]
+    return {"impact_velocity_m_s": float(velocities[-k:].mean()), "frequency_Hz": float(1 / intervals.mean()), "blows": k}

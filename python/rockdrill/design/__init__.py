@@ -1,0 +1,1 @@
+"""The classical linear (constant-pressure) theory of hydraulic impactors."""

@@ -1,0 +1,260 @@
+"""An independent implementation of the model's right-hand side in NumPy/Python, written from
+the equations of physics-notes.md (and the README's model description), not from the Rust code.
+
+It serves two purposes: the tests compare it with the Rust core at random states (to 1e-9
+relative), and the benchmark integrates it with scipy's solve_ivp to measure the core against
+the standard Python route. State vector and units are those of `rockdrill._core.layout()`
+(SI, gauge pressures)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+P_ATM = 101_325.0
+G = 9.80665
+P_CAVITY = 1e4  # free air stops expanding isothermally below this absolute pressure
+MIN_AIR = 1e-5  # dissolved air always present
+EDGE_SMOOTHING = 5e-6  # valve edge opening smoothing (m)
+RELIEF_CORNER = 2e4  # relief valve corner width (Pa)
+CONTACT_RAMP_PRESSURE = 1e5  # accumulator contact stiffness ramp (Pa)
+LIFT_THRESHOLD_N = 1.0
+
+X, V, Y, W, PS, PF, PR, PC1, PC2, PT, VH, QH, VL, QL = range(14)
+
+
+def smax0(x, eps):
+    return 0.5 * (x + math.sqrt(x * x + eps * eps))
+
+
+def smin(a, b, eps):
+    return 0.5 * (a + b - math.sqrt((a - b) ** 2 + eps * eps))
+
+
+def step01(x, width):
+    if x <= 0:
+        return 0.0
+    if x >= width:
+        return 1.0
+    s = x / width
+    return s * s * (3.0 - 2.0 * s)
+
+
+def orifice(area, dp, p):
+    nu = p["oil_viscosity_Pa_s"] / p["oil_density_kg_m3"]
+    cd, rho = p["discharge_coefficient"], p["oil_density_kg_m3"]
+    p_cr = 0.5 * rho * (p["orifice_critical_reynolds"] * nu / cd) ** 2 * math.pi / (4.0 * (area + 1e-18))
+    p_tr = p_cr + p["orifice_min_transition_pressure_Pa"]
+    return cd * area * math.sqrt(2.0 / rho) * dp / (dp * dp + p_tr * p_tr) ** 0.25
+
+
+def hole(s, d):
+    r = d / 2
+    if s <= 0:
+        return 0.0
+    if s >= d:
+        return math.pi * r * r
+    return r * r * math.acos((r - s) / r) - (r - s) * math.sqrt(2 * r * s - s * s)
+
+
+class Annulus:
+    def __init__(self, d, length, h, ecc):
+        self.d, self.l, self.h, self.e = d, length, h, ecc
+
+    def leak(self, dp, u, mu):
+        g = math.pi * self.d * self.h ** 3 * (1 + 1.5 * self.e ** 2) / (12 * mu * self.l)
+        return g * dp + math.pi * self.d * self.h / 2 * u
+
+    def shear(self, dp, u, mu):
+        c = mu * math.pi * self.d * self.l / (self.h * math.sqrt(1 - self.e ** 2))
+        return math.pi * self.d * self.h / 2 * dp - c * u
+
+    def clamp(self, dp, tau):
+        return tau * self.l * self.d * math.sqrt(dp * dp + 1e8)
+
+
+def hunt_crossley(depth, rate, k, c):
+    if depth <= 0:
+        return 0.0, 0.0
+    return k * depth * (1 + c * rate), k * c * depth * rate * rate
+
+
+class Accumulator:
+    def __init__(self, p0, v0, kappa, min_frac, k_screen):
+        self.p0, self.v0, self.kappa = p0, v0, kappa
+        self.vmax = v0 * (1 - min_frac)
+        self.k = k_screen
+        self.dc = 2 * CONTACT_RAMP_PRESSURE / k_screen
+
+    def contact(self, d):
+        if d <= 0:
+            return 0.0
+        if d < self.dc:
+            return self.k * d * d / (2 * self.dc)
+        return self.k * (d - self.dc / 2)
+
+    def pressure(self, oil):
+        gas = self.p0 * (self.v0 / (self.v0 - oil)) ** self.kappa
+        return gas - self.contact(-oil) + self.contact(oil - self.vmax)
+
+    def engagement(self, oil):
+        return step01(-oil, self.dc) + step01(oil - self.vmax, self.dc)
+
+
+def bulk_capacity(p_gauge, p):
+    """p_abs / beta_e."""
+    p_abs = p_gauge + P_ATM
+    air = max(p["entrained_air_fraction"], MIN_AIR) * P_ATM
+    return air / (p_abs + P_CAVITY) + p_abs / p["oil_bulk_modulus_Pa"]
+
+
+def evaluate(p: dict, y, mode: str = "free"):
+    """dy/dt (SI) and the 14 power terms at SI state `y`; `p` maps canonical names to SI."""
+    mu = p["oil_viscosity_Pa_s"]
+    ecc = p["eccentricity"]
+    x, v = y[X], (y[V] if mode == "free" else 0.0)
+    ys, w = y[Y], y[W]
+    ps, pf, pr, pc1, pc2, pt = y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT]
+
+    d1, d2, d3, d4 = (p["front_collar_diameter_m"], p["front_rod_diameter_m"], p["rear_collar_diameter_m"], p["rear_rod_diameter_m"])
+    a_f = math.pi / 4 * (d1 ** 2 - d2 ** 2)
+    a_r = math.pi / 4 * (d3 ** 2 - d4 ** 2)
+    a_m = math.pi / 4 * (d1 ** 2 - d3 ** 2)
+
+    # valve edges
+    d6, d7 = p["spool_large_diameter_m"], p["spool_small_diameter_m"]
+    stroke_v, lap = p["spool_stroke_m"], p["spool_overlap_m"]
+    a_max = math.pi / 4 * p["valve_port_diameter_m"] ** 2
+
+    def edge(s):
+        return smin(math.pi * d6 * smax0(s, EDGE_SMOOTHING), a_max, a_max * 1e-3)
+
+    half = (stroke_v - lap) / 2
+    a_ret = edge(half - ys)
+    a_imp = edge(ys - (stroke_v - half))
+    q_pf, q_ft = orifice(a_ret, ps - pf, p), orifice(a_imp, pf - pt, p)
+    q_pr, q_rt = orifice(a_imp, ps - pr, p), orifice(a_ret, pr - pt, p)
+
+    # signal holes
+    d0, o_s = p["signal_hole_diameter_m"], p["signal_overlap_m"]
+    s_r = x - p["return_signal_position_m"]
+    s_s = p["stroke_signal_position_m"] - x
+    a_rp, a_rd = hole(s_r, d0), hole(-s_r - o_s, d0)
+    a_sp, a_sd = hole(s_s, d0), hole(-s_s - o_s, d0)
+    q_rp, q_rd = orifice(a_rp, pf - pc1, p), orifice(a_rd, pc1 - pt, p)
+    q_sp, q_sd = orifice(a_sp, pr - pc2, p), orifice(a_sd, pc2 - pt, p)
+    pilot_leak = Annulus(d6, p["cushion_land_length_m"], p["spool_clearance_m"], ecc)
+    q_l1, q_l2 = pilot_leak.leak(pc1 - pt, 0.0, mu), pilot_leak.leak(pc2 - pt, 0.0, mu)
+
+    # pump, relief, return line
+    q_pump = p["pump_flow_m3_s"]
+    q_rv = q_pump / p["relief_override_Pa"] * smax0(ps - p["relief_pressure_Pa"], RELIEF_CORNER)
+    a_ret_line = q_pump / (p["discharge_coefficient"] * math.sqrt(2 * p["return_line_drop_Pa"] / p["oil_density_kg_m3"]))
+    q_ret = orifice(a_ret_line, pt - p["return_back_pressure_Pa"], p)
+
+    # piston fits, front to rear: (annulus, forward-end pressure, rear-end pressure)
+    fits = [
+        (Annulus(d2, p["front_rod_fit_length_m"], p["front_rod_clearance_m"], ecc), 0.0, pf),
+        (Annulus(d1, p["front_collar_length_m"], p["front_collar_clearance_m"], ecc), pf, pt),
+        (Annulus(d3, p["rear_collar_length_m"], p["rear_collar_clearance_m"], ecc), pt, pr),
+        (Annulus(d4, p["rear_rod_fit_length_m"], p["rear_rod_clearance_m"], ecc), pr, 0.0),
+    ]
+    q_fit = [a.leak(hi - lo, v, mu) for a, hi, lo in fits]
+    shear = sum(a.shear(hi - lo, v, mu) for a, hi, lo in fits)
+    fit_loss = sum((hi - lo) * a.leak(hi - lo, v, mu) - a.shear(hi - lo, v, mu) * v for a, hi, lo in fits)
+    sgn_v = math.tanh(v / p["friction_smoothing_velocity_m_s"])
+    clamp = p["friction_coefficient"] * sum(a.clamp(hi - lo, p["piston_clamping_coefficient"]) for a, hi, lo in fits)
+    f_clamp = -clamp * sgn_v
+
+    def contact_pressure(pres):
+        return p["seal_preload_pressure_Pa"] + p["seal_pressure_coefficient"] * smax0(pres, 1e3)
+
+    seal_c = p["friction_coefficient"] * math.pi * p["seal_width_m"] * (d2 * contact_pressure(pf) + d4 * contact_pressure(pr))
+    stribeck = 1 + (p["seal_breakaway_ratio"] - 1) * math.exp(-((v / p["stribeck_velocity_m_s"]) ** 2))
+    f_seal = -seal_c * stribeck * sgn_v
+    f_stop_mag, stop_loss = hunt_crossley(x - p["max_stroke_m"], v, p["rear_stop_stiffness_N_m"], p["rear_stop_damping_s_m"])
+    f_grav = -p["piston_mass_kg"] * G * math.sin(math.radians(p["inclination_deg"]))
+    f_press = pf * a_f - pr * a_r - pt * a_m
+    f_piston = f_press + shear + f_seal + f_clamp - f_stop_mag + f_grav
+
+    # spool
+    a_v = math.pi / 4 * (d6 ** 2 - d7 ** 2)
+    land = Annulus(d6, 2 * p["spool_land_length_m"], p["spool_clearance_m"], ecc)
+    sgn_w = math.tanh(w / p["friction_smoothing_velocity_m_s"])
+    v_clamp = p["friction_coefficient"] * land.clamp(ps - pt, p["valve_clamping_coefficient"])
+    f_v_fric = land.shear(0.0, w, mu) - v_clamp * sgn_w
+    c_cush = a_v ** 2 * 12 * mu * p["cushion_land_length_m"] / (math.pi * d6 * p["cushion_clearance_m"] ** 3)
+    l_c = p["cushion_length_m"]
+    toward_top = (sgn_w + 1) / 2
+    engage = step01(l_c - ys, l_c) * (1 - toward_top) + step01(ys - (stroke_v - l_c), l_c) * toward_top
+    f_cush = -c_cush * engage * w
+    k_s, c_s = p["spool_stop_stiffness_N_m"], p["spool_stop_damping_s_m"]
+    f_lo, loss_lo = hunt_crossley(-ys, -w, k_s, c_s)
+    f_hi, loss_hi = hunt_crossley(ys - stroke_v, w, k_s, c_s)
+    f_spool = a_v * (pc1 - pc2) + f_v_fric + f_cush + f_lo - f_hi
+
+    # accumulators and their lines
+    k_screen = p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"]
+    kappa, minf = p["gas_polytropic_exponent"], p["acc_min_gas_fraction"]
+    hp = Accumulator(p["hp_precharge_Pa"], p["hp_volume_m3"], kappa, minf, k_screen)
+    lp = Accumulator(p["lp_precharge_Pa"], p["lp_volume_m3"], kappa, minf, k_screen)
+    dl, ll = p["acc_line_diameter_m"], p["acc_line_length_m"]
+    a_line = math.pi / 4 * dl ** 2
+    inertance = p["oil_density_kg_m3"] * ll / a_line
+    k_turb = (p["acc_line_friction_factor"] * ll / dl + p["acc_line_minor_loss"]) * p["oil_density_kg_m3"] / (2 * a_line ** 2)
+    r_lam = 128 * mu * ll / (math.pi * dl ** 4)
+    c_contact = 2 * math.sqrt(k_screen * inertance)
+    qh, ql = y[QH], y[QL]
+    loss_h = k_turb * qh * abs(qh) + r_lam * qh + c_contact * hp.engagement(y[VH]) * qh
+    loss_l = k_turb * ql * abs(ql) + r_lam * ql + c_contact * lp.engagement(y[VL]) * ql
+
+    # node balances: (pressure, net inflow, volume)
+    vol_c0 = p["pilot_dead_volume_m3"]
+    nodes = [
+        (ps, q_pump - q_rv - qh - q_pf - q_pr, p["supply_volume_m3"]),
+        (pf, q_pf - q_ft - q_rp + q_fit[0] - q_fit[1] - a_f * v, p["front_dead_volume_m3"] + a_f * x),
+        (pr, q_pr - q_rt - q_sp + q_fit[2] - q_fit[3] + a_r * v, p["rear_dead_volume_m3"] + a_r * (p["max_stroke_m"] - x)),
+        (pc1, q_rp - q_rd - q_l1 - a_v * w, vol_c0 + a_v * ys),
+        (pc2, q_sp - q_sd - q_l2 + a_v * w, vol_c0 + a_v * (stroke_v - ys)),
+        (pt, q_ft + q_rt + q_rd + q_sd + q_l1 + q_l2 + q_fit[1] - q_fit[2] - ql - q_ret + a_m * v, p["return_volume_m3"] - a_m * x),
+    ]
+    dydt = np.zeros(14)
+    if mode == "free":
+        dydt[X] = v
+        dydt[V] = f_piston / p["piston_mass_kg"]
+    dydt[Y] = w
+    dydt[W] = f_spool / p["spool_mass_kg"]
+    for k, (pres, net, vol) in enumerate(nodes):
+        dydt[PS + k] = net * (pres + P_ATM) / (vol * bulk_capacity(pres, p))
+    dydt[VH], dydt[VL] = qh, ql
+    dydt[QH] = (ps - hp.pressure(y[VH]) - loss_h) / inertance
+    dydt[QL] = (pt - lp.pressure(y[VL]) - loss_l) / inertance
+
+    powers = np.array([
+        ps * q_pump,
+        ps * q_rv,
+        (ps - pf) * q_pf + (pf - pt) * q_ft + (ps - pr) * q_pr + (pr - pt) * q_rt,
+        (pf - pc1) * q_rp + (pc1 - pt) * q_rd + (pr - pc2) * q_sp + (pc2 - pt) * q_sd,
+        fit_loss,
+        -f_seal * v,
+        -f_clamp * v,
+        stop_loss,
+        -f_v_fric * w,
+        -f_cush * w + loss_lo + loss_hi,
+        (pc1 - pt) * q_l1 + (pc2 - pt) * q_l2,
+        loss_h * qh + loss_l * ql,
+        pt * q_ret,
+        sum(pres * net for pres, net, _ in nodes),
+    ])
+    return dydt, powers
+
+
+def lift_force(p: dict, y) -> float:
+    """Net rearward pressure and gravity force on a piston at rest (N)."""
+    d1, d2, d3, d4 = (p["front_collar_diameter_m"], p["front_rod_diameter_m"], p["rear_collar_diameter_m"], p["rear_rod_diameter_m"])
+    a_f = math.pi / 4 * (d1 ** 2 - d2 ** 2)
+    a_r = math.pi / 4 * (d3 ** 2 - d4 ** 2)
+    a_m = math.pi / 4 * (d1 ** 2 - d3 ** 2)
+    grav = -p["piston_mass_kg"] * G * math.sin(math.radians(p["inclination_deg"]))
+    return y[PF] * a_f - y[PR] * a_r - y[PT] * a_m + grav

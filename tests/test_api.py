@@ -1,0 +1,78 @@
+"""The Python API: results as tables, plots, failures reported as errors."""
+
+import pickle
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import pytest
+
+import rockdrill as rd
+from rockdrill import plots
+
+
+def test_result_tables_carry_units(reference_run):
+    b = reference_run.blows
+    assert b.attrs["units"]["impact_velocity"] == "m/s"
+    assert len(b) > 100 and b["steady"].sum() == reference_run.metrics()["steady_blows"]
+    s = reference_run.series
+    assert s.attrs["units"]["front_pressure"] == "Pa"
+    assert s["time"].iloc[-1] == pytest.approx(3.0, abs=2e-4)
+    audit = reference_run.audit.table()
+    assert {"hydraulic_input", "delivered_to_tool", "piston_fits", "residual"} <= set(audit["term"])
+
+
+@pytest.mark.parametrize("draw", [
+    lambda r, ax: plots.plot_displacement(r, "piston", ax),
+    lambda r, ax: plots.plot_velocity(r, "piston", ax),
+    lambda r, ax: plots.plot_displacement(r, "valve", ax),
+    lambda r, ax: plots.plot_velocity(r, "valve", ax),
+    lambda r, ax: plots.plot_pressures(r, ax),
+    lambda r, ax: plots.plot_accumulator_flow(r, ax),
+])
+def test_plots_return_axes_with_data(reference_run, draw):
+    import matplotlib.pyplot as plt
+
+    ax = draw(reference_run, None)
+    assert isinstance(ax, matplotlib.axes.Axes) and ax.lines
+    n = len(ax.lines)
+    draw(reference_run, ax)  # overlay on the same axes
+    assert len(ax.lines) > n
+    plt.close("all")
+
+
+def test_no_series_means_a_clear_error_when_plotting(reference):
+    r = rd.simulate(reference, duration=0.2, output_interval=None)
+    assert r.series is None
+    with pytest.raises(ValueError, match="output_interval"):
+        plots.plot_pressures(r)
+
+
+def test_step_limit_raises_simulation_error_with_time_and_state(reference):
+    with pytest.raises(rd.SimulationError) as e:
+        rd.simulate(reference, max_steps=200)
+    assert 0 < e.value.time_s < 3.0
+    assert set(e.value.state) >= {"piston_position", "front_pressure"}
+    assert "step" in str(e.value).lower()
+
+
+def test_wall_time_limit_raises_simulation_error(reference):
+    with pytest.raises(rd.SimulationError, match="wall-time limit"):
+        rd.simulate(reference, duration=60.0, max_wall_time=0.05, output_interval=None)
+
+
+@pytest.mark.parametrize("kw, name", [
+    (dict(duration=0), "duration"), (dict(duration="3"), "duration"), (dict(rtol=1.0), "rtol"),
+    (dict(output_interval=-1e-4), "output_interval"), (dict(method="rk4"), "method"), (dict(valve="magic"), "valve"),
+    (dict(max_steps=0), "max_steps"),
+])
+def test_bad_options_raise_parameter_error(reference, kw, name):
+    with pytest.raises(rd.ParameterError) as e:
+        rd.simulate(reference, **kw)
+    assert e.value.name == name
+
+
+def test_parameter_sets_pickle_for_workers(reference):
+    again = pickle.loads(pickle.dumps(reference))
+    assert again.vector() == reference.vector()

@@ -1,0 +1,103 @@
+"""The command line as a user meets it: metrics table, the JSON contract, files, bad input."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from rockdrill.params import specs
+from rockdrill.result import METRIC_KEYS
+
+RD = [sys.executable, "-m", "rockdrill.cli"]
+
+
+def run(*args, check_code=0):
+    p = subprocess.run(RD + list(args), capture_output=True, text=True, timeout=300)
+    assert p.returncode == check_code, (p.returncode, p.stdout, p.stderr)
+    return p
+
+
+def test_simulate_prints_a_metrics_table():
+    out = run("simulate", "--duration", "0.5").stdout
+    for label in ("impact velocity", "frequency", "impact power", "total stroke", "energy balance error"):
+        assert label in out
+
+
+def test_json_contract():
+    m = json.loads(run("simulate", "--json", "--duration", "1").stdout)
+    for k in METRIC_KEYS:
+        assert k in m, k
+        assert isinstance(m[k], (int, float)) and math.isfinite(m[k]), k
+    assert isinstance(m["steady_blows"], int) and m["steady_blows"] > 0
+    assert 0 < m["efficiency"] < 1 and 0 <= m["energy_balance_error"] < 5e-3
+    assert m["impact_power_kW"] == pytest.approx(m["impact_energy_J"] * m["frequency_Hz"] / 1e3, rel=1e-9)
+
+
+def test_set_with_aliases_and_units_changes_the_run():
+    base = json.loads(run("simulate", "--json", "--duration", "1").stdout)
+    more = json.loads(run("simulate", "--json", "--duration", "1", "--set", "S_R=30.5", "--set", "P_H=7 MPa").stdout)
+    assert more["parameter_set"] == "reference+S_R=30.5, P_H=7 MPa"
+    assert more["stroke_mm"] > base["stroke_mm"], "a larger return-signal advance lengthens the stroke"
+    same = json.loads(run("simulate", "--json", "--duration", "1", "--set", "return_signal_position_m=28.5 mm").stdout)
+    assert same["impact_velocity_m_s"] == pytest.approx(base["impact_velocity_m_s"], rel=1e-12)
+
+
+def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
+    run("simulate", "--duration", "0.3", "--out", str(tmp_path / "run"))
+    d = tmp_path / "run"
+    blows = pd.read_csv(d / "blows.csv")
+    assert "impact_velocity [m/s]" in blows.columns and "stroke [m]" in blows.columns
+    series = pd.read_parquet(d / "series.parquet")
+    assert "front_pressure [Pa]" in series.columns and "time [s]" in series.columns
+    assert (series["time [s]"].diff().dropna() > 0).all()
+    for png in ("piston_displacement", "piston_velocity", "valve_displacement", "valve_velocity", "chamber_pressures", "accumulator_flow", "overview"):
+        assert (d / f"{png}.png").stat().st_size > 5000
+    assert json.loads((d / "metrics.json").read_text())["blows"] > 3
+
+
+def test_params_lists_every_parameter_with_provenance():
+    out = run("params").stdout
+    assert "return_signal_position_m" in out and "(S_R)" in out and "paper" in out and "assumed" in out
+    rows = json.loads(run("params", "--json").stdout)
+    assert {"name", "symbol", "unit", "value", "provenance", "note"} <= set(rows[0])
+    assert len(rows) == len({r["name"] for r in rows}) == len(specs())
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["simulate", "--set", "S_Q=3"], "S_Q"),
+        (["simulate", "--set", "S_R=28 kg"], "return_signal_position_m"),
+        (["simulate", "--set", "S_R"], "NAME=VALUE"),
+        (["simulate", "--set", "S_R=nan"], "finite"),
+        (["simulate", "--set", "S_R=60"], "inside the stroke"),
+        (["simulate", "--set", "d1=70"], "front chamber"),
+        (["simulate", "--duration", "-1"], "duration"),
+        (["simulate", "--duration", "nan"], "duration"),
+        (["simulate", "--method", "euler"], "method"),
+        (["simulate", "--rtol", "0"], "rtol"),
+        (["simulate", "no-such-drill"], "neither a built-in set"),
+        (["simulate", "missing.toml"], "does not exist"),
+        (["params", "missing.toml"], "does not exist"),
+    ],
+)
+def test_bad_input_exits_2_with_one_clear_line(args, fragment):
+    p = run(*args, check_code=2)
+    assert fragment in p.stderr
+    assert "Traceback" not in p.stderr and "panicked" not in p.stderr
+    assert p.stderr.strip().count("\n") == 0, p.stderr
+
+
+def test_unknown_option_is_a_usage_error():
+    p = run("simulate", "--frobnicate", check_code=2)
+    assert "frobnicate" in p.stderr
+
+
+def test_unwritable_out_dir_is_bad_input(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    p = run("simulate", "--duration", "0.2", "--out", str(f / "sub"), check_code=2)
+    assert "--out" in p.stderr

@@ -1,0 +1,123 @@
+"""Parameter sets: the shipped reference, units, aliases, provenance and every kind of bad input."""
+
+import math
+import textwrap
+
+import pytest
+
+import rockdrill as rd
+from rockdrill.errors import ParameterError
+from rockdrill.params import PROVENANCE, specs
+
+PAPER_TABLE = {  # symbol -> value in its display unit (shared/paper/brief.md)
+    "Q": 140, "P_H": 6, "V_H": 208, "P_L": 1.5, "V_L": 208, "m_p": 11.5, "m_v": 0.5, "d0": 3,
+    "d1": 83, "d2": 78, "d3": 81, "d4": 75, "l1": 47.5, "l2": 27, "l3": 81, "l4": 43,
+    "h1": 0.01, "h2": 0.01, "h3": 0.01, "h4": 0.01, "d6": 37, "d7": 35, "l5": 6.1, "l6": 8, "l7": 5,
+    "h5": 0.05, "d": 10, "l": 100, "C_d": 0.6, "rho": 850, "mu": 3.893e-2, "tau1": 0.209,
+    "tau2": 0.261, "epsilon": 0.9, "K": 700, "f": 0.05, "Lambda": 0.1,
+}
+
+
+def test_reference_carries_every_paper_table_value(reference):
+    t = reference.table().set_index("symbol")
+    for sym, val in PAPER_TABLE.items():
+        assert t.loc[sym, "value"] == pytest.approx(val, rel=1e-9), sym
+        assert t.loc[sym, "provenance"] == "paper", sym
+
+
+def test_every_value_has_provenance_and_assumptions_a_reason(reference):
+    t = reference.table()
+    assert len(t) == len(specs())
+    assert set(t["provenance"]) <= set(PROVENANCE)
+    for _, row in t.iterrows():
+        if row["provenance"] != "paper":
+            assert len(row["note"]) > 20, f"{row['name']} needs a reason and source"
+
+
+def test_paper_design_positions(reference):
+    assert reference["S_R"] == pytest.approx(0.0285)
+    assert reference["S_max"] == pytest.approx(0.057)
+    assert reference["stroke_signal_position_m"] == pytest.approx(0.008)
+
+
+def test_replace_by_symbol_and_name_with_units(reference):
+    p = reference.replace(S_R=30.5, P_H="7 MPa", relief_pressure_Pa="18e6", Q="120 L/min")
+    assert p["return_signal_position_m"] == pytest.approx(0.0305)
+    assert p["hp_precharge_Pa"] == pytest.approx(7e6)
+    assert p["relief_pressure_Pa"] == pytest.approx(18e6)
+    assert p["pump_flow_m3_s"] == pytest.approx(0.002)
+    assert p.entries["return_signal_position_m"].provenance == "user"
+    assert reference["S_R"] == pytest.approx(0.0285), "replace must not change the original"
+    assert p.replace(S_max="6 cm")["max_stroke_m"] == pytest.approx(0.06)
+
+
+def test_percent_for_dimensionless():
+    p = rd.load_params().replace(entrained_air_fraction="0.5 %")
+    assert p["entrained_air_fraction"] == pytest.approx(0.005)
+
+
+@pytest.mark.parametrize(
+    "change, name, fragment",
+    [
+        ({"S_Rr": 28}, "S_Rr", "unknown parameter; did you mean S_R"),
+        ({"S_R": "28.5 kg"}, "return_signal_position_m", "not a length"),
+        ({"P_H": "6 blorps"}, "hp_precharge_Pa", "unknown unit"),
+        ({"S_R": "nan"}, "return_signal_position_m", "finite"),
+        ({"S_R": float("inf")}, "return_signal_position_m", "finite"),
+        ({"m_p": -1}, "piston_mass_kg", "must be in (0, 1000] kg"),
+        ({"S_R": "56 mm"}, "return_signal_position_m", "inside the stroke"),
+        ({"d2": "90 mm"}, "front_collar_diameter_m", "front chamber has an area"),
+        ({"stroke_signal_position_m": "27 mm"}, "stroke_signal_position_m", "below return_signal_position_m"),
+        ({"spool_overlap_m": "7 mm"}, "spool_overlap_m", "spool_stroke_m"),
+        ({"epsilon": "abc"}, "eccentricity", "must be a number"),
+        ({"epsilon": True}, "eccentricity", "must be a number"),
+    ],
+)
+def test_bad_values_name_parameter_value_and_rule(reference, change, name, fragment):
+    with pytest.raises(ParameterError) as e:
+        reference.replace(change)
+    assert e.value.name == name
+    assert fragment in str(e.value)
+
+
+def _write(tmp_path, body):
+    f = tmp_path / "drill.toml"
+    f.write_text(textwrap.dedent(body))
+    return f
+
+
+def test_file_missing_key_unknown_key_and_bad_toml(tmp_path, reference):
+    text = (rd.params.resources.files("rockdrill.data") / "reference.toml").read_text()
+    missing = text.replace("[parameters.piston_mass_kg]", "[ignored]", 1)
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, missing))
+    assert "ignored" in str(e.value) or "piston_mass_kg" in str(e.value)
+    no_mass = "\n".join(l for l in text.splitlines())  # noqa: E741
+    start = no_mass.index("[parameters.piston_mass_kg]")
+    end = no_mass.index("[parameters.front_collar_diameter_m]")
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, no_mass[:start] + no_mass[end:]))
+    assert e.value.name == "piston_mass_kg" and "missing" in e.value.rule
+    unknown = text + '\n[parameters.piston_colour]\nvalue = 1\nprovenance = "assumed"\n'
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, unknown))
+    assert e.value.name == "piston_colour" and "unknown parameter" in e.value.rule
+    typo = text.replace('provenance = "paper"\nnote = "rho"', 'provenence = "paper"', 1)
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, typo))
+    assert "provenence" in str(e.value)
+    with pytest.raises(ParameterError, match="not valid TOML"):
+        rd.load_params(_write(tmp_path, "name = [unclosed"))
+    with pytest.raises(ParameterError, match="does not exist"):
+        rd.load_params(tmp_path / "nope.toml")
+    with pytest.raises(ParameterError, match="neither a built-in set"):
+        rd.load_params("no-such-drill")
+
+
+def test_roundtrip_of_si_numbers(reference, tmp_path):
+    lines = ['name = "si"']
+    for n, e in reference.entries.items():
+        lines += [f"[parameters.{n}]", f"value = {e.value!r}", 'provenance = "user"']
+    p = rd.load_params(_write(tmp_path, "\n".join(lines)))
+    assert p.vector() == reference.vector()
+    assert all(math.isfinite(v) for v in p.vector())

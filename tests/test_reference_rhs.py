@@ -1,0 +1,45 @@
+"""The Rust right-hand side against the independent NumPy one, at random states covering every
+regime (stops, cushions, cavitation, accumulator contacts, signal holes half open)."""
+
+import numpy as np
+import pytest
+
+from rockdrill import _core
+from rockdrill.verification import numpy_model
+
+MM, MPA, ML = 1e-3, 1e6, 1e-6
+
+
+def random_states(n, seed):
+    rng = np.random.default_rng(seed)
+    lo = np.array([-1 * MM, -9, -0.2 * MM, -5, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, 0, -6e-3, 0, -6e-3])
+    hi = np.array([58 * MM, 9, 6.2 * MM, 5, 30 * MPA, 30 * MPA, 30 * MPA, 30 * MPA, 30 * MPA, 10 * MPA, 190 * ML, 6e-3, 190 * ML, 6e-3])
+    ys = lo + (hi - lo) * rng.random((n, 14))
+    # a third of the accumulator volumes on or near the screen (contact ramp ~3e-10 m^3),
+    # a sixth at full stretch (187.2 mL)
+    for col in (10, 12):
+        k = rng.random(n)
+        ys[k < 1 / 3, col] = rng.uniform(-1.5e-9, 1e-10, (k < 1 / 3).sum())
+        full = k > 5 / 6
+        ys[full, col] = 187.2 * ML + rng.uniform(-1e-10, 1.5e-9, full.sum())
+    return ys
+
+
+@pytest.mark.parametrize("mode", ["free", "resting"])
+def test_rhs_and_powers_agree_to_1e9(reference, mode):
+    values = reference.vector()
+    p = dict(reference)
+    for y in random_states(300, seed=7 if mode == "free" else 11):
+        dy_rust, pw_rust = map(np.array, _core.evaluate(values, list(y), mode))
+        dy_np, pw_np = numpy_model.evaluate(p, y, mode)
+        np.testing.assert_allclose(dy_rust, dy_np, rtol=1e-9, atol=1e-300)
+        np.testing.assert_allclose(pw_rust, pw_np, rtol=1e-9, atol=1e-9 * np.abs(pw_np).max())
+
+
+def test_states_cover_the_regimes(reference):
+    # the random states really do reach stops, cushions and contacts
+    ys = random_states(300, 7)
+    assert (ys[:, 0] > reference["max_stroke_m"]).any()
+    assert (ys[:, 2] < 0).any() and (ys[:, 2] > reference["spool_stroke_m"]).any()
+    assert (ys[:, 10] < 0).any() and (ys[:, 12] > 187.2 * ML).any()
+    assert ((ys[:, 0] > reference["return_signal_position_m"]) & (ys[:, 0] < reference["return_signal_position_m"] + reference["signal_hole_diameter_m"])).any()
