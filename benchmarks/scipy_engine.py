@@ -52,15 +52,13 @@ def run(params, duration: float, method: str, rtol: float, atol: float, max_wall
     a = tolerances(p, atol)
     started = time.perf_counter()
 
+    scaled = SCALES > 0
+
     def rhs(_t, s):
-        dy, _ = nm.evaluate(p, to_si(s), "free" if mode == "free" else "resting")
-        out = dy * 0.0
-        si = to_si(s)
-        for i in range(14):
-            if SCALES[i] > 0:
-                out[i] = dy[i] / SCALES[i]
-            else:
-                out[i] = dy[i] / (si[i] + nm.P_ATM)
+        dy, _, dlnp = nm.evaluate_with_log_rates(p, to_si(s), "free" if mode == "free" else "resting")
+        out = np.empty(14)
+        out[scaled] = dy[scaled] / SCALES[scaled]
+        out[PRESSURES] = dlnp
         return out
 
     while t < duration and time.perf_counter() - started < max_wall:

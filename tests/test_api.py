@@ -76,3 +76,18 @@ def test_bad_options_raise_parameter_error(reference, kw, name):
 def test_parameter_sets_pickle_for_workers(reference):
     again = pickle.loads(pickle.dumps(reference))
     assert again.vector() == reference.vector()
+
+
+def test_progress_is_reported_and_can_stop_a_run(reference):
+    seen = []
+    rd.simulate(reference, duration=1.0, output_interval=None, progress=seen.append)
+    assert seen and all(0 < t <= 1.0 for t in seen) and seen == sorted(seen)
+
+    class Stop(Exception):
+        pass
+
+    def stop(t):
+        raise Stop
+
+    with pytest.raises(Stop):
+        rd.simulate(reference, duration=1.0, output_interval=None, progress=stop)

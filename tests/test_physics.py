@@ -76,7 +76,7 @@ def test_rebound_follows_wave_theory(reference_run, reference):
 
 def test_late_valve_reset_gives_secondary_impacts(reference, reference_run):
     assert (reference_run.impacts.primary).all()
-    late = rd.simulate(reference.replace(stroke_signal_position_m="1 mm"), output_interval=None)
+    late = rd.simulate(reference.replace(stroke_signal_position_m="0.5 mm"), output_interval=None)
     imp = late.impacts
     assert (~imp.primary).sum() > 10
     assert (imp[~imp.primary].velocity < imp[imp.primary].velocity.min()).all()

@@ -42,6 +42,18 @@ def _table(rows: list[tuple[str, str, str]]) -> str:
     return "\n".join(f"  {a:<{w0}}  {b:>{w1}}  {c}" for a, b, c in rows)
 
 
+def _progress(duration: float):
+    """A one-line progress display on a terminal, for runs long enough to need one."""
+    if duration < 5.0 or not sys.stderr.isatty():
+        return None
+
+    def show(t: float) -> None:
+        sys.stderr.write(f"\rsimulating: {t:7.2f} / {duration:g} s")
+        sys.stderr.flush()
+
+    return show
+
+
 _PEOPLE = [
     ("impact velocity", "impact_velocity_m_s", "m/s", "{:.3f}"),
     ("impact energy", "impact_energy_J", "J", "{:.1f}"),
@@ -97,11 +109,14 @@ def simulate(
         changes = parse_sets(set_)
         if changes:
             p = p.replace(changes)
-        r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol)
+        r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
+                progress=_progress(duration))
     except ParameterError as e:
         _fail(e, BAD_INPUT)
     except SimulationError as e:
         _fail(e, FAILED)
+    if sys.stderr.isatty() and duration >= 5.0:
+        sys.stderr.write("\r" + " " * 40 + "\r")
     m = r.metrics()
     if json_out:
         typer.echo(json.dumps(m))
@@ -139,10 +154,9 @@ def params(
         typer.echo(p.markdown())
         return
     typer.echo(f"{p.name}: {p.title}")
-    for group_rows in [df]:
-        for _, r in group_rows.iterrows():
-            sym = f"({r['symbol']})" if r["symbol"] else ""
-            typer.echo(f"  {r['name']:<38} {sym:<10} {r['value']:>12.6g} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
+    for _, r in df.iterrows():
+        sym = f"({r['symbol']})" if r["symbol"] else ""
+        typer.echo(f"  {r['name']:<38} {sym:<10} {r['value']:>12.6g} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
 
 
 def main() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Callable
 
 from . import _core
 from .errors import ParameterError, SimulationError
@@ -36,6 +37,7 @@ def simulate(
     stop_at_steady: bool = False,
     max_steps: int = 5_000_000,
     max_wall_time: float = 600.0,
+    progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Simulates the drill for `duration` seconds (3 s like the paper).
 
@@ -44,8 +46,10 @@ def simulate(
     dynamics by the constant-pressure theory's valve (it jumps to the impact position at the
     return signal and back at impact). `rtol`/`atol` default to the
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
-    `stop_at_steady` ends the run once the blows have stopped changing. A failed or too long
-    integration raises SimulationError; bad parameters or options raise ParameterError."""
+    `stop_at_steady` ends the run once the blows have stopped changing. `progress(t)` is called
+    every few thousand steps with the simulated time reached; Ctrl-C stops a run there. A failed
+    or too long integration raises SimulationError; bad parameters or options raise
+    ParameterError."""
     ps = params if isinstance(params, ParameterSet) else load(params)
     if method not in METHODS:
         raise ParameterError("method", method, f"must be one of {', '.join(METHODS)}")
@@ -64,7 +68,7 @@ def simulate(
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
     }
     try:
-        raw = _core.simulate(ps.vector(), options)
+        raw = _core.simulate(ps.vector(), options, progress)
     except _core.CoreParameterError as e:
         _, name, value, rule = e.args
         raise ParameterError(name, value, rule) from None

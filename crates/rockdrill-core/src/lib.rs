@@ -18,4 +18,4 @@ pub mod solve;
 pub use error::{Error, ParamError, SimulationError};
 pub use model::{Mode, Model, PistonMode, ValveMode};
 pub use params::{Params, ParamSpec, SPECS};
-pub use simulate::{simulate, Options, Outcome};
+pub use simulate::{simulate, simulate_with_progress, Options, Outcome};

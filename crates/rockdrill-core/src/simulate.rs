@@ -170,6 +170,15 @@ impl<'m> Run<'m> {
 
 /// Simulates the drill described by `params`.
 pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
+    simulate_with_progress(params, options, &mut |_| true)
+}
+
+/// Steps between calls of the progress callback.
+const PROGRESS_EVERY: usize = 4096;
+
+/// As [`simulate`], calling `progress(t)` every few thousand steps with the simulated time
+/// reached; returning false stops the run with a SimulationError ("interrupted").
+pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut dyn FnMut(f64) -> bool) -> Result<Outcome, Error> {
     options.check()?;
     let model = Model::new(params)?;
     let started = Instant::now();
@@ -204,10 +213,14 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
             SimulationError { time_s: integ.t(), state: unscale(&ys).to_vec(), reason }
         };
         let mut n = 0usize;
+        let mut blows_checked = 0usize;
         loop {
             n += 1;
             if n % 256 == 0 && started.elapsed().as_secs_f64() > options.max_wall_time_s {
                 return Err(fail(integ, format!("wall-time limit of {} s reached", options.max_wall_time_s)));
+            }
+            if n % PROGRESS_EVERY == 0 && !progress(integ.t()) {
+                return Err(fail(integ, "interrupted".into()));
             }
             let outcome = integ.step().map_err(|e| fail(integ, format!("solver failed: {e}")))?;
             let m = mode.get();
@@ -225,11 +238,12 @@ pub fn simulate(params: &Params, options: &Options) -> Result<Outcome, Error> {
                         integ.quadratures(&mut run.g);
                         return Ok(());
                     }
-                    if options.stop_at_steady && run.rec.blows.len() > options.steady_min_blows
-                        && detect_steady(&run.rec.blows, options.steady_tolerance, options.steady_min_blows).is_some_and(|s| s.count >= options.steady_min_blows)
-                    {
-                        integ.quadratures(&mut run.g);
-                        return Ok(());
+                    if options.stop_at_steady && run.rec.blows.len() > blows_checked {
+                        blows_checked = run.rec.blows.len();
+                        if detect_steady(&run.rec.blows, options.steady_tolerance, options.steady_min_blows).is_some() {
+                            integ.quadratures(&mut run.g);
+                            return Ok(());
+                        }
                     }
                 }
                 StepOutcome::Event(te, index) => {

@@ -217,17 +217,40 @@ fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
     Ok(o)
 }
 
-/// Runs a simulation (GIL released). Returns a dict of plain values and NumPy arrays.
+/// Runs a simulation with the GIL released. Every few thousand steps it briefly takes the GIL
+/// to let Ctrl-C (or another pending signal) stop the run, and calls `progress(t)` if given.
+/// Returns a dict of plain values and NumPy arrays.
 #[pyfunction]
-#[pyo3(signature = (values, options=None))]
-fn simulate<'py>(py: Python<'py>, values: Vec<f64>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (values, options=None, progress=None))]
+fn simulate<'py>(py: Python<'py>, values: Vec<f64>, options: Option<&Bound<'py, PyDict>>, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
     let p = params_from(values)?;
     let o = match options {
         Some(d) => options_from(d)?,
         None => Options::default(),
     };
-    let outcome = py.detach(|| guarded("simulate", || rockdrill_core::simulate(&p, &o)))?;
-    outcome_dict(py, outcome)
+    let mut pending: Option<PyErr> = None;
+    let outcome = py.detach(|| {
+        let mut check = |t: f64| {
+            Python::attach(|py| {
+                let r = py.check_signals().and_then(|_| match &progress {
+                    Some(cb) => cb.call1(py, (t,)).map(|_| ()),
+                    None => Ok(()),
+                });
+                match r {
+                    Ok(()) => true,
+                    Err(e) => {
+                        pending = Some(e);
+                        false
+                    }
+                }
+            })
+        };
+        guarded("simulate", || rockdrill_core::simulate_with_progress(&p, &o, &mut check))
+    });
+    if let Some(e) = pending {
+        return Err(e);
+    }
+    outcome_dict(py, outcome?)
 }
 
 /// Default solver accuracy (for docs and tests).

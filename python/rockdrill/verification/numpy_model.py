@@ -19,6 +19,7 @@ MIN_AIR = 1e-5  # dissolved air always present
 EDGE_SMOOTHING = 5e-6  # valve edge opening smoothing (m)
 RELIEF_CORNER = 2e4  # relief valve corner width (Pa)
 CONTACT_RAMP_PRESSURE = 1e5  # accumulator contact stiffness ramp (Pa)
+CUSHION_CHAMFER = 0.1  # cushion entry chamfer, fraction of the cushion travel
 LIFT_THRESHOLD_N = 1.0
 
 X, V, Y, W, PS, PF, PR, PC1, PC2, PT, VH, QH, VL, QL = range(14)
@@ -111,6 +112,12 @@ def bulk_capacity(p_gauge, p):
 
 def evaluate(p: dict, y, mode: str = "free"):
     """dy/dt (SI) and the 14 power terms at SI state `y`; `p` maps canonical names to SI."""
+    dydt, powers, _ = evaluate_with_log_rates(p, y, mode)
+    return dydt, powers
+
+
+def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
+    """As `evaluate`, plus d ln(p_abs)/dt of the six pressure nodes (finite even at vacuum)."""
     mu = p["oil_viscosity_Pa_s"]
     ecc = p["eccentricity"]
     x, v = y[X], (y[V] if mode == "free" else 0.0)
@@ -187,7 +194,8 @@ def evaluate(p: dict, y, mode: str = "free"):
     c_cush = a_v ** 2 * 12 * mu * p["cushion_land_length_m"] / (math.pi * d6 * p["cushion_clearance_m"] ** 3)
     l_c = p["cushion_length_m"]
     toward_top = (sgn_w + 1) / 2
-    engage = step01(l_c - ys, l_c) * (1 - toward_top) + step01(ys - (stroke_v - l_c), l_c) * toward_top
+    chamfer = CUSHION_CHAMFER * l_c
+    engage = step01(l_c - ys, chamfer) * (1 - toward_top) + step01(ys - (stroke_v - l_c), chamfer) * toward_top
     f_cush = -c_cush * engage * w
     k_s, c_s = p["spool_stop_stiffness_N_m"], p["spool_stop_damping_s_m"]
     f_lo, loss_lo = hunt_crossley(-ys, -w, k_s, c_s)
@@ -225,8 +233,8 @@ def evaluate(p: dict, y, mode: str = "free"):
         dydt[V] = f_piston / p["piston_mass_kg"]
     dydt[Y] = w
     dydt[W] = f_spool / p["spool_mass_kg"]
-    for k, (pres, net, vol) in enumerate(nodes):
-        dydt[PS + k] = net * (pres + P_ATM) / (vol * bulk_capacity(pres, p))
+    dlnp = np.array([net / (vol * bulk_capacity(pres, p)) for pres, net, vol in nodes])
+    dydt[PS:PT + 1] = dlnp * (np.array([n[0] for n in nodes]) + P_ATM)
     dydt[VH], dydt[VL] = qh, ql
     dydt[QH] = (ps - hp.pressure(y[VH]) - loss_h) / inertance
     dydt[QL] = (pt - lp.pressure(y[VL]) - loss_l) / inertance
@@ -247,7 +255,7 @@ def evaluate(p: dict, y, mode: str = "free"):
         pt * q_ret,
         sum(pres * net for pres, net, _ in nodes),
     ])
-    return dydt, powers
+    return dydt, powers, dlnp
 
 
 def lift_force(p: dict, y) -> float:

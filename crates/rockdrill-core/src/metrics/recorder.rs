@@ -6,8 +6,6 @@ use super::energy::Snapshot;
 use super::{Blow, ImpactEvent};
 use crate::model::{Model, N_STATES, PC1, PC2, PF, PR, PS, QH, X, Y};
 
-/// The spool has "arrived" within this fraction of its stroke from a stop.
-pub const ARRIVAL_FRACTION: f64 = 0.05;
 
 #[derive(Debug, Clone, Copy)]
 struct Cycle {
@@ -67,7 +65,8 @@ impl<'m> Recorder<'m> {
     pub fn on_sample(&mut self, t: f64, y: &[f64; N_STATES]) {
         let m = self.model;
         let (s_r, s_s) = (m.params.return_signal_position_m, m.params.stroke_signal_position_m);
-        let stroke = m.valve.stroke;
+        // the spool has arrived when it enters the cushion at the far end of its travel
+        let (stroke, cushion) = (m.valve.stroke, m.valve.cushion_length);
         if let Some((t0, y0)) = self.last {
             if y0[X] < s_r && y[X] >= s_r {
                 self.return_signal_at = Some(crossing(t0, y0[X], t, y[X], s_r));
@@ -76,14 +75,14 @@ impl<'m> Recorder<'m> {
             if self.beyond_return_signal && y0[X] > s_s && y[X] <= s_s {
                 self.stroke_signal_at = Some(crossing(t0, y0[X], t, y[X], s_s));
             }
-            let top = stroke * (1.0 - ARRIVAL_FRACTION);
+            let top = stroke - cushion;
             if let Some(ts) = self.return_signal_at {
                 if y0[Y] < top && y[Y] >= top {
                     self.cycle.switch_return = crossing(t0, y0[Y], t, y[Y], top) - ts;
                     self.return_signal_at = None;
                 }
             }
-            let bottom = stroke * ARRIVAL_FRACTION;
+            let bottom = cushion;
             if let Some(ts) = self.stroke_signal_at {
                 if y0[Y] > bottom && y[Y] <= bottom {
                     let duration = crossing(t0, y0[Y], t, y[Y], bottom) - ts;

@@ -6,8 +6,9 @@
 //! capped by the area of the passage behind the port. Friction: viscous shear of the two lands
 //! and clamping `f tau2 l6 d6 |p_s - p_t|`. End cushions: over the last `cushion_length` of
 //! travel the spool end squeezes oil out through the cushion clearance h5 (land l7), a damper
-//! `c = A^2 12 mu l7 / (pi d6 h5^3)` that acts only on the way in (the pocket refills from the
-//! pilot chamber on the way out). Hunt-Crossley end stops behind the cushions.
+//! `c = A^2 12 mu l7 / (pi d6 h5^3)` that engages over an entry chamfer of a tenth of that
+//! travel and acts only on the way in (the pocket refills from the pilot chamber on the way
+//! out). Hunt-Crossley end stops behind the cushions.
 
 use super::stop::Stop;
 use crate::fluid::annulus::Annulus;
@@ -18,6 +19,8 @@ use std::f64::consts::PI;
 /// Opening smoothing of the metering edges (m): the closed-edge leak it implies stands in for
 /// the leakage across the overlapped land.
 const EDGE_SMOOTHING: f64 = 5e-6;
+/// Entry chamfer of a cushion pocket as a fraction of the cushion travel.
+pub const CUSHION_CHAMFER: f64 = 0.1;
 
 #[derive(Debug, Clone)]
 pub struct Valve {
@@ -106,8 +109,9 @@ impl Valve {
         // cushion at each end, acting only while moving into it
         let toward_top = (sgn + 1.0) * 0.5;
         let toward_bottom = -toward_top + 1.0;
-        let engage_bottom = step01(-y + self.cushion_length, self.cushion_length);
-        let engage_top = step01(y - (self.stroke - self.cushion_length), self.cushion_length);
+        let chamfer = CUSHION_CHAMFER * self.cushion_length;
+        let engage_bottom = step01(-y + self.cushion_length, chamfer);
+        let engage_top = step01(y - (self.stroke - self.cushion_length), chamfer);
         let cushion = -w * self.cushion_coefficient * (engage_bottom * toward_bottom + engage_top * toward_top);
         let stop = self.stops.force(-y, -w) - self.stops.force(y - self.stroke, w);
         let total = pilot + friction + cushion + stop;
