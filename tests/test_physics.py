@@ -6,7 +6,7 @@ import pytest
 
 import rockdrill as rd
 from rockdrill import _core
-from rockdrill.design.three_stage import forward
+from rockdrill.design import versus
 
 SUMMARY_KEYS = ("impact_velocity_m_s", "frequency_Hz", "impact_energy_J", "impact_power_kW", "stroke_mm")
 
@@ -84,41 +84,11 @@ def test_late_valve_reset_gives_secondary_impacts(reference, reference_run):
     assert late.summary["period"] == 2, "the late reset makes blows alternate (period doubling)"
 
 
-IDEAL = dict(
-    entrained_air_fraction=0, friction_coefficient=0, eccentricity=0,
-    pump_flow_m3_s="3000 L/min", relief_pressure_Pa="14 MPa", relief_override_Pa="20 kPa",
-    hp_volume_m3="1 L", hp_precharge_Pa="10 MPa",
-    return_back_pressure_Pa="1.5 MPa", return_line_drop_Pa="1 kPa", lp_precharge_Pa="1 MPa",
-    return_signal_position_m="20 mm", shank_length_m="0.21 m", rock_stiffness_N_m="0.1 GN/m",
-    spool_overlap_m=0,
-)
-# each level stiffer oil, larger ports, less viscous loss and leakage
-LEVELS = [
-    dict(oil_bulk_modulus_Pa=1e9, valve_port_diameter_m=0.02, spool_large_diameter_m=0.05, spool_small_diameter_m=0.048, oil_viscosity_Pa_s=3.9e-3, clearance=10e-6),
-    dict(oil_bulk_modulus_Pa=1e10, valve_port_diameter_m=0.05, spool_large_diameter_m=0.1, spool_small_diameter_m=0.098, oil_viscosity_Pa_s=3.9e-4, clearance=3e-6),
-    dict(oil_bulk_modulus_Pa=1e11, valve_port_diameter_m=0.1, spool_large_diameter_m=0.2, spool_small_diameter_m=0.198, oil_viscosity_Pa_s=3.9e-5, clearance=1e-6),
-    dict(oil_bulk_modulus_Pa=1e12, valve_port_diameter_m=0.2, spool_large_diameter_m=0.4, spool_small_diameter_m=0.398, oil_viscosity_Pa_s=3.9e-6, clearance=3e-7),
-]
-
-
-def ideal_errors(reference, level):
-    level = dict(level)
-    h = level.pop("clearance")
-    fits = {n: h for n in ("front_collar_clearance_m", "front_rod_clearance_m", "rear_collar_clearance_m", "rear_rod_clearance_m")}
-    q = reference.replace({**IDEAL, **level, **fits})
-    r = rd.simulate(q, output_interval=None, valve="ideal", stop_at_steady=True)
-    m = r.metrics()
-    assert r.steady
-    d = _core.derived(q.vector())
-    m0 = forward(q["piston_mass_kg"], d["front_area_m2"], d["rear_area_m2"], m["mean_supply_pressure_MPa"] * 1e6,
-                 q["return_back_pressure_Pa"], q["return_signal_position_m"], contact_time=d["hold_time_s"],
-                 area_middle=d["middle_area_m2"])
-    return [abs(m["impact_velocity_m_s"] / m0.v_i - 1), abs(m["frequency_Hz"] / m0.frequency - 1),
-            abs(m["stroke_mm"] / (m0.stroke * 1e3) - 1)]
-
-
 def test_ideal_limit_approaches_the_three_stage_model(reference):
-    worst = [max(ideal_errors(reference, level)) for level in LEVELS]
+    # stiffer oil, larger ports, less friction and leakage, constant supply, ideal valve
+    t = versus.ideal_limit(reference)
+    assert t.steady.all()
+    worst = list(t.worst_error)
     assert all(b < a for a, b in zip(worst, worst[1:])), f"errors must shrink toward the limit: {worst}"
     assert worst[-1] < 5e-3, worst
 

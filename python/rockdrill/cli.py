@@ -159,6 +159,547 @@ def params(
         typer.echo(f"  {r['name']:<38} {sym:<10} {r['value']:>12.6g} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
 
 
+def _executor(executor: str, workers: Optional[int], scheduler: Optional[str]):
+    from .studies import make_executor
+
+    return make_executor(executor, workers, scheduler)
+
+
+_SWEEP_COLUMNS = [("impact_velocity_m_s", "v_i m/s", "{:.3f}"), ("frequency_Hz", "f Hz", "{:.2f}"),
+                  ("impact_power_kW", "P kW", "{:.2f}"), ("stroke_mm", "stroke mm", "{:.2f}"),
+                  ("peak_hp_line_flow_L_min", "HP flow L/min", "{:.1f}"),
+                  ("front_peak_time_ms", "front peak ms", "{:.2f}"), ("rear_peak_time_ms", "rear peak ms", "{:.2f}")]
+
+
+def format_study(table, names: list[str]) -> str:
+    head = names + [c[1] for c in _SWEEP_COLUMNS] + ["status"]
+    rows = []
+    for _, r in table.iterrows():
+        cells = [f"{r[n]:g}" if isinstance(r.get(n), float) else str(r.get(n)) for n in names]
+        for key, _, fmt in _SWEEP_COLUMNS:
+            v = r.get(key)
+            cells.append("-" if v is None or v != v else fmt.format(v))
+        cells.append(r["status"] if r["status"] == "ok" else f"failed: {r['error'][:60]}")
+        rows.append(cells)
+    widths = [max(len(h), *(len(c[i]) for c in rows)) for i, h in enumerate(head)]
+    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+    return "\n".join([line(head)] + [line(c) for c in rows])
+
+
+@app.command()
+def sweep(
+    specs: List[str] = typer.Argument(..., help="NAME=VALUES: a list (26.5,28.5,30.5 or '6,7,8 MPa'), a range LO:HI:N, or with --lhs a range LO:HI. Several give a full grid."),
+    base: str = typer.Option("reference", "--base", help="Base parameter set: a built-in name or a TOML file."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Parquet file of the rows; finished designs are kept beside it (<out>.d/) and skipped on rerun."),
+    lhs: Optional[int] = typer.Option(None, "--lhs", help="Latin hypercube of N designs over the NAME=LO:HI ranges instead of a grid."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
+    duration: float = typer.Option(3.0, "--duration", help="Simulated time per design [s]."),
+    stop_at_steady: bool = typer.Option(False, "--stop-at-steady", help="End each run once its blows stop changing."),
+    json_out: bool = typer.Option(False, "--json", help="Print a JSON list, one object per design."),
+    plots: Optional[Path] = typer.Option(None, "--plots", help="Write overlay and metric plots (PNG) to this directory."),
+    executor: str = typer.Option("pool", "--executor", help="serial or pool (all cores)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Pool size (default: all cores)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT."),
+    method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
+    rtol: Optional[float] = typer.Option(None, "--rtol"),
+    atol: Optional[float] = typer.Option(None, "--atol"),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on stderr."),
+) -> None:
+    """Sweep parameters over lists, ranges, grids or a Latin hypercube; print the steady metrics."""
+    from .params import load
+    from .studies import grid, latin_hypercube
+    from .studies import sweep as run_sweep
+
+    try:
+        p = load(base)
+        designs = latin_hypercube(specs, lhs, seed) if lhs is not None else grid(specs)
+        options = {"duration": duration, "stop_at_steady": stop_at_steady, "method": method, "rtol": rtol, "atol": atol}
+        _check_options(p, options)
+        ex = _executor(executor, workers, scheduler)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    try:
+        study = run_sweep(designs, p, options, ex, out, progress and not json_out, keep_curves=plots is not None)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: finished designs are kept{' in ' + str(out) + '.d' if out else ''}; rerun to continue", err=True)
+        raise typer.Exit(130)
+    finally:
+        ex.close()
+    table = study.table
+    if json_out:
+        typer.echo(table.to_json(orient="records"))
+    else:
+        typer.echo(format_study(table, study.names))
+        failed = int((table.status != "ok").sum())
+        if failed:
+            typer.echo(f"{failed} of {len(table)} designs failed (errors recorded in the table)", err=True)
+    if plots is not None:
+        _write_study_plots(study, plots)
+
+
+def _check_options(p, options: dict) -> None:
+    """Bad simulation options fail before the study starts, not once per design."""
+    from .simulation import simulate
+
+    simulate(p, duration=min(options["duration"], 1e-4) if options["duration"] > 0 else options["duration"],
+             output_interval=None, method=options["method"], rtol=options["rtol"], atol=options["atol"])
+
+
+def _write_study_plots(study, directory: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from .studies.plots import plot_metrics, plot_overlays
+
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for name, fig in (("overlays", plot_overlays(study)), ("metrics", plot_metrics(study))):
+            fig.savefig(directory / f"{name}.png", dpi=100)
+            plt.close(fig)
+    except OSError as e:
+        _fail(ParameterError("--plots", str(directory), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+
+
+def _variables(specs: List[str]):
+    from .studies.optimize import Variable
+
+    return [Variable.parse(v) for v in specs]
+
+
+@app.command()
+def optimize(
+    var: List[str] = typer.Option(..., "--var", help="Design variable NAME=LO:HI (the name's unit: mm for S_R, MPa for P_H, SI for canonical names). Repeatable."),
+    metric: str = typer.Option("impact_power_kW", "--metric", help="Metric to optimise (a key of simulate --json)."),
+    minimize: bool = typer.Option(False, "--minimize", help="Minimise instead of maximise."),
+    constraint: List[str] = typer.Option([], "--constraint", help="METRIC<=X, METRIC>=X or METRIC=LO:HI, e.g. stroke_mm<=57, peak_rear_pressure_MPa<=32, frequency_Hz=35:50."),
+    pareto_with: Optional[str] = typer.Option(None, "--pareto", help="Multi-objective (NSGA-II): a second metric to minimise against the first, e.g. peak_rear_pressure_MPa."),
+    base: str = typer.Option("reference", "--base"),
+    popsize: int = typer.Option(8, "--popsize", help="Population per variable (differential evolution) or in all (NSGA-II x 2)."),
+    maxiter: int = typer.Option(15, "--maxiter", help="Generations."),
+    seed: int = typer.Option(0, "--seed"),
+    duration: float = typer.Option(3.0, "--duration"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory: evaluated designs (kept for reruns), result JSON, Pareto plot."),
+    json_out: bool = typer.Option(False, "--json"),
+    executor: str = typer.Option("pool", "--executor"),
+    workers: Optional[int] = typer.Option(None, "--workers"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler"),
+) -> None:
+    """Optimise a design (differential evolution), or trace a Pareto front (NSGA-II)."""
+    from .params import load
+    from .studies.optimize import Constraint, optimize as run_de, pareto
+
+    try:
+        p = load(base)
+        variables = _variables(var)
+        constraints = [Constraint.parse(c) for c in constraint]
+        ex = _executor(executor, workers, scheduler)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    options = {"duration": duration, "stop_at_steady": True}
+    try:
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+        if pareto_with:
+            res = pareto(p, variables, [(metric, not minimize), (pareto_with, False)], constraints, ex, options,
+                         pop_size=2 * popsize, generations=maxiter, seed=seed)
+            result = {"front": res.front.to_dict(orient="records"), "evaluated": len(res.evaluated)}
+            if out is not None:
+                _pareto_plot(res.front, metric, pareto_with, out / "pareto.png")
+        else:
+            res = run_de(p, variables, metric, not minimize, constraints, ex, options, popsize=popsize, maxiter=maxiter,
+                         seed=seed, store_dir=str(out / "designs") if out else None)
+            result = {"best": res.best, "metric": metric, "value": res.best_row.get(metric), "success": res.success,
+                      "message": res.message, "best_metrics": {k: v for k, v in res.best_row.items() if k != "design_id"}}
+    except KeyboardInterrupt:
+        typer.echo("interrupted: evaluated designs are kept in --out; rerun to continue", err=True)
+        raise typer.Exit(130)
+    finally:
+        ex.close()
+    if out is not None:
+        (out / "result.json").write_text(json.dumps(result, default=str, indent=2))
+    if json_out:
+        typer.echo(json.dumps(result, default=str))
+    elif pareto_with:
+        typer.echo(f"Pareto front ({len(res.front)} designs, {result['evaluated']} evaluated):")
+        typer.echo(res.front.to_string(index=False))
+    else:
+        typer.echo(f"{'best' if res.success else 'best found (not feasible)'}: " + ", ".join(f"{k}={v:.6g}" for k, v in res.best.items()))
+        typer.echo(f"{metric} = {result['value']}" + ("" if res.success else f"  ({res.message})"))
+
+
+def _pareto_plot(front, x: str, y: str, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(front[x], front[y], "o-")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Pareto front")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+@app.command()
+def compare(
+    base: str = typer.Argument("reference", help="The first design: a parameter set name or TOML file."),
+    other: Optional[str] = typer.Argument(None, help="The second design (default: the first with --set changes)."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes applied to the second design."),
+    duration: float = typer.Option(3.0, "--duration"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write overlay plots (PNG) here."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Compare two designs: change in impact energy, frequency, power and stroke, curves overlaid."""
+    from .params import load
+    from .simulation import simulate as run
+
+    try:
+        a = load(base)
+        b = load(other) if other else a
+        changes = parse_sets(set_)
+        if changes:
+            b = b.replace(changes)
+        ra = run(a, duration=duration)
+        rb = run(b, duration=duration)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    except SimulationError as e:
+        _fail(e, FAILED)
+    ma, mb = ra.metrics(), rb.metrics()
+    keys = ["impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm", "impact_velocity_m_s",
+            "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "mean_supply_pressure_MPa", "efficiency"]
+    diff = {k: {"a": ma[k], "b": mb[k], "change": (mb[k] - ma[k]) if ma[k] is not None and mb[k] is not None else None,
+                "relative": (mb[k] / ma[k] - 1) if ma[k] and mb[k] is not None else None} for k in keys}
+    if json_out:
+        typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff}))
+    else:
+        typer.echo(f"A = {a.name}\nB = {b.name}")
+        rows = [(k, f"{d['a']:.4g}", f"{d['b']:.4g}", f"{d['relative']:+.1%}" if d["relative"] is not None else "n/a") for k, d in diff.items()]
+        w = max(len(r[0]) for r in rows)
+        typer.echo(f"  {'metric':<{w}}  {'A':>10}  {'B':>10}  {'B vs A':>8}")
+        for r in rows:
+            typer.echo(f"  {r[0]:<{w}}  {r[1]:>10}  {r[2]:>10}  {r[3]:>8}")
+    if out is not None:
+        _compare_plots(ra, rb, out)
+
+
+def _compare_plots(ra, rb, directory: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from . import plots
+
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        fig, axs = plt.subplots(3, 2, figsize=(12, 9))
+        for r, label in ((ra, "A"), (rb, "B")):
+            plots.plot_displacement(r, "piston", axs[0, 0], label=label)
+            plots.plot_velocity(r, "piston", axs[0, 1], label=label)
+            plots.plot_pressures(r, axs[1, 0], label=label, chambers=("front",))
+            plots.plot_pressures(r, axs[1, 1], label=label, chambers=("rear",))
+            plots.plot_accumulator_flow(r, axs[2, 0], label=label)
+            plots.plot_displacement(r, "valve", axs[2, 1], label=label)
+        fig.tight_layout()
+        fig.savefig(directory / "compare.png", dpi=100)
+        plt.close(fig)
+    except OSError as e:
+        _fail(ParameterError("--out", str(directory), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+
+
+@app.command()
+def sensitivity(
+    var: List[str] = typer.Option(..., "--var", help="Parameter NAME=LO:HI. Repeatable."),
+    method: str = typer.Option("morris", "--method", help="morris (screening) or sobol."),
+    metric: List[str] = typer.Option(["impact_power_kW"], "--metric", help="Metric(s) to analyse."),
+    samples: int = typer.Option(8, "--samples", help="Morris trajectories, or Sobol base samples (a power of 2)."),
+    base: str = typer.Option("reference", "--base"),
+    duration: float = typer.Option(3.0, "--duration"),
+    seed: int = typer.Option(0, "--seed"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory for the table (CSV) and bar plots (PNG)."),
+    json_out: bool = typer.Option(False, "--json"),
+    executor: str = typer.Option("pool", "--executor"),
+    workers: Optional[int] = typer.Option(None, "--workers"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler"),
+) -> None:
+    """Sensitivity of metrics to parameters: Morris screening or Sobol indices (SALib)."""
+    from .params import load
+    from .studies import sensitivity as sa
+
+    if method not in ("morris", "sobol"):
+        _fail(ParameterError("--method", method, "must be morris or sobol"), BAD_INPUT)
+    try:
+        p = load(base)
+        variables = _variables(var)
+        ex = _executor(executor, workers, scheduler)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": True})
+    try:
+        if method == "morris":
+            res = sa.morris(model, variables, list(metric), trajectories=samples, executor=ex, seed=seed)
+        else:
+            res = sa.sobol(model, variables, list(metric), base_samples=samples, executor=ex, seed=seed)
+    except ParameterError as e:
+        _fail(e, FAILED)
+    finally:
+        ex.close()
+    if json_out:
+        typer.echo(res.table.to_json(orient="records"))
+    else:
+        typer.echo(f"{method}: {res.samples} designs evaluated")
+        typer.echo(res.table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        out.mkdir(parents=True, exist_ok=True)
+        res.table.to_csv(out / f"{method}.csv", index=False)
+        for m in metric:
+            ax = sa.plot(res, m)
+            ax.figure.tight_layout()
+            ax.figure.savefig(out / f"{method}_{m}.png", dpi=100)
+            plt.close(ax.figure)
+
+
+@app.command(name="calibrate-paper")
+def calibrate_paper(
+    free: List[str] = typer.Option([], "--free", help="Free setting NAME=LO:HI (default: the undocumented settings of rockdrill.studies.paper.DEFAULT_FREE)."),
+    base: str = typer.Option("reference", "--base"),
+    popsize: int = typer.Option(6, "--popsize"),
+    maxiter: int = typer.Option(30, "--maxiter"),
+    seed: int = typer.Option(1, "--seed"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory: every evaluated design (kept for reruns) and the fit (JSON)."),
+    executor: str = typer.Option("pool", "--executor"),
+    workers: Optional[int] = typer.Option(None, "--workers"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler"),
+) -> None:
+    """Fit undocumented settings so that the paper's three S_R cases match (brief.md's table)."""
+    from .params import load
+    from .studies import paper
+
+    try:
+        p = load(base)
+        variables = _variables(free) if free else None
+        ex = _executor(executor, workers, scheduler)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    try:
+        res, rows = paper.calibrate(p, variables, ex, popsize, maxiter, seed, str(out / "designs") if out else None)
+    except KeyboardInterrupt:
+        typer.echo("interrupted: evaluated designs are kept in --out; rerun to continue", err=True)
+        raise typer.Exit(130)
+    finally:
+        ex.close()
+    resid = paper.residuals(rows)
+    fit = {"free": res.best, "residuals_in_tolerances": resid, "matches": paper.matches(rows),
+           "cases": {str(sr): {k: rows[sr][k] for k in ("impact_velocity_m_s", "frequency_Hz", "impact_power_kW", "stroke_mm")}
+                     for sr in paper.PAPER_SR}}
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "fit.json").write_text(json.dumps(fit, indent=2))
+    typer.echo("S_R [mm]   v_i model/paper [m/s]   f model/paper [Hz]   P model/paper [kW]")
+    for sr, (v, f, pw) in paper.PAPER_SR.items():
+        r = rows[sr]
+        typer.echo(f"  {sr:5.1f}   {r['impact_velocity_m_s']:7.3f} / {v:5.3f}        {r['frequency_Hz']:6.2f} / {f:4.1f}"
+                   f"        {r['impact_power_kW']:6.2f} / {pw:6.3f}")
+    typer.echo("fitted: " + ", ".join(f"{k}={v:.4g}" for k, v in res.best.items()))
+    typer.echo("all three cases within tolerance and power highest at 28.5 mm: " + ("yes" if fit["matches"] else "NO"))
+
+
+def _load_with(params_name: str, set_: List[str]):
+    from .params import load
+
+    p = load(params_name)
+    changes = parse_sets(set_)
+    return p.replace(changes) if changes else p
+
+
+@app.command()
+def design(
+    params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes (as for simulate)."),
+    pressure: Optional[float] = typer.Option(None, "--pressure", help="Supply pressure [MPa]; default: where the ideal consumption meets the pump flow."),
+    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure [MPa]; default: the LP pre-charge."),
+    switching_time: Optional[float] = typer.Option(None, "--switching-time", help="Valve reversal time [ms]: signal to the forces reversing (default 1.25, half the paper's 2.5 ms signal-to-arrival: the ports cross at mid-travel)."),
+    k_v: Optional[float] = typer.Option(None, "--kv", help="Valve switching coefficient k_v = t_v / T instead of --switching-time (0.12-0.18)."),
+    friction: Optional[float] = typer.Option(None, "--friction", help="Constant friction [N]; default: estimated from the fits, seals and clamping."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """The classical three-stage (constant-pressure) design calculation of a drill."""
+    from .design import calculator as calc
+
+    try:
+        p = _load_with(params, set_)
+        if switching_time is not None and k_v is not None:
+            raise ParameterError("--kv", k_v, "give --switching-time or --kv, not both")
+        t_v = None if k_v is not None else (switching_time * 1e-3 if switching_time is not None else calc.DEFAULT_REVERSAL)
+        m = calc.Machine.of(p)
+        p0 = (return_pressure * 1e6) if return_pressure is not None else p["lp_precharge_Pa"]
+        fr_of = (lambda ps_: friction) if friction is not None else (lambda ps_: calc.estimated_friction(p, ps_, p0, 4.0))
+        ps = pressure * 1e6 if pressure is not None else calc.matching_pressure(m, p0, t_v or calc.DEFAULT_REVERSAL, fr_of)
+        fr = fr_of(ps)
+        d = calc.forward(m, ps, p0, t_v, k_v=k_v, friction=fr)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    out = d.metrics()
+    out["matched_to_pump_flow"] = pressure is None
+    if json_out:
+        typer.echo(json.dumps(out))
+        return
+    typer.echo(f"{p.name}: three-stage design at {ps / 1e6:.2f} MPa supply"
+               + (" (where the ideal consumption meets the pump flow)" if pressure is None else ""))
+    for k, v in out.items():
+        if isinstance(v, float):
+            typer.echo(f"  {k:<30} {v:12.4g}")
+
+
+@app.command()
+def size(
+    energy: Optional[float] = typer.Option(None, "--energy", help="Target impact energy [J]."),
+    velocity: Optional[float] = typer.Option(None, "--velocity", help="Target impact velocity [m/s] (instead of --energy)."),
+    frequency: float = typer.Option(..., "--frequency", help="Target blow frequency [Hz]."),
+    base: str = typer.Option("reference", "--base", help="Parameter set giving piston mass, rods, pump flow, S_max."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes of the base (e.g. Q=160)."),
+    max_pressure: float = typer.Option(20.0, "--max-pressure", help="Pressure limit [MPa]."),
+    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure [MPa]; default: the LP pre-charge."),
+    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time [ms] (signal to the forces reversing)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write each proposal as a TOML parameter set here."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Inverse sizing: areas, stroke and signal positions for a target blow and frequency."""
+    from .design import calculator as calc
+    from .design.export import write_toml
+
+    try:
+        p = _load_with(base, set_)
+        proposals = calc.size(p, frequency, energy=energy, velocity=velocity, max_pressure=max_pressure * 1e6,
+                              return_pressure=None if return_pressure is None else return_pressure * 1e6,
+                              switching_time=switching_time * 1e-3)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    rows = []
+    for i, q in enumerate(proposals):
+        row = {"design": i, "area_ratio": q.area_ratio, "front_area_cm2": q.area_front * 1e4, "rear_area_cm2": q.area_rear * 1e4,
+               "d1_mm": q.front_collar_diameter * 1e3, "d3_mm": q.rear_collar_diameter * 1e3,
+               "supply_pressure_MPa": q.supply_pressure / 1e6, "S_R_mm": q.return_signal * 1e3,
+               "stroke_mm": q.design.stroke * 1e3, "stroke_signal_mm": q.params["stroke_signal_position_m"] * 1e3,
+               "ideal_flow_L_min": q.design.ideal_flow * 6e4, "flow_balanced": q.flow_balanced}
+        if out is not None:
+            try:
+                out.mkdir(parents=True, exist_ok=True)
+                path = out / f"design_{i}.toml"
+                write_toml(q.params, path, f"sized by rockdrill size: {q.design.energy:.1f} J at {q.design.frequency:.2f} Hz, design {i}")
+            except OSError as e:
+                _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+            row["file"] = str(path)
+        rows.append(row)
+    if json_out:
+        typer.echo(json.dumps(rows))
+        return
+    keys = [k for k in rows[0] if k != "file"]
+    typer.echo("  ".join(f"{k:>12}" for k in keys))
+    for r in rows:
+        typer.echo("  ".join(f"{r[k]:>12.4g}" if isinstance(r[k], float) else f"{str(r[k]):>12}" for k in keys))
+
+
+@app.command()
+def accumulator(
+    params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
+    set_: List[str] = typer.Option([], "--set"),
+    pressure: float = typer.Option(18.0, "--pressure", help="Operating (line) pressure [MPa]."),
+    flow_amplitude: float = typer.Option(150.0, "--flow-amplitude", help="Line flow amplitude for the linearised turbulent loss [L/min]."),
+    ripple: float = typer.Option(1.0, "--ripple", help="Allowed peak-to-peak supply pressure ripple [MPa]."),
+    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time of the design cycle [ms]."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write Bode plots (PNG) here."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """The HP accumulator: natural frequency and damping, Bode plots, volume for a ripple limit."""
+    from .design import accumulator as acc
+    from .design import calculator as calc
+
+    try:
+        p = _load_with(params, set_)
+        dyn = acc.dynamics(p, pressure * 1e6, flow_amplitude / 6e4)
+        m = calc.Machine.of(p)
+        d = calc.forward(m, pressure * 1e6, p["lp_precharge_Pa"], switching_time * 1e-3,
+                         friction=calc.estimated_friction(p, pressure * 1e6, p["lp_precharge_Pa"], 4.0), check_stroke=False)
+        excursion = acc.cycle_excursion(d, m.pump_flow)
+        need = acc.required_volume(p, pressure * 1e6, excursion, ripple * 1e6)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    res = {"pressure_MPa": pressure, "gas_volume_mL": dyn.gas_volume * 1e6, "natural_frequency_Hz": dyn.natural_frequency_Hz,
+           "damping_ratio": dyn.damping_ratio, "supply_resonance_Hz": float(dyn.supply_resonance_Hz),
+           "supply_damping_ratio": float(dyn.supply_damping_ratio), "inertance_kg_m4": dyn.inertance,
+           "stored_excursion_mL": excursion * 1e6, "required_volume_mL": need * 1e6,
+           "installed_volume_mL": p["hp_volume_m3"] * 1e6, "ripple_MPa": ripple}
+    if json_out:
+        typer.echo(json.dumps(res))
+    else:
+        for k, v in res.items():
+            typer.echo(f"  {k:<24} {v:12.4g}")
+    if out is not None:
+        _bode(dyn, out)
+
+
+def _bode(dyn, directory: Path) -> None:
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    f = np.logspace(0, 4, 400)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for name, h, label in (("bode_gas_pressure", dyn.gas_response(f), "p_gas / p_line"),
+                               ("bode_supply_impedance", dyn.supply_impedance(f) * 1e6 / 6e4, "p_supply / Q [MPa per L/min]")):
+            fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
+            a1.loglog(f, np.abs(h))
+            a1.set_ylabel(f"|{label}|")
+            a2.semilogx(f, np.degrees(np.angle(h)))
+            a2.set_ylabel("phase [deg]")
+            a2.set_xlabel("frequency [Hz]")
+            for a in (a1, a2):
+                a.grid(True, which="both", alpha=0.3)
+            fig.tight_layout()
+            fig.savefig(directory / f"{name}.png", dpi=100)
+            plt.close(fig)
+    except OSError as e:
+        _fail(ParameterError("--out", str(directory), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+
+
+@app.command(name="linear-vs-nonlinear")
+def linear_vs_nonlinear(
+    params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
+    set_: List[str] = typer.Option([], "--set"),
+    duration: float = typer.Option(3.0, "--duration"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the ideal-limit convergence plot (PNG) here."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """The design through the full model and the linear theory, side by side; and the ideal limit."""
+    from .design import versus
+
+    try:
+        p = _load_with(params, set_)
+        table, assumptions = versus.side_by_side(p, duration)
+        limit = versus.ideal_limit(p) if out is not None or json_out else None
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    except SimulationError as e:
+        _fail(e, FAILED)
+    if json_out:
+        typer.echo(json.dumps({"side_by_side": table.to_dict(orient="records"), "assumptions": assumptions,
+                               "ideal_limit": limit.to_dict(orient="records") if limit is not None else None}, default=float))
+        return
+    typer.echo("linear theory at the full model's pressures: " + ", ".join(f"{k} {v:.4g}" for k, v in assumptions.items()))
+    typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        out.mkdir(parents=True, exist_ok=True)
+        ax = versus.plot_limit(limit)
+        ax.figure.tight_layout()
+        ax.figure.savefig(out / "ideal_limit.png", dpi=100)
+        plt.close(ax.figure)
+        typer.echo("ideal limit (full model with ideal valve vs three-stage model):")
+        typer.echo(limit[["level", "bulk_modulus_MPa", "worst_error"]].to_string(index=False))
+
+
 def main() -> None:
     try:
         app()

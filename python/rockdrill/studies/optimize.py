@@ -1,0 +1,221 @@
+"""Design optimisation: maximise (or minimise) a steady metric over chosen design variables with
+bounds and constraints, by scipy's differential evolution run through the study executor; and
+a multi-objective mode (pymoo NSGA-II) that returns a Pareto front.
+
+Constraints are handled by penalty: an infeasible or failed design is always worse than every
+feasible one (objective = a large constant plus its total relative violation), so one simulation
+per candidate gives both the objective and the constraints. Every evaluated design is kept in
+the study store, so a rerun replays finished evaluations from disk."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..params import ParameterSet, resolve_name
+from .store import Store
+from .sweep import evaluate, tasks_for
+
+INFEASIBLE = 1e6
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable: a parameter name (or paper symbol) and bounds in its default unit."""
+
+    name: str
+    lo: float
+    hi: float
+
+    @classmethod
+    def parse(cls, spec: str) -> "Variable":
+        if "=" not in spec:
+            raise ParameterError("--var", spec, "must be NAME=LO:HI, e.g. S_R=26:31")
+        name, rng = spec.split("=", 1)
+        resolve_name(name.strip(), "optimize")
+        try:
+            lo, hi = (float(v) for v in rng.split(":"))
+        except ValueError:
+            raise ParameterError(name.strip(), rng, "bounds are LO:HI (numbers in the name's unit)") from None
+        if not lo < hi:
+            raise ParameterError(name.strip(), rng, "needs LO < HI")
+        return cls(name.strip(), lo, hi)
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """`lo <= metric <= hi` on a metric of `simulate --json` (either bound may be None)."""
+
+    metric: str
+    lo: float | None = None
+    hi: float | None = None
+
+    @classmethod
+    def parse(cls, spec: str) -> "Constraint":
+        for op in ("<=", ">="):
+            if op in spec:
+                metric, value = (s.strip() for s in spec.split(op, 1))
+                try:
+                    v = float(value)
+                except ValueError:
+                    raise ParameterError("--constraint", spec, "the bound must be a number") from None
+                return cls(metric, None, v) if op == "<=" else cls(metric, v, None)
+        if "=" in spec and ":" in spec:
+            metric, rng = spec.split("=", 1)
+            try:
+                lo, hi = (float(v) for v in rng.split(":"))
+            except ValueError:
+                raise ParameterError("--constraint", spec, "a range is METRIC=LO:HI") from None
+            return cls(metric.strip(), lo, hi)
+        raise ParameterError("--constraint", spec, "must be METRIC<=X, METRIC>=X or METRIC=LO:HI (e.g. stroke_mm<=57)")
+
+    def violation(self, m: dict) -> float:
+        v = m.get(self.metric)
+        if v is None or not math.isfinite(v):
+            return 1.0
+        out = 0.0
+        if self.hi is not None and v > self.hi:
+            out += (v - self.hi) / max(abs(self.hi), 1e-12)
+        if self.lo is not None and v < self.lo:
+            out += (self.lo - v) / max(abs(self.lo), 1e-12)
+        return out
+
+
+def _changes(variables: list[Variable], x) -> dict[str, str]:
+    return {v.name: repr(float(xi)) for v, xi in zip(variables, x)}
+
+
+@dataclass
+class DesignObjective:
+    """Picklable objective for the executor's workers: one simulation per candidate."""
+
+    base: ParameterSet
+    variables: list[Variable]
+    metric: str
+    maximize: bool
+    constraints: list[Constraint] = field(default_factory=list)
+    options: dict = field(default_factory=dict)
+    store_dir: str | None = None
+
+    def row(self, x) -> dict[str, Any]:
+        task = tasks_for([_changes(self.variables, x)], self.base, self.options)[0]
+        store = Store(self.store_dir) if self.store_dir else None
+        if store is not None:
+            kept = store.get(task.key)
+            if kept is not None:
+                return kept
+        r = evaluate(task)
+        if store is not None:
+            store.put(task.key, r)
+        return r
+
+    def score(self, row: dict) -> float:
+        if row.get("status") != "ok" or row.get(self.metric) is None:
+            return INFEASIBLE * 2
+        violation = sum(c.violation(row) for c in self.constraints)
+        if violation > 0:
+            return INFEASIBLE + violation
+        value = float(row[self.metric])
+        return -value if self.maximize else value
+
+    def __call__(self, x) -> float:
+        return self.score(self.row(x))
+
+
+@dataclass
+class OptimizeResult:
+    best: dict[str, float]
+    best_row: dict[str, Any]
+    history: Any
+    success: bool  # the best design is feasible
+    converged: bool  # differential evolution met its tolerance within maxiter
+    message: str
+
+
+def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impact_power_kW", maximize: bool = True,
+             constraints: list[Constraint] | None = None, executor=None, options: dict | None = None,
+             popsize: int = 8, maxiter: int = 20, seed: int = 0, tol: float = 1e-3, store_dir: str | None = None,
+             objective=None) -> OptimizeResult:
+    """Differential evolution (scipy) over `variables`; the executor evaluates each generation."""
+    import pandas as pd
+    from scipy.optimize import differential_evolution
+
+    if not variables:
+        raise ParameterError("--var", None, "give at least one design variable NAME=LO:HI")
+    obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir)
+    rows: list[dict] = []
+
+    def workers(fn, xs):
+        xs = list(xs)
+        if executor is None:
+            return [fn(x) for x in xs]
+        return executor.map(fn, xs)
+
+    res = differential_evolution(obj, [(v.lo, v.hi) for v in variables], popsize=popsize, maxiter=maxiter, seed=seed,
+                                 tol=tol, polish=False, updating="deferred", workers=workers, init="latinhypercube")
+    best = {v.name: float(x) for v, x in zip(variables, res.x)}
+    if isinstance(obj, DesignObjective):
+        best_row = obj.row(res.x)
+        if store_dir:
+            rows = list(Store(store_dir).done().values())
+    else:
+        best_row = {"objective": float(res.fun)}
+    history = pd.DataFrame(rows)
+    feasible = bool(res.fun < INFEASIBLE)
+    return OptimizeResult(best, best_row, history, feasible, bool(res.success),
+                          res.message if feasible else "no feasible design found: " + res.message)
+
+
+@dataclass
+class ParetoResult:
+    front: Any  # DataFrame: variables and objectives of the non-dominated designs
+    evaluated: Any  # DataFrame of every evaluated design
+
+
+def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple[str, bool]],
+           constraints: list[Constraint] | None = None, executor=None, options: dict | None = None,
+           pop_size: int = 16, generations: int = 10, seed: int = 0) -> ParetoResult:
+    """NSGA-II (pymoo) over `variables` for `objectives` = [(metric, maximize), ...]."""
+    import pandas as pd
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem
+    from pymoo.optimize import minimize
+
+    constraints = list(constraints or [])
+    options = dict(options or {})
+    seen: list[dict] = []
+
+    class DrillProblem(Problem):
+        def __init__(self):
+            super().__init__(n_var=len(variables), n_obj=len(objectives), n_ieq_constr=max(1, len(constraints)),
+                             xl=np.array([v.lo for v in variables]), xu=np.array([v.hi for v in variables]))
+
+        def _evaluate(self, X, out, *args, **kwargs):
+            tasks = tasks_for([_changes(variables, x) for x in X], base, options)
+            rows = executor.map(evaluate, tasks) if executor is not None else [evaluate(t) for t in tasks]
+            F, G = [], []
+            for r in rows:
+                ok = r.get("status") == "ok"
+                F.append([(-float(r[m]) if mx else float(r[m])) if ok and r.get(m) is not None else INFEASIBLE
+                          for m, mx in objectives])
+                G.append([c.violation(r) if ok else 1.0 for c in constraints] or [0.0 if ok else 1.0])
+                seen.append(r)
+            out["F"] = np.array(F, dtype=float)
+            out["G"] = np.array(G, dtype=float)
+
+    res = minimize(DrillProblem(), NSGA2(pop_size=pop_size), ("n_gen", generations), seed=seed, verbose=False)
+    cols = [v.name for v in variables]
+    if res.X is None:
+        front = pd.DataFrame(columns=cols + [m for m, _ in objectives])
+    else:
+        X = np.atleast_2d(res.X)
+        F = np.atleast_2d(res.F)
+        front = pd.DataFrame(X, columns=cols)
+        for j, (m, mx) in enumerate(objectives):
+            front[m] = -F[:, j] if mx else F[:, j]
+        front = front.sort_values(objectives[0][0]).reset_index(drop=True)
+    return ParetoResult(front, pd.DataFrame(seen))

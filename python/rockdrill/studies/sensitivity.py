@@ -1,0 +1,116 @@
+"""Sensitivity: Morris screening (elementary effects) and Sobol indices (Saltelli sampling),
+both from SALib, with confidence intervals; the model runs through the study executor."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..params import ParameterSet
+from .optimize import Variable
+from .sweep import evaluate, tasks_for
+
+
+def _problem(variables: list[Variable]) -> dict:
+    if not variables:
+        raise ParameterError("--var", None, "give at least one parameter NAME=LO:HI")
+    return {"num_vars": len(variables), "names": [v.name for v in variables], "bounds": [[v.lo, v.hi] for v in variables]}
+
+
+@dataclass
+class DrillModel:
+    """Picklable: one design's metrics for a parameter point."""
+
+    base: ParameterSet
+    variables: list[Variable]
+    metrics: list[str]
+    options: dict
+
+    def __call__(self, x) -> list[float]:
+        task = tasks_for([{v.name: repr(float(xi)) for v, xi in zip(self.variables, x)}], self.base, self.options)[0]
+        row = evaluate(task)
+        return [float(row[m]) if row.get("status") == "ok" and row.get(m) is not None else np.nan for m in self.metrics]
+
+
+@dataclass
+class SensitivityResult:
+    method: str
+    table: Any  # DataFrame: one row per (metric, parameter)
+    samples: int
+
+
+def _evaluate_all(model: Callable, X: np.ndarray, executor) -> np.ndarray:
+    ys = executor.map(model, list(X)) if executor is not None else [model(x) for x in X]
+    Y = np.array(ys, dtype=float)
+    return Y if Y.ndim == 2 else Y[:, None]
+
+
+def _check_failed(Y: np.ndarray, metrics: list[str]) -> None:
+    bad = np.isnan(Y).any(axis=0)
+    if bad.any():
+        n = int(np.isnan(Y).any(axis=1).sum())
+        raise ParameterError("ranges", [m for m, b in zip(metrics, bad) if b], f"{n} of {len(Y)} sampled designs failed; narrow the ranges")
+
+
+def morris(model: Callable, variables: list[Variable], metrics: list[str], trajectories: int = 10, levels: int = 4,
+           executor=None, seed: int = 0) -> SensitivityResult:
+    """Morris screening: mu* (mean absolute elementary effect) with its confidence, and sigma."""
+    import pandas as pd
+    from SALib.analyze import morris as analyze
+    from SALib.sample import morris as sample
+
+    problem = _problem(variables)
+    X = sample.sample(problem, trajectories, num_levels=levels, seed=seed)
+    Y = _evaluate_all(model, X, executor)
+    _check_failed(Y, metrics)
+    rows = []
+    for j, m in enumerate(metrics):
+        r = analyze.analyze(problem, X, Y[:, j], num_levels=levels, seed=seed)
+        for i, name in enumerate(problem["names"]):
+            rows.append({"metric": m, "parameter": name, "mu_star": r["mu_star"][i], "mu_star_conf": r["mu_star_conf"][i],
+                         "sigma": r["sigma"][i]})
+    return SensitivityResult("morris", pd.DataFrame(rows), len(X))
+
+
+def sobol(model: Callable, variables: list[Variable], metrics: list[str], base_samples: int = 64, executor=None,
+          seed: int = 0) -> SensitivityResult:
+    """Sobol first-order (S1) and total (ST) indices with 95 % confidence intervals."""
+    import pandas as pd
+    from SALib.analyze import sobol as analyze
+    from SALib.sample import sobol as sample
+
+    problem = _problem(variables)
+    X = sample.sample(problem, base_samples, calc_second_order=False, seed=seed)
+    Y = _evaluate_all(model, X, executor)
+    _check_failed(Y, metrics)
+    rows = []
+    for j, m in enumerate(metrics):
+        r = analyze.analyze(problem, Y[:, j], calc_second_order=False, seed=seed)
+        for i, name in enumerate(problem["names"]):
+            rows.append({"metric": m, "parameter": name, "S1": r["S1"][i], "S1_conf": r["S1_conf"][i],
+                         "ST": r["ST"][i], "ST_conf": r["ST_conf"][i]})
+    return SensitivityResult("sobol", pd.DataFrame(rows), len(X))
+
+
+def plot(result: SensitivityResult, metric: str, ax=None):
+    """Bar plot with confidence intervals for one metric."""
+    import matplotlib.pyplot as plt
+
+    t = result.table[result.table.metric == metric]
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5))
+    x = np.arange(len(t))
+    if result.method == "morris":
+        ax.bar(x, t.mu_star, yerr=t.mu_star_conf, capsize=3, label="mu*")
+        ax.set_ylabel(f"mu* of {metric}")
+    else:
+        ax.bar(x - 0.2, t.S1, 0.4, yerr=t.S1_conf, capsize=3, label="S1")
+        ax.bar(x + 0.2, t.ST, 0.4, yerr=t.ST_conf, capsize=3, label="ST")
+        ax.set_ylabel(f"Sobol index of {metric}")
+        ax.legend(fontsize=8)
+    ax.set_xticks(x, t.parameter, rotation=30, ha="right")
+    ax.grid(True, axis="y", alpha=0.3)
+    return ax
