@@ -10,7 +10,7 @@ SOURCES := pyproject.toml Cargo.toml Cargo.lock $(shell find crates python -name
 $(BIN)/rockdrill: $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet ".[test,bench]"
+	$(BIN)/python -m pip install --quiet ".[test]"
 	touch $@
 
 setup: $(BIN)/rockdrill
