@@ -504,6 +504,175 @@ def calibrate_paper(
     typer.echo("all three cases within tolerance and power highest at 28.5 mm: " + ("yes" if fit["matches"] else "NO"))
 
 
+def _channel_map(map_file: Optional[Path], channels: List[str], rate: Optional[float]):
+    from .rig.recording import ChannelMap
+
+    cmap = ChannelMap.load(map_file) if map_file else ChannelMap.default()
+    if channels:
+        cmap = cmap.with_overrides(channels)
+    if rate is not None:
+        cmap = ChannelMap(cmap.channels, None, cmap.time_unit, rate)
+    return cmap
+
+
+_RIG_COLUMNS = [("impact_velocity_m_s", "{:.3f}"), ("frequency_Hz", "{:.2f}"), ("impact_energy_J", "{:.1f}"),
+                ("impact_power_kW", "{:.2f}"), ("stroke_mm", "{:.2f}"), ("rebound_velocity_m_s", "{:.3f}"),
+                ("peak_front_pressure_MPa", "{:.2f}"), ("peak_rear_pressure_MPa", "{:.2f}"), ("peak_signal_pressure_MPa", "{:.2f}"),
+                ("valve_switch_return_ms", "{:.2f}"), ("valve_switch_impact_ms", "{:.2f}")]
+
+
+@app.command()
+def analyze(
+    recording: Path = typer.Argument(..., help="CSV, MAT (v5/v7.3), TDMS, UFF 58/58b or MDF4 file."),
+    map_file: Optional[Path] = typer.Option(None, "--map", help="Channel map TOML (which channel is what, units, sign, zero)."),
+    channel: List[str] = typer.Option([], "--channel", help="NAME=SOURCE:UNIT[:SIGN], e.g. piston_position=Laser:mm:-1. Repeatable."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="Sample rate [Hz] when the file has no time channel."),
+    params: str = typer.Option("reference", "--params", help="Parameter set for the piston mass and the stroke signal position."),
+    bandwidth: float = typer.Option(2000.0, "--bandwidth", help="Low-pass bandwidth of the velocity curve and the pressure peaks [Hz]."),
+    json_out: bool = typer.Option(False, "--json"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the blow table (CSV, Parquet) and the summary (JSON) here."),
+) -> None:
+    """Analyse a rig recording's blows into the simulator's per-blow fields."""
+    from .params import load
+    from .result import headed
+    from .rig import Settings, read
+    from .rig import analyze as run
+
+    try:
+        p = load(params)
+        rec = read(recording, _channel_map(map_file, channel, rate))
+        blows, summary = run(rec, p["piston_mass_kg"], Settings(bandwidth=bandwidth, stroke_signal_position=p["stroke_signal_position_m"]))
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    if out is not None:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            headed(blows).to_csv(out / "blows.csv", index=False)
+            headed(blows).to_parquet(out / "blows.parquet", index=False)
+            (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        except OSError as e:
+            _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+    if json_out:
+        typer.echo(json.dumps(summary))
+        return
+    tag = " (GENERATED data)" if rec.label == "generated" else ""
+    typer.echo(f"{recording}{tag}: {summary['blows']} blows at {rec.rate:.0f} Hz sampling")
+    for key, fmt in _RIG_COLUMNS:
+        v, sd = summary.get(key), summary.get(f"{key}_std")
+        if v is not None:
+            typer.echo(f"  {key:<28} {fmt.format(v):>10}  +- {fmt.format(sd) if sd is not None else '-':>8} (blow to blow)")
+
+
+@app.command(name="compare-rig")
+def compare_rig(
+    recording: Path = typer.Argument(...),
+    params: str = typer.Argument("reference", help="The model: a parameter set name or TOML file."),
+    map_file: Optional[Path] = typer.Option(None, "--map"),
+    channel: List[str] = typer.Option([], "--channel"),
+    rate: Optional[float] = typer.Option(None, "--rate"),
+    anti_alias: Optional[float] = typer.Option(None, "--anti-alias", help="The rig front end's anti-alias cutoff [Hz], applied to the model's curves."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the overlay plot (PNG) and the table (CSV) here."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Model against recording: metric differences beside the rig's spread, curves overlaid on the impacts."""
+    from .params import load
+    from .rig import read
+    from .rig.compare import compare, plot_overlays
+
+    try:
+        p = load(params)
+        rec = read(recording, _channel_map(map_file, channel, rate))
+        table, rig, model, model_rec = compare(rec, p, anti_alias=anti_alias)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    except SimulationError as e:
+        _fail(e, FAILED)
+    if json_out:
+        typer.echo(table.to_json(orient="records"))
+    else:
+        tag = " (GENERATED data)" if rec.label == "generated" else ""
+        typer.echo(f"{recording}{tag} against {p.name}:")
+        typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        out.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out / "compare.csv", index=False)
+        fig = plot_overlays(rec, model_rec)
+        fig.savefig(out / "overlay.png", dpi=100)
+        plt.close(fig)
+
+
+@app.command()
+def calibrate(
+    recording: Path = typer.Argument(...),
+    free: List[str] = typer.Option(..., "--free", help="Parameter to fit, NAME[=LO:HI] (default bounds: half to twice its value). Repeatable."),
+    params: str = typer.Option("reference", "--params", help="The model to start from."),
+    map_file: Optional[Path] = typer.Option(None, "--map"),
+    channel: List[str] = typer.Option([], "--channel"),
+    rate: Optional[float] = typer.Option(None, "--rate"),
+    anti_alias: Optional[float] = typer.Option(None, "--anti-alias", help="The rig's anti-alias cutoff [Hz], applied to the model's curves."),
+    traces: bool = typer.Option(False, "--traces", help="Fit the mean cycles of displacement and pressures too."),
+    max_evaluations: int = typer.Option(60, "--max-evaluations"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the calibrated parameter set (TOML) here."),
+    json_out: bool = typer.Option(False, "--json"),
+) -> None:
+    """Fit uncertain parameters to a recording (least squares); report values, uncertainty, residuals."""
+    from .design.export import write_toml
+    from .params import load
+    from .rig import read
+    from .rig.calibrate import Free, calibrate as run
+
+    try:
+        p = load(params)
+        rec = read(recording, _channel_map(map_file, channel, rate))
+        fit = run(rec, p, [Free.parse(f, p) for f in free], traces, max_evaluations, anti_alias)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    result = {"values": fit.values, "uncertainty": fit.uncertainty, "residuals_before": fit.residuals_before,
+              "residuals_after": fit.residuals_after, "cost_before": fit.cost_before, "cost_after": fit.cost_after,
+              "evaluations": fit.evaluations}
+    if out is not None:
+        try:
+            write_toml(fit.params, out, f"{p.title} (calibrated to {recording})")
+        except OSError as e:
+            _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+        result["file"] = str(out)
+    if json_out:
+        typer.echo(json.dumps(result))
+        return
+    for k, v in fit.values.items():
+        typer.echo(f"  {k:<32} {v:12.5g}  +- {fit.uncertainty[k]:.3g}")
+    typer.echo(f"cost (half the sum of squared residuals in rig spreads): {fit.cost_before:.4g} -> {fit.cost_after:.4g} "
+               f"after {fit.evaluations} model runs")
+    for k in fit.residuals_before:
+        typer.echo(f"  residual {k:<28} {fit.residuals_before[k]:+9.3f} -> {fit.residuals_after[k]:+9.3f}")
+
+
+@app.command(name="generate-recording")
+def generate_recording(
+    out: Path = typer.Argument(..., help="Output file: .csv, .mat, .tdms, .uff, .mf4 (named *.generated.*)."),
+    params: str = typer.Option("reference", "--params"),
+    set_: List[str] = typer.Option([], "--set"),
+    duration: float = typer.Option(0.6, "--duration", help="Recorded time after the start-up [s]."),
+    rate: float = typer.Option(20000.0, "--rate", help="Sample rate [Hz]."),
+    seed: int = typer.Option(0, "--seed"),
+    mat73: bool = typer.Option(False, "--mat73", help="MATLAB v7.3 (HDF5) instead of v5 for .mat."),
+) -> None:
+    """A synthetic rig recording from the simulator, degraded like a rig's (labelled generated)."""
+    from .rig import generate as g
+
+    try:
+        p = _load_with(params, set_)
+        rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
+        path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
+    except ParameterError as e:
+        _fail(e, BAD_INPUT)
+    except (OSError, ValueError) as e:
+        _fail(ParameterError("out", str(out), str(e)), BAD_INPUT)
+    typer.echo(f"wrote {path} (generated from {p.name}; units mm and bar)")
+
+
 def _load_with(params_name: str, set_: List[str]):
     from .params import load
 

@@ -1,0 +1,118 @@
+"""Fit uncertain parameters (clearances, dead volumes, discharge coefficient, rock stiffness, ...)
+to a recording: scipy least squares on the blow metrics, each residual in units of the rig's
+blow-to-blow spread (with a floor), optionally also on the mean cycles of the traces. Reports the
+fitted values with standard uncertainties from the Jacobian, the residuals before and after,
+and the calibrated parameter set with its provenance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, SimulationError
+from ..params import Entry, ParameterSet, convert, resolve_name
+from .analysis import analyze
+from .compare import mean_cycle, model_recording, settings_for
+from .recording import Recording
+
+METRICS = ("impact_velocity_m_s", "frequency_Hz", "stroke_mm", "peak_front_pressure_MPa", "peak_rear_pressure_MPa",
+           "peak_signal_pressure_MPa")
+FLOOR = 0.005  # residual scale never below 0.5 % of the value: the spread of a clean rig can be tiny
+
+
+@dataclass(frozen=True)
+class Free:
+    name: str  # canonical
+    lo: float  # SI
+    hi: float
+    start: float
+
+    @classmethod
+    def parse(cls, spec: str, base: ParameterSet) -> "Free":
+        name, _, rng = spec.partition("=")
+        canonical = resolve_name(name.strip(), "calibrate")
+        start = base[canonical]
+        if rng:
+            lo_s, _, hi_s = rng.partition(":")
+            if not hi_s:
+                raise ParameterError("--free", spec, "bounds are NAME=LO:HI (in the name's unit)")
+            lo, hi = convert(name.strip(), lo_s, "calibrate"), convert(name.strip(), hi_s, "calibrate")
+        else:
+            lo, hi = start / 2, start * 2
+        if not lo < hi:
+            raise ParameterError("--free", spec, "needs LO < HI")
+        return cls(canonical, lo, hi, min(max(start, lo), hi))
+
+
+@dataclass
+class Fit:
+    values: dict[str, float]
+    uncertainty: dict[str, float]
+    residuals_before: dict[str, float]
+    residuals_after: dict[str, float]
+    cost_before: float
+    cost_after: float
+    params: ParameterSet
+    evaluations: int
+
+
+def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool = False, max_evaluations: int = 60,
+              anti_alias: float | None = None) -> Fit:
+    from scipy.optimize import least_squares
+
+    if not free:
+        raise ParameterError("--free", None, "give at least one parameter to fit")
+    s = settings_for(base, anti_alias)
+    _, rig = analyze(rec, base["piston_mass_kg"], s)
+    metrics = [m for m in METRICS if rig.get(m) is not None]
+    scales = {m: max(rig.get(f"{m}_std") or 0.0, FLOOR * abs(rig[m])) for m in metrics}
+    rig_cycles = {c: mean_cycle(rec, c) for c in ("piston_position", "front_pressure", "rear_pressure") if traces and c in rec.channels}
+    x0 = np.array([f.start for f in free])
+    span = np.array([f.hi - f.lo for f in free])
+    evaluations = 0
+
+    def params_at(z):
+        return base.replace({f.name: float(v) for f, v in zip(free, z)})
+
+    def residuals(z):
+        nonlocal evaluations
+        evaluations += 1
+        try:
+            p = params_at(z)
+            mrec = model_recording(p, rec.rate, anti_alias=anti_alias)
+            _, model = analyze(mrec, p["piston_mass_kg"], s)
+        except (ParameterError, SimulationError):
+            return np.full(len(metrics) + 40 * len(rig_cycles), 1e3)
+        r = [((model[m] if model.get(m) is not None else 0.0) - rig[m]) / scales[m] for m in metrics]
+        for c, (g, mean, sd) in rig_cycles.items():
+            mc = mean_cycle(mrec, c)
+            if mc is None:
+                r.extend([1e3] * 40)
+                continue
+            idx = np.linspace(0, len(g) - 1, 40).astype(int)
+            model_on = np.interp(g[idx], mc[0], mc[1])
+            scale = max(float(np.ptp(mean)) * 0.02, 1e-12)
+            r.extend((model_on - mean[idx]) / scale)
+        return np.array(r)
+
+    r0 = residuals(x0)
+    sol = least_squares(residuals, x0, bounds=([f.lo for f in free], [f.hi for f in free]), x_scale=span,
+                        diff_step=1e-3, max_nfev=max_evaluations)
+    J = sol.jac
+    try:
+        cov = np.linalg.inv(J.T @ J)
+        sigma = np.sqrt(np.clip(np.diag(cov), 0, None))
+    except np.linalg.LinAlgError:
+        sigma = np.full(len(free), np.nan)
+    fitted = {f.name: float(v) for f, v in zip(free, sol.x)}
+    r1 = sol.fun
+    note = (f"calibrated to {rec.source}{' (generated)' if rec.label == 'generated' else ''}: least squares on "
+            f"{', '.join(metrics)}{' and traces' if traces else ''}; cost {0.5 * float(r0 @ r0):.4g} -> {0.5 * float(r1 @ r1):.4g}")
+    entries = dict(base.entries)
+    for f, v, sd in zip(free, sol.x, sigma):
+        entries[f.name] = Entry(float(v), "calibrated", f"{note}; +- {sd:.3g} (1 sigma)", repr(float(v)))
+    calibrated = ParameterSet(f"{base.name}+calibrated", entries, base.title, base.description, base.source)
+    return Fit(fitted, {f.name: float(sd) for f, sd in zip(free, sigma)},
+               dict(zip(metrics, r0[: len(metrics)].tolist())), dict(zip(metrics, r1[: len(metrics)].tolist())),
+               0.5 * float(r0 @ r0), 0.5 * float(r1 @ r1), calibrated, evaluations)
