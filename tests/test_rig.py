@@ -147,3 +147,8 @@ def test_rig_cli(tmp_path, degraded):
     assert p.returncode == 0 and "GENERATED" in p.stdout, p.stderr
     bad = subprocess.run([sys.executable, "-m", "rockdrill.cli", "analyze", str(tmp_path / "nope.tdms")], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "does not exist" in bad.stderr and "Traceback" not in bad.stderr
+    blocked = tmp_path / "a_file"
+    blocked.write_text("")
+    out = subprocess.run([sys.executable, "-m", "rockdrill.cli", "compare-rig", str(path), "--out", str(blocked / "sub")],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "--out" in out.stderr and "cannot be written" in out.stderr and "Traceback" not in out.stderr

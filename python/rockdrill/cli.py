@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import json
 import sys
+from contextlib import contextmanager
 from pathlib import Path
-from typing import List, Optional
+from typing import Annotated, List, Optional
 
 import typer
 
@@ -21,6 +22,15 @@ FAILED = 1
 def _fail(e: Exception, code: int) -> None:
     typer.echo(f"error: {e}", err=True)
     raise typer.Exit(code)
+
+
+@contextmanager
+def _writing(option: str, path: Path):
+    """Output that cannot be written (a missing disk, no permission) is bad input, exit 2."""
+    try:
+        yield
+    except OSError as e:
+        _fail(ParameterError(option, str(path), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
 
 
 def parse_sets(items: List[str]) -> dict[str, str]:
@@ -125,10 +135,8 @@ def simulate(
         for w in r.warnings:
             typer.echo(f"warning: {w}", err=True)
     if out is not None:
-        try:
+        with _writing("--out", out):
             files = r.write(out)
-        except OSError as e:
-            _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
         if not json_out:
             typer.echo(f"wrote {len(files)} files to {out}")
 
@@ -250,13 +258,11 @@ def _write_study_plots(study, directory: Path) -> None:
 
     from .studies.plots import plot_metrics, plot_overlays
 
-    try:
+    with _writing("--plots", directory):
         directory.mkdir(parents=True, exist_ok=True)
         for name, fig in (("overlays", plot_overlays(study)), ("metrics", plot_metrics(study))):
             fig.savefig(directory / f"{name}.png", dpi=100)
             plt.close(fig)
-    except OSError as e:
-        _fail(ParameterError("--plots", str(directory), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
 
 
 def _variables(specs: List[str]):
@@ -388,7 +394,7 @@ def _compare_plots(ra, rb, directory: Path) -> None:
 
     from . import plots
 
-    try:
+    with _writing("--out", directory):
         directory.mkdir(parents=True, exist_ok=True)
         fig, axs = plt.subplots(3, 2, figsize=(12, 9))
         for r, label in ((ra, "A"), (rb, "B")):
@@ -401,8 +407,6 @@ def _compare_plots(ra, rb, directory: Path) -> None:
         fig.tight_layout()
         fig.savefig(directory / "compare.png", dpi=100)
         plt.close(fig)
-    except OSError as e:
-        _fail(ParameterError("--out", str(directory), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
 
 
 @app.command()
@@ -504,6 +508,13 @@ def calibrate_paper(
     typer.echo("all three cases within tolerance and power highest at 28.5 mm: " + ("yes" if fit["matches"] else "NO"))
 
 
+# The options every command reading a recording shares.
+MapFile = Annotated[Optional[Path], typer.Option("--map", help="Channel map TOML (which channel is what, units, sign, zero).")]
+Channels = Annotated[List[str], typer.Option("--channel", help="NAME=SOURCE:UNIT[:SIGN], e.g. piston_position=Laser:mm:-1. Repeatable.")]
+RecordingRate = Annotated[Optional[float], typer.Option("--rate", help="Sample rate [Hz] when the file has no time channel.")]
+AntiAlias = Annotated[Optional[float], typer.Option("--anti-alias", help="The rig front end's anti-alias cutoff [Hz], applied to the model's curves.")]
+
+
 def _channel_map(map_file: Optional[Path], channels: List[str], rate: Optional[float]):
     from .rig.recording import ChannelMap
 
@@ -524,9 +535,9 @@ _RIG_COLUMNS = [("impact_velocity_m_s", "{:.3f}"), ("frequency_Hz", "{:.2f}"), (
 @app.command()
 def analyze(
     recording: Path = typer.Argument(..., help="CSV, MAT (v5/v7.3), TDMS, UFF 58/58b or MDF4 file."),
-    map_file: Optional[Path] = typer.Option(None, "--map", help="Channel map TOML (which channel is what, units, sign, zero)."),
-    channel: List[str] = typer.Option([], "--channel", help="NAME=SOURCE:UNIT[:SIGN], e.g. piston_position=Laser:mm:-1. Repeatable."),
-    rate: Optional[float] = typer.Option(None, "--rate", help="Sample rate [Hz] when the file has no time channel."),
+    map_file: MapFile = None,
+    channel: Channels = [],
+    rate: RecordingRate = None,
     params: str = typer.Option("reference", "--params", help="Parameter set for the piston mass and the stroke signal position."),
     bandwidth: float = typer.Option(2000.0, "--bandwidth", help="Low-pass bandwidth of the velocity curve and the pressure peaks [Hz]."),
     json_out: bool = typer.Option(False, "--json"),
@@ -545,13 +556,11 @@ def analyze(
     except ParameterError as e:
         _fail(e, BAD_INPUT)
     if out is not None:
-        try:
+        with _writing("--out", out):
             out.mkdir(parents=True, exist_ok=True)
             headed(blows).to_csv(out / "blows.csv", index=False)
             headed(blows).to_parquet(out / "blows.parquet", index=False)
             (out / "summary.json").write_text(json.dumps(summary, indent=2))
-        except OSError as e:
-            _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
     if json_out:
         typer.echo(json.dumps(summary))
         return
@@ -567,10 +576,10 @@ def analyze(
 def compare_rig(
     recording: Path = typer.Argument(...),
     params: str = typer.Argument("reference", help="The model: a parameter set name or TOML file."),
-    map_file: Optional[Path] = typer.Option(None, "--map"),
-    channel: List[str] = typer.Option([], "--channel"),
-    rate: Optional[float] = typer.Option(None, "--rate"),
-    anti_alias: Optional[float] = typer.Option(None, "--anti-alias", help="The rig front end's anti-alias cutoff [Hz], applied to the model's curves."),
+    map_file: MapFile = None,
+    channel: Channels = [],
+    rate: RecordingRate = None,
+    anti_alias: AntiAlias = None,
     out: Optional[Path] = typer.Option(None, "--out", help="Write the overlay plot (PNG) and the table (CSV) here."),
     json_out: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -596,11 +605,12 @@ def compare_rig(
     if out is not None:
         import matplotlib.pyplot as plt
 
-        out.mkdir(parents=True, exist_ok=True)
-        table.to_csv(out / "compare.csv", index=False)
-        fig = plot_overlays(rec, model_rec)
-        fig.savefig(out / "overlay.png", dpi=100)
-        plt.close(fig)
+        with _writing("--out", out):
+            out.mkdir(parents=True, exist_ok=True)
+            table.to_csv(out / "compare.csv", index=False)
+            fig = plot_overlays(rec, model_rec)
+            fig.savefig(out / "overlay.png", dpi=100)
+            plt.close(fig)
 
 
 @app.command()
@@ -608,10 +618,10 @@ def calibrate(
     recording: Path = typer.Argument(...),
     free: List[str] = typer.Option(..., "--free", help="Parameter to fit, NAME[=LO:HI] (default bounds: half to twice its value). Repeatable."),
     params: str = typer.Option("reference", "--params", help="The model to start from."),
-    map_file: Optional[Path] = typer.Option(None, "--map"),
-    channel: List[str] = typer.Option([], "--channel"),
-    rate: Optional[float] = typer.Option(None, "--rate"),
-    anti_alias: Optional[float] = typer.Option(None, "--anti-alias", help="The rig's anti-alias cutoff [Hz], applied to the model's curves."),
+    map_file: MapFile = None,
+    channel: Channels = [],
+    rate: RecordingRate = None,
+    anti_alias: AntiAlias = None,
     traces: bool = typer.Option(False, "--traces", help="Fit the mean cycles of displacement and pressures too."),
     max_evaluations: int = typer.Option(60, "--max-evaluations"),
     out: Optional[Path] = typer.Option(None, "--out", help="Write the calibrated parameter set (TOML) here."),
@@ -633,10 +643,8 @@ def calibrate(
               "residuals_after": fit.residuals_after, "cost_before": fit.cost_before, "cost_after": fit.cost_after,
               "evaluations": fit.evaluations}
     if out is not None:
-        try:
+        with _writing("--out", out):
             write_toml(fit.params, out, f"{p.title} (calibrated to {recording})")
-        except OSError as e:
-            _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
         result["file"] = str(out)
     if json_out:
         typer.echo(json.dumps(result))
@@ -752,12 +760,10 @@ def size(
                "stroke_mm": q.design.stroke * 1e3, "stroke_signal_mm": q.params["stroke_signal_position_m"] * 1e3,
                "ideal_flow_L_min": q.design.ideal_flow * 6e4, "flow_balanced": q.flow_balanced}
         if out is not None:
-            try:
+            with _writing("--out", out):
                 out.mkdir(parents=True, exist_ok=True)
                 path = out / f"design_{i}.toml"
                 write_toml(q.params, path, f"sized by rockdrill size: {q.design.energy:.1f} J at {q.design.frequency:.2f} Hz, design {i}")
-            except OSError as e:
-                _fail(ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
             row["file"] = str(path)
         rows.append(row)
     if json_out:
@@ -813,7 +819,7 @@ def _bode(dyn, directory: Path) -> None:
     import numpy as np
 
     f = np.logspace(0, 4, 400)
-    try:
+    with _writing("--out", directory):
         directory.mkdir(parents=True, exist_ok=True)
         for name, h, label in (("bode_gas_pressure", dyn.gas_response(f), "p_gas / p_line"),
                                ("bode_supply_impedance", dyn.supply_impedance(f) * 1e6 / 6e4, "p_supply / Q [MPa per L/min]")):
@@ -828,8 +834,6 @@ def _bode(dyn, directory: Path) -> None:
             fig.tight_layout()
             fig.savefig(directory / f"{name}.png", dpi=100)
             plt.close(fig)
-    except OSError as e:
-        _fail(ParameterError("--out", str(directory), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
 
 
 @app.command(name="linear-vs-nonlinear")
