@@ -1,7 +1,5 @@
 """The constant-pressure three-stage model against reference-numbers.md section E."""
 
-import math
-
 import pytest
 
 from rockdrill.design.three_stage import forward

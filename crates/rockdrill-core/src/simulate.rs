@@ -216,10 +216,10 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
         let mut blows_checked = 0usize;
         loop {
             n += 1;
-            if n % 256 == 0 && started.elapsed().as_secs_f64() > options.max_wall_time_s {
+            if n.is_multiple_of(256) && started.elapsed().as_secs_f64() > options.max_wall_time_s {
                 return Err(fail(integ, format!("wall-time limit of {} s reached", options.max_wall_time_s)));
             }
-            if n % PROGRESS_EVERY == 0 && !progress(integ.t()) {
+            if n.is_multiple_of(PROGRESS_EVERY) && !progress(integ.t()) {
                 return Err(fail(integ, "interrupted".into()));
             }
             let outcome = integ.step().map_err(|e| fail(integ, format!("solver failed: {e}")))?;

@@ -10,6 +10,7 @@
 //! * A piston of lower impedance than the shank separates at once: `e_Z = (Z_s - Z_p)/(Z_s + Z_p)`.
 //! * `e = min(1, e_Z + e_R)` (the heuristic sum of the note), hold time
 //!   `T0 + 2 L_s / c` (arrival of the reflection at the striking face).
+//!
 //! The energy given to the tool per blow is `m (v_i^2 - v_b^2) / 2`.
 
 use crate::params::Params;
