@@ -30,7 +30,7 @@ def _writing(option: str, path: Path):
     try:
         yield
     except OSError as e:
-        _fail(ParameterError(option, str(path), f"cannot be written: {e.strerror or e}"), BAD_INPUT)
+        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
 
 
 def parse_sets(items: List[str]) -> dict[str, str]:
@@ -111,20 +111,11 @@ def simulate(
     atol: Optional[float] = typer.Option(None, "--atol", help="Absolute tolerance on scaled states (mm, m/s, MPa, mL, L/s)."),
 ) -> None:
     """Simulate a drill and print its steady-state blow metrics."""
-    from .params import load
     from .simulation import simulate as run
 
-    try:
-        p = load(params)
-        changes = parse_sets(set_)
-        if changes:
-            p = p.replace(changes)
-        r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
-                progress=_progress(duration))
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
-    except SimulationError as e:
-        _fail(e, FAILED)
+    p = _load_with(params, set_)
+    r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
+            progress=_progress(duration))
     if sys.stderr.isatty() and duration >= 5.0:
         sys.stderr.write("\r" + " " * 40 + "\r")
     m = r.metrics()
@@ -150,10 +141,7 @@ def params(
     """List every parameter with unit, paper symbol, value and provenance."""
     from .params import load
 
-    try:
-        p = load(name)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = load(name)
     df = p.table()
     if json_out:
         typer.echo(df.to_json(orient="records"))
@@ -218,14 +206,11 @@ def sweep(
     from .studies import grid, latin_hypercube
     from .studies import sweep as run_sweep
 
-    try:
-        p = load(base)
-        designs = latin_hypercube(specs, lhs, seed) if lhs is not None else grid(specs)
-        options = {"duration": duration, "stop_at_steady": stop_at_steady, "method": method, "rtol": rtol, "atol": atol}
-        _check_options(p, options)
-        ex = _executor(executor, workers, scheduler)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = load(base)
+    designs = latin_hypercube(specs, lhs, seed) if lhs is not None else grid(specs)
+    options = {"duration": duration, "stop_at_steady": stop_at_steady, "method": method, "rtol": rtol, "atol": atol}
+    _check_options(p, options)
+    ex = _executor(executor, workers, scheduler)
     try:
         study = run_sweep(designs, p, options, ex, out, progress and not json_out, keep_curves=plots is not None)
     except KeyboardInterrupt:
@@ -293,13 +278,10 @@ def optimize(
     from .params import load
     from .studies.optimize import Constraint, optimize as run_de, pareto
 
-    try:
-        p = load(base)
-        variables = _variables(var)
-        constraints = [Constraint.parse(c) for c in constraint]
-        ex = _executor(executor, workers, scheduler)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = load(base)
+    variables = _variables(var)
+    constraints = [Constraint.parse(c) for c in constraint]
+    ex = _executor(executor, workers, scheduler)
     options = {"duration": duration, "stop_at_steady": True}
     try:
         if out is not None:
@@ -359,18 +341,10 @@ def compare(
     from .params import load
     from .simulation import simulate as run
 
-    try:
-        a = load(base)
-        b = load(other) if other else a
-        changes = parse_sets(set_)
-        if changes:
-            b = b.replace(changes)
-        ra = run(a, duration=duration)
-        rb = run(b, duration=duration)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
-    except SimulationError as e:
-        _fail(e, FAILED)
+    a = load(base)
+    b = _load_with(other or base, set_)
+    ra = run(a, duration=duration)
+    rb = run(b, duration=duration)
     ma, mb = ra.metrics(), rb.metrics()
     keys = ["impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm", "impact_velocity_m_s",
             "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "mean_supply_pressure_MPa", "efficiency"]
@@ -429,13 +403,10 @@ def sensitivity(
     from .studies import sensitivity as sa
 
     if method not in ("morris", "sobol"):
-        _fail(ParameterError("--method", method, "must be morris or sobol"), BAD_INPUT)
-    try:
-        p = load(base)
-        variables = _variables(var)
-        ex = _executor(executor, workers, scheduler)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+        raise ParameterError("--method", method, "must be morris or sobol")
+    p = load(base)
+    variables = _variables(var)
+    ex = _executor(executor, workers, scheduler)
     model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": True})
     try:
         if method == "morris":
@@ -479,12 +450,9 @@ def calibrate_paper(
     from .params import load
     from .studies import paper
 
-    try:
-        p = load(base)
-        variables = _variables(free) if free else None
-        ex = _executor(executor, workers, scheduler)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = load(base)
+    variables = _variables(free) if free else None
+    ex = _executor(executor, workers, scheduler)
     try:
         res, rows = paper.calibrate(p, variables, ex, popsize, maxiter, seed, str(out / "designs") if out else None)
     except KeyboardInterrupt:
@@ -515,7 +483,9 @@ RecordingRate = Annotated[Optional[float], typer.Option("--rate", help="Sample r
 AntiAlias = Annotated[Optional[float], typer.Option("--anti-alias", help="The rig front end's anti-alias cutoff [Hz], applied to the model's curves.")]
 
 
-def _channel_map(map_file: Optional[Path], channels: List[str], rate: Optional[float]):
+def _read_recording(recording: Path, map_file: Optional[Path], channels: List[str], rate: Optional[float]):
+    """The recording, through the channel map the options describe."""
+    from .rig import read
     from .rig.recording import ChannelMap
 
     cmap = ChannelMap.load(map_file) if map_file else ChannelMap.default()
@@ -523,7 +493,12 @@ def _channel_map(map_file: Optional[Path], channels: List[str], rate: Optional[f
         cmap = cmap.with_overrides(channels)
     if rate is not None:
         cmap = ChannelMap(cmap.channels, None, cmap.time_unit, rate)
-    return cmap
+    return read(recording, cmap)
+
+
+def _described(recording: Path, rec) -> str:
+    """The recording's name, marked when its data was generated by the simulator."""
+    return f"{recording} (GENERATED data)" if rec.label == "generated" else str(recording)
 
 
 _RIG_COLUMNS = [("impact_velocity_m_s", "{:.3f}"), ("frequency_Hz", "{:.2f}"), ("impact_energy_J", "{:.1f}"),
@@ -546,15 +521,12 @@ def analyze(
     """Analyse a rig recording's blows into the simulator's per-blow fields."""
     from .params import load
     from .result import headed
-    from .rig import Settings, read
+    from .rig import Settings
     from .rig import analyze as run
 
-    try:
-        p = load(params)
-        rec = read(recording, _channel_map(map_file, channel, rate))
-        blows, summary = run(rec, p["piston_mass_kg"], Settings(bandwidth=bandwidth, stroke_signal_position=p["stroke_signal_position_m"]))
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = load(params)
+    rec = _read_recording(recording, map_file, channel, rate)
+    blows, summary = run(rec, p["piston_mass_kg"], Settings(bandwidth=bandwidth, stroke_signal_position=p["stroke_signal_position_m"]))
     if out is not None:
         with _writing("--out", out):
             out.mkdir(parents=True, exist_ok=True)
@@ -564,8 +536,7 @@ def analyze(
     if json_out:
         typer.echo(json.dumps(summary))
         return
-    tag = " (GENERATED data)" if rec.label == "generated" else ""
-    typer.echo(f"{recording}{tag}: {summary['blows']} blows at {rec.rate:.0f} Hz sampling")
+    typer.echo(f"{_described(recording, rec)}: {summary['blows']} blows at {rec.rate:.0f} Hz sampling")
     for key, fmt in _RIG_COLUMNS:
         v, sd = summary.get(key), summary.get(f"{key}_std")
         if v is not None:
@@ -585,22 +556,15 @@ def compare_rig(
 ) -> None:
     """Model against recording: metric differences beside the rig's spread, curves overlaid on the impacts."""
     from .params import load
-    from .rig import read
     from .rig.compare import compare, plot_overlays
 
-    try:
-        p = load(params)
-        rec = read(recording, _channel_map(map_file, channel, rate))
-        table, rig, model, model_rec = compare(rec, p, anti_alias=anti_alias)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
-    except SimulationError as e:
-        _fail(e, FAILED)
+    p = load(params)
+    rec = _read_recording(recording, map_file, channel, rate)
+    table, rig, model, model_rec = compare(rec, p, anti_alias=anti_alias)
     if json_out:
         typer.echo(table.to_json(orient="records"))
     else:
-        tag = " (GENERATED data)" if rec.label == "generated" else ""
-        typer.echo(f"{recording}{tag} against {p.name}:")
+        typer.echo(f"{_described(recording, rec)} against {p.name}:")
         typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     if out is not None:
         import matplotlib.pyplot as plt
@@ -630,15 +594,11 @@ def calibrate(
     """Fit uncertain parameters to a recording (least squares); report values, uncertainty, residuals."""
     from .design.export import write_toml
     from .params import load
-    from .rig import read
     from .rig.calibrate import Free, calibrate as run
 
-    try:
-        p = load(params)
-        rec = read(recording, _channel_map(map_file, channel, rate))
-        fit = run(rec, p, [Free.parse(f, p) for f in free], traces, max_evaluations, anti_alias)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = load(params)
+    rec = _read_recording(recording, map_file, channel, rate)
+    fit = run(rec, p, [Free.parse(f, p) for f in free], traces, max_evaluations, anti_alias)
     result = {"values": fit.values, "uncertainty": fit.uncertainty, "residuals_before": fit.residuals_before,
               "residuals_after": fit.residuals_after, "cost_before": fit.cost_before, "cost_after": fit.cost_after,
               "evaluations": fit.evaluations}
@@ -674,10 +634,8 @@ def generate_recording(
         p = _load_with(params, set_)
         rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
         path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
     except (OSError, ValueError) as e:
-        _fail(ParameterError("out", str(out), str(e)), BAD_INPUT)
+        raise ParameterError("out", str(out), str(e)) from e
     typer.echo(f"wrote {path} (generated from {p.name}; units mm and bar)")
 
 
@@ -703,19 +661,16 @@ def design(
     """The classical three-stage (constant-pressure) design calculation of a drill."""
     from .design import calculator as calc
 
-    try:
-        p = _load_with(params, set_)
-        if switching_time is not None and k_v is not None:
-            raise ParameterError("--kv", k_v, "give --switching-time or --kv, not both")
-        t_v = None if k_v is not None else (switching_time * 1e-3 if switching_time is not None else calc.DEFAULT_REVERSAL)
-        m = calc.Machine.of(p)
-        p0 = (return_pressure * 1e6) if return_pressure is not None else p["lp_precharge_Pa"]
-        fr_of = (lambda ps_: friction) if friction is not None else (lambda ps_: calc.estimated_friction(p, ps_, p0, 4.0))
-        ps = pressure * 1e6 if pressure is not None else calc.matching_pressure(m, p0, t_v or calc.DEFAULT_REVERSAL, fr_of)
-        fr = fr_of(ps)
-        d = calc.forward(m, ps, p0, t_v, k_v=k_v, friction=fr)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = _load_with(params, set_)
+    if switching_time is not None and k_v is not None:
+        raise ParameterError("--kv", k_v, "give --switching-time or --kv, not both")
+    t_v = None if k_v is not None else (switching_time * 1e-3 if switching_time is not None else calc.DEFAULT_REVERSAL)
+    m = calc.Machine.of(p)
+    p0 = (return_pressure * 1e6) if return_pressure is not None else p["lp_precharge_Pa"]
+    fr_of = (lambda ps_: friction) if friction is not None else (lambda ps_: calc.estimated_friction(p, ps_, p0, 4.0))
+    ps = pressure * 1e6 if pressure is not None else calc.matching_pressure(m, p0, t_v or calc.DEFAULT_REVERSAL, fr_of)
+    fr = fr_of(ps)
+    d = calc.forward(m, ps, p0, t_v, k_v=k_v, friction=fr)
     out = d.metrics()
     out["matched_to_pump_flow"] = pressure is None
     if json_out:
@@ -745,13 +700,10 @@ def size(
     from .design import calculator as calc
     from .design.export import write_toml
 
-    try:
-        p = _load_with(base, set_)
-        proposals = calc.size(p, frequency, energy=energy, velocity=velocity, max_pressure=max_pressure * 1e6,
-                              return_pressure=None if return_pressure is None else return_pressure * 1e6,
-                              switching_time=switching_time * 1e-3)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = _load_with(base, set_)
+    proposals = calc.size(p, frequency, energy=energy, velocity=velocity, max_pressure=max_pressure * 1e6,
+                          return_pressure=None if return_pressure is None else return_pressure * 1e6,
+                          switching_time=switching_time * 1e-3)
     rows = []
     for i, q in enumerate(proposals):
         row = {"design": i, "area_ratio": q.area_ratio, "front_area_cm2": q.area_front * 1e4, "rear_area_cm2": q.area_rear * 1e4,
@@ -790,16 +742,13 @@ def accumulator(
     from .design import accumulator as acc
     from .design import calculator as calc
 
-    try:
-        p = _load_with(params, set_)
-        dyn = acc.dynamics(p, pressure * 1e6, flow_amplitude / 6e4)
-        m = calc.Machine.of(p)
-        d = calc.forward(m, pressure * 1e6, p["lp_precharge_Pa"], switching_time * 1e-3,
-                         friction=calc.estimated_friction(p, pressure * 1e6, p["lp_precharge_Pa"], 4.0), check_stroke=False)
-        excursion = acc.cycle_excursion(d, m.pump_flow)
-        need = acc.required_volume(p, pressure * 1e6, excursion, ripple * 1e6)
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
+    p = _load_with(params, set_)
+    dyn = acc.dynamics(p, pressure * 1e6, flow_amplitude / 6e4)
+    m = calc.Machine.of(p)
+    d = calc.forward(m, pressure * 1e6, p["lp_precharge_Pa"], switching_time * 1e-3,
+                     friction=calc.estimated_friction(p, pressure * 1e6, p["lp_precharge_Pa"], 4.0), check_stroke=False)
+    excursion = acc.cycle_excursion(d, m.pump_flow)
+    need = acc.required_volume(p, pressure * 1e6, excursion, ripple * 1e6)
     res = {"pressure_MPa": pressure, "gas_volume_mL": dyn.gas_volume * 1e6, "natural_frequency_Hz": dyn.natural_frequency_Hz,
            "damping_ratio": dyn.damping_ratio, "supply_resonance_Hz": float(dyn.supply_resonance_Hz),
            "supply_damping_ratio": float(dyn.supply_damping_ratio), "inertance_kg_m4": dyn.inertance,
@@ -847,14 +796,9 @@ def linear_vs_nonlinear(
     """The design through the full model and the linear theory, side by side; and the ideal limit."""
     from .design import versus
 
-    try:
-        p = _load_with(params, set_)
-        table, assumptions = versus.side_by_side(p, duration)
-        limit = versus.ideal_limit(p) if out is not None or json_out else None
-    except ParameterError as e:
-        _fail(e, BAD_INPUT)
-    except SimulationError as e:
-        _fail(e, FAILED)
+    p = _load_with(params, set_)
+    table, assumptions = versus.side_by_side(p, duration)
+    limit = versus.ideal_limit(p) if out is not None or json_out else None
     if json_out:
         typer.echo(json.dumps({"side_by_side": table.to_dict(orient="records"), "assumptions": assumptions,
                                "ideal_limit": limit.to_dict(orient="records") if limit is not None else None}, default=float))
@@ -874,8 +818,16 @@ def linear_vs_nonlinear(
 
 
 def main() -> None:
+    """The entry point: every command's bad input ends here as one line and exit code 2, a failed
+    simulation as one line and exit code 1."""
     try:
         app()
+    except ParameterError as e:
+        typer.echo(f"error: {e}", err=True)
+        sys.exit(BAD_INPUT)
+    except SimulationError as e:
+        typer.echo(f"error: {e}", err=True)
+        sys.exit(FAILED)
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
