@@ -55,44 +55,43 @@ def _check_failed(Y: np.ndarray, metrics: list[str]) -> None:
         raise ParameterError("ranges", [m for m, b in zip(metrics, bad) if b], f"{n} of {len(Y)} sampled designs failed; narrow the ranges")
 
 
+def _indices(method: str, problem: dict, X, model: Callable, metrics: list[str], executor, analyse: Callable,
+             fields: tuple[str, ...]) -> SensitivityResult:
+    """Runs the sampled designs, then one row per metric and parameter of `analyse(Y_metric)`'s fields."""
+    import pandas as pd
+
+    Y = _evaluate_all(model, X, executor)
+    _check_failed(Y, metrics)
+    rows = []
+    for j, m in enumerate(metrics):
+        r = analyse(Y[:, j])
+        for i, name in enumerate(problem["names"]):
+            rows.append({"metric": m, "parameter": name, **{f: r[f][i] for f in fields}})
+    return SensitivityResult(method, pd.DataFrame(rows), len(X))
+
+
 def morris(model: Callable, variables: list[Variable], metrics: list[str], trajectories: int = 10, levels: int = 4,
            executor=None, seed: int = 0) -> SensitivityResult:
     """Morris screening: mu* (mean absolute elementary effect) with its confidence, and sigma."""
-    import pandas as pd
     from SALib.analyze import morris as analyze
     from SALib.sample import morris as sample
 
     problem = _problem(variables)
     X = sample.sample(problem, trajectories, num_levels=levels, seed=seed)
-    Y = _evaluate_all(model, X, executor)
-    _check_failed(Y, metrics)
-    rows = []
-    for j, m in enumerate(metrics):
-        r = analyze.analyze(problem, X, Y[:, j], num_levels=levels, seed=seed)
-        for i, name in enumerate(problem["names"]):
-            rows.append({"metric": m, "parameter": name, "mu_star": r["mu_star"][i], "mu_star_conf": r["mu_star_conf"][i],
-                         "sigma": r["sigma"][i]})
-    return SensitivityResult("morris", pd.DataFrame(rows), len(X))
+    return _indices("morris", problem, X, model, metrics, executor,
+                    lambda y: analyze.analyze(problem, X, y, num_levels=levels, seed=seed), ("mu_star", "mu_star_conf", "sigma"))
 
 
 def sobol(model: Callable, variables: list[Variable], metrics: list[str], base_samples: int = 64, executor=None,
           seed: int = 0) -> SensitivityResult:
     """Sobol first-order (S1) and total (ST) indices with 95 % confidence intervals."""
-    import pandas as pd
     from SALib.analyze import sobol as analyze
     from SALib.sample import sobol as sample
 
     problem = _problem(variables)
     X = sample.sample(problem, base_samples, calc_second_order=False, seed=seed)
-    Y = _evaluate_all(model, X, executor)
-    _check_failed(Y, metrics)
-    rows = []
-    for j, m in enumerate(metrics):
-        r = analyze.analyze(problem, Y[:, j], calc_second_order=False, seed=seed)
-        for i, name in enumerate(problem["names"]):
-            rows.append({"metric": m, "parameter": name, "S1": r["S1"][i], "S1_conf": r["S1_conf"][i],
-                         "ST": r["ST"][i], "ST_conf": r["ST_conf"][i]})
-    return SensitivityResult("sobol", pd.DataFrame(rows), len(X))
+    return _indices("sobol", problem, X, model, metrics, executor,
+                    lambda y: analyze.analyze(problem, y, calc_second_order=False, seed=seed), ("S1", "S1_conf", "ST", "ST_conf"))
 
 
 def plot(result: SensitivityResult, metric: str, ax=None):
