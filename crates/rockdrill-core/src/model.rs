@@ -18,6 +18,11 @@ use crate::parts::signal::SignalPort;
 use crate::parts::supply::Supply;
 use crate::parts::valve::{PortAreas, Valve, ValveForces};
 use crate::real::{c, Dual64, Real};
+use num_dual::{Derivative, DualSVec64};
+use nalgebra::SVector;
+
+/// A dual number with one derivative lane per state.
+type JacobianDual = DualSVec64<N_STATES>;
 
 pub const N_STATES: usize = 14;
 pub const X: usize = 0;
@@ -366,6 +371,24 @@ impl Model {
         }
     }
 
+    /// The whole Jacobian `jac[i][j] = d f_i / d y_j` in solver coordinates, in one pass of
+    /// 14-lane dual numbers (14 one-direction products cost several times more).
+    pub fn jacobian_scaled(&self, mode: &Mode, ys: &[f64], jac: &mut [[f64; N_STATES]; N_STATES]) {
+        let mut y = [JacobianDual::from(0.0); N_STATES];
+        for j in 0..N_STATES {
+            y[j] = JacobianDual::new(ys[j], Derivative::some(SVector::ith(j, 1.0)));
+        }
+        let e = self.evaluate(mode, &unscale(&y));
+        let mut d = [JacobianDual::from(0.0); N_STATES];
+        rate_to_solver(&e, &mut d);
+        for (row, di) in jac.iter_mut().zip(&d) {
+            match &di.eps.0 {
+                Some(g) => row.copy_from_slice(g.as_slice()),
+                None => row.fill(0.0),
+            }
+        }
+    }
+
     /// Power terms (W) at solver state `ys`.
     pub fn powers_scaled(&self, mode: &Mode, ys: &[f64], out: &mut [f64]) {
         let e = self.evaluate(mode, &unscale(ys));
@@ -495,6 +518,25 @@ mod tests {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
                 let tol = 1e-5 * (fd.abs() + jv[i].abs()) + 1e-6 * (1.0 + f0[i].abs());
                 assert!((fd - jv[i]).abs() <= tol, "d f{i} / d y{j}: dual {} fd {fd}", jv[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn one_pass_jacobian_equals_the_directional_products() {
+        let m = Model::new(&test_drill()).unwrap();
+        let ys = scale(&some_state());
+        let mode = Mode::free();
+        let mut jac = [[0.0; N_STATES]; N_STATES];
+        m.jacobian_scaled(&mode, &ys, &mut jac);
+        for j in 0..N_STATES {
+            let mut dir = [0.0; N_STATES];
+            dir[j] = 1.0;
+            let mut jv = [0.0; N_STATES];
+            m.jvp_scaled(&mode, &ys, &dir, &mut jv);
+            for i in 0..N_STATES {
+                let tol = 1e-13 * (1.0 + jv[i].abs());
+                assert!((jac[i][j] - jv[i]).abs() <= tol, "J[{i}][{j}] = {} vs {}", jac[i][j], jv[i]);
             }
         }
     }

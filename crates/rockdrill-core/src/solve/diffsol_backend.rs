@@ -1,21 +1,56 @@
 //! The one file that meets diffsol (pinned =0.19.0). Builds the problem from the model's
 //! closures and drives BDF or ESDIRK34 behind [`Integrator`].
 
+use super::dense_lu::FixedLu;
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
 use crate::model::{unscale, Mode, Model, N_EVENTS, N_POWERS, N_STATES};
 use diffsol::{
-    NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
+    NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::marker::PhantomData;
 
 type M = NalgebraMat<f64>;
-type LS = NalgebraLU<f64>;
+type LS = FixedLu<N_STATES>;
 type V = NalgebraVec<f64>;
 
 struct Wrapped<'a, Eqn, S> {
     solver: S,
     _eqn: PhantomData<&'a Eqn>,
+}
+
+/// diffsol builds its dense Jacobian column by column from products with unit vectors, all at
+/// one state. The model gives the whole Jacobian in one multi-lane dual pass, so it is computed
+/// once per (state, mode) and every product is answered from it: exact, and several times
+/// cheaper than 14 one-direction passes.
+struct JacobianCache {
+    at: Option<([f64; N_STATES], Mode)>,
+    jac: [[f64; N_STATES]; N_STATES],
+}
+
+impl JacobianCache {
+    fn product(&mut self, model: &Model, mode: &Mode, x: &[f64], v: &[f64], out: &mut [f64]) {
+        let fresh = matches!(&self.at, Some((y, m)) if y.as_slice() == x && m == mode);
+        if !fresh {
+            model.jacobian_scaled(mode, x, &mut self.jac);
+            let mut y = [0.0; N_STATES];
+            y.copy_from_slice(x);
+            self.at = Some((y, *mode));
+        }
+        let mut nonzero = v.iter().enumerate().filter(|(_, &vj)| vj != 0.0);
+        match (nonzero.next(), nonzero.next()) {
+            (Some((j, &1.0)), None) => {
+                for (o, row) in out.iter_mut().zip(&self.jac) {
+                    *o = row[j];
+                }
+            }
+            _ => {
+                for (o, row) in out.iter_mut().zip(&self.jac) {
+                    *o = row.iter().zip(v).map(|(a, b)| a * b).sum();
+                }
+            }
+        }
+    }
 }
 
 fn copy_out(v: &V, out: &mut [f64]) {
@@ -95,6 +130,7 @@ pub fn with_integrator<R>(
 ) -> Result<(R, Stats, f64, usize), String> {
     let y_init = *y0;
     let rhs_calls = Cell::new(0usize);
+    let jacobian = RefCell::new(JacobianCache { at: None, jac: [[0.0; N_STATES]; N_STATES] });
     let mut problem = OdeBuilder::<M>::new()
         .t0(0.0)
         .h0(settings.first_step)
@@ -105,7 +141,9 @@ pub fn with_integrator<R>(
                 rhs_calls.set(rhs_calls.get() + 1);
                 model.rhs_scaled(&mode.get(), x, y)
             },
-            |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| model.jvp_scaled(&mode.get(), x, v, y),
+            |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| {
+                jacobian.borrow_mut().product(model, &mode.get(), x, v, y)
+            },
         )
         .init(move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init), N_STATES)
         .root(

@@ -1,6 +1,7 @@
 //! The integrator as the driver sees it: one small trait, so the solver crate stays behind a
 //! single file (`diffsol_backend.rs`) and can be swapped or upgraded there alone.
 
+mod dense_lu;
 mod diffsol_backend;
 
 pub use diffsol_backend::with_integrator;
