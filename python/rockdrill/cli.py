@@ -182,6 +182,12 @@ def format_study(table, names: list[str]) -> str:
     return "\n".join([line(head)] + [line(c) for c in rows])
 
 
+# how a study runs its designs: the same three options on sweep, optimize, sensitivity and calibrate-paper
+ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
+PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
+SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]
+
+
 @app.command()
 def sweep(
     specs: List[str] = typer.Argument(..., help="NAME=VALUES: a list (26.5,28.5,30.5 or '6,7,8 MPa'), a range LO:HI:N, or with --lhs a range LO:HI. Several give a full grid."),
@@ -193,9 +199,9 @@ def sweep(
     stop_at_steady: bool = typer.Option(False, "--stop-at-steady", help="End each run once its blows stop changing."),
     json_out: bool = typer.Option(False, "--json", help="Print a JSON list, one object per design."),
     plots: Optional[Path] = typer.Option(None, "--plots", help="Write overlay and metric plots (PNG) to this directory."),
-    executor: str = typer.Option("pool", "--executor", help="serial or pool (all cores)."),
-    workers: Optional[int] = typer.Option(None, "--workers", help="Pool size (default: all cores)."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT."),
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol"),
     atol: Optional[float] = typer.Option(None, "--atol"),
@@ -270,9 +276,9 @@ def optimize(
     duration: float = typer.Option(3.0, "--duration"),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory: evaluated designs (kept for reruns), result JSON, Pareto plot."),
     json_out: bool = typer.Option(False, "--json"),
-    executor: str = typer.Option("pool", "--executor"),
-    workers: Optional[int] = typer.Option(None, "--workers"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler"),
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
 ) -> None:
     """Optimise a design (differential evolution), or trace a Pareto front (NSGA-II)."""
     from .params import load
@@ -394,9 +400,9 @@ def sensitivity(
     seed: int = typer.Option(0, "--seed"),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory for the table (CSV) and bar plots (PNG)."),
     json_out: bool = typer.Option(False, "--json"),
-    executor: str = typer.Option("pool", "--executor"),
-    workers: Optional[int] = typer.Option(None, "--workers"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler"),
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
 ) -> None:
     """Sensitivity of metrics to parameters: Morris screening or Sobol indices (SALib)."""
     from .params import load
@@ -442,9 +448,9 @@ def calibrate_paper(
     maxiter: int = typer.Option(30, "--maxiter"),
     seed: int = typer.Option(1, "--seed"),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory: every evaluated design (kept for reruns) and the fit (JSON)."),
-    executor: str = typer.Option("pool", "--executor"),
-    workers: Optional[int] = typer.Option(None, "--workers"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler"),
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
 ) -> None:
     """Fit undocumented settings so that the paper's three S_R cases match (brief.md's table)."""
     from .params import load

@@ -491,6 +491,15 @@ mod tests {
     use super::*;
     use crate::params::test_drill;
 
+    /// Column `j` of the Jacobian by a one-direction dual pass.
+    fn jvp_column(m: &Model, mode: &Mode, ys: &[f64; N_STATES], j: usize) -> [f64; N_STATES] {
+        let mut dir = [0.0; N_STATES];
+        dir[j] = 1.0;
+        let mut jv = [0.0; N_STATES];
+        m.jvp_scaled(mode, ys, &dir, &mut jv);
+        jv
+    }
+
     fn some_state() -> [f64; N_STATES] {
         [0.02, 3.0, 2e-3, 0.5, 13e6, 12e6, 2e6, 8e6, 1.5e6, 1.8e6, 80e-6, 0.5e-3, 10e-6, -0.2e-3]
     }
@@ -503,10 +512,7 @@ mod tests {
         let mut f0 = [0.0; N_STATES];
         m.rhs_scaled(&mode, &ys, &mut f0);
         for j in 0..N_STATES {
-            let mut dir = [0.0; N_STATES];
-            dir[j] = 1.0;
-            let mut jv = [0.0; N_STATES];
-            m.jvp_scaled(&mode, &ys, &dir, &mut jv);
+            let jv = jvp_column(&m, &mode, &ys, j);
             let h = 1e-6 * (1.0 + ys[j].abs());
             let (mut yp, mut ym) = (ys, ys);
             yp[j] += h;
@@ -530,10 +536,7 @@ mod tests {
         let mut jac = [[0.0; N_STATES]; N_STATES];
         m.jacobian_scaled(&mode, &ys, &mut jac);
         for j in 0..N_STATES {
-            let mut dir = [0.0; N_STATES];
-            dir[j] = 1.0;
-            let mut jv = [0.0; N_STATES];
-            m.jvp_scaled(&mode, &ys, &dir, &mut jv);
+            let jv = jvp_column(&m, &mode, &ys, j);
             for i in 0..N_STATES {
                 let tol = 1e-13 * (1.0 + jv[i].abs());
                 assert!((jac[i][j] - jv[i]).abs() <= tol, "J[{i}][{j}] = {} vs {}", jac[i][j], jv[i]);
