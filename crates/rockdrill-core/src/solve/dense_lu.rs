@@ -17,6 +17,9 @@ type M = NalgebraMat<f64>;
 pub struct FixedLu<const N: usize> {
     matrix: Option<M>,
     lu: [[f64; N]; N],
+    /// `1 / U(k, k)`: the back substitution multiplies by it, so no division (a long-latency
+    /// instruction) sits on its chain of dependent steps.
+    inv_diag: [f64; N],
     /// Row `k` was swapped with row `pivot[k] >= k` at step `k`.
     pivot: [usize; N],
     singular: bool,
@@ -24,7 +27,7 @@ pub struct FixedLu<const N: usize> {
 
 impl<const N: usize> Default for FixedLu<N> {
     fn default() -> Self {
-        Self { matrix: None, lu: [[0.0; N]; N], pivot: [0; N], singular: true }
+        Self { matrix: None, lu: [[0.0; N]; N], inv_diag: [0.0; N], pivot: [0; N], singular: true }
     }
 }
 
@@ -52,6 +55,7 @@ impl<const N: usize> FixedLu<N> {
                 return;
             }
             let inv = 1.0 / d;
+            self.inv_diag[k] = inv;
             for l in &mut self.lu[k][k + 1..] {
                 *l *= inv;
             }
@@ -88,7 +92,7 @@ impl<const N: usize> FixedLu<N> {
         }
         for j in (0..N).rev() {
             let col = &self.lu[j];
-            let xj = x[j] / col[j];
+            let xj = x[j] * self.inv_diag[j];
             x[j] = xj;
             for i in 0..j {
                 x[i] -= col[i] * xj;
@@ -106,7 +110,7 @@ impl<const N: usize> FixedLu<N> {
         for i in 0..N {
             let col = &self.lu[i];
             let s: f64 = (0..i).map(|j| col[j] * b[j]).sum();
-            b[i] = (b[i] - s) / col[i];
+            b[i] = (b[i] - s) * self.inv_diag[i];
         }
         for i in (0..N).rev() {
             let col = &self.lu[i];
