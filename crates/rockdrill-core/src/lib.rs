@@ -14,6 +14,7 @@ pub mod parts;
 pub mod real;
 pub mod simulate;
 pub mod solve;
+pub mod sparsity;
 
 pub use error::{Error, ParamError, SimulationError};
 pub use model::{Mode, Model, PistonMode, ValveMode};

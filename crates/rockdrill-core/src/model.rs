@@ -18,11 +18,12 @@ use crate::parts::signal::SignalPort;
 use crate::parts::supply::Supply;
 use crate::parts::valve::{PortAreas, Valve, ValveForces};
 use crate::real::{c, Dual64, Real};
+use crate::sparsity::{COLOURS, N_COLOURS, READS};
 use num_dual::{Derivative, DualSVec64};
 use nalgebra::SVector;
 
-/// A dual number with one derivative lane per state.
-type JacobianDual = DualSVec64<N_STATES>;
+/// A dual number with one derivative lane per Jacobian colour.
+type JacobianDual = DualSVec64<N_COLOURS>;
 
 pub const N_STATES: usize = 14;
 pub const X: usize = 0;
@@ -372,19 +373,22 @@ impl Model {
     }
 
     /// The whole Jacobian `jac[i][j] = d f_i / d y_j` in solver coordinates, in one pass of
-    /// 14-lane dual numbers (14 one-direction products cost several times more).
+    /// dual numbers with one lane per colour of [`crate::sparsity`]: columns of one colour never
+    /// meet in a row, so each lane's value in a row belongs to the one column the row reads.
     pub fn jacobian_scaled(&self, mode: &Mode, ys: &[f64], jac: &mut [[f64; N_STATES]; N_STATES]) {
         let mut y = [JacobianDual::from(0.0); N_STATES];
         for j in 0..N_STATES {
-            y[j] = JacobianDual::new(ys[j], Derivative::some(SVector::ith(j, 1.0)));
+            y[j] = JacobianDual::new(ys[j], Derivative::some(SVector::ith(COLOURS[j], 1.0)));
         }
         let e = self.evaluate(mode, &unscale(&y));
         let mut d = [JacobianDual::from(0.0); N_STATES];
         rate_to_solver(&e, &mut d);
-        for (row, di) in jac.iter_mut().zip(&d) {
-            match &di.eps.0 {
-                Some(g) => row.copy_from_slice(g.as_slice()),
-                None => row.fill(0.0),
+        for (i, (row, di)) in jac.iter_mut().zip(&d).enumerate() {
+            row.fill(0.0);
+            if let Some(g) = &di.eps.0 {
+                for &j in READS[i] {
+                    row[j] = g[COLOURS[j]];
+                }
             }
         }
     }
@@ -408,14 +412,16 @@ impl Model {
     /// Impact is located 1 nm past contact so that a piston leaving the shank from x = 0 does
     /// not start on the event surface. The second function is the ideal valve's switch to the
     /// impact position (the piston reaching the return signal); it never fires otherwise.
-    pub fn event_functions(&self, mode: &Mode, t: f64, y_si: &[f64; N_STATES]) -> [f64; N_EVENTS] {
+    /// Takes the solver's state `ys` and converts only what it reads (it runs at every step).
+    pub fn event_functions(&self, mode: &Mode, t: f64, ys: &[f64]) -> [f64; N_EVENTS] {
+        let x = unscale_one(ys[X], X);
         let piston = match mode.piston {
-            PistonMode::Free => (y_si[X] + 1e-9) * 1e3,
+            PistonMode::Free => (x + 1e-9) * 1e3,
             PistonMode::Held { release_time, .. } => (release_time - t) * 1e3,
-            PistonMode::Resting => (self.lift_force(y_si) - LIFT_THRESHOLD_N) * 1e-3,
+            PistonMode::Resting => (self.lift_force(&unscale(ys)) - LIFT_THRESHOLD_N) * 1e-3,
         };
         let valve = match mode.valve {
-            ValveMode::IdealReturn => (self.params.return_signal_position_m - y_si[X]) * 1e3,
+            ValveMode::IdealReturn => (self.params.return_signal_position_m - x) * 1e3,
             _ => 1.0,
         };
         [piston, valve]
@@ -455,12 +461,18 @@ fn dual_direction(ys: &[f64], dir: &[f64]) -> [Dual64; N_STATES] {
 pub fn unscale<T: Real>(ys: &[T]) -> [T; N_STATES] {
     let mut y = [c(0.0); N_STATES];
     for i in 0..N_STATES {
-        y[i] = match COORDINATES[i] {
-            Coordinate::Scaled(s) => ys[i] * s,
-            Coordinate::LogPressure => ys[i].exp() * P_REF - P_ATM,
-        };
+        y[i] = unscale_one(ys[i], i);
     }
     y
+}
+
+/// Solver coordinate `i` (value `v`) to SI.
+#[inline]
+pub fn unscale_one<T: Real>(v: T, i: usize) -> T {
+    match COORDINATES[i] {
+        Coordinate::Scaled(s) => v * s,
+        Coordinate::LogPressure => v.exp() * P_REF - P_ATM,
+    }
 }
 
 /// SI state to solver coordinates. A pressure must be above vacuum.
@@ -528,18 +540,51 @@ mod tests {
         }
     }
 
+    /// Pseudo-random states over (and a little beyond) every range the model has a law for:
+    /// both stops of piston and spool, cavitation to high pressure, accumulator contacts.
+    fn states_across_the_ranges(m: &Model, n: usize) -> Vec<[f64; N_STATES]> {
+        let p = &m.params;
+        let ranges = [
+            (-2e-3, p.max_stroke_m + 3e-3), (-9.0, 9.0), (-0.5e-3, m.valve.stroke + 0.5e-3), (-5.0, 5.0),
+            (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 10e6),
+            (0.0, p.hp_volume_m3), (-5e-3, 5e-3), (0.0, p.lp_volume_m3), (-5e-3, 5e-3),
+        ];
+        let mut seed = 2024u64;
+        (0..n)
+            .map(|_| {
+                ranges.map(|(lo, hi)| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+                })
+            })
+            .collect()
+    }
+
     #[test]
-    fn one_pass_jacobian_equals_the_directional_products() {
+    fn coloured_jacobian_equals_the_directional_products_in_every_mode() {
         let m = Model::new(&test_drill()).unwrap();
-        let ys = scale(&some_state());
-        let mode = Mode::free();
+        let pistons = [PistonMode::Free, PistonMode::Held { release_time: 1.0, rebound_velocity: 1.5 }, PistonMode::Resting];
+        let valves = [ValveMode::Dynamic, ValveMode::IdealReturn, ValveMode::IdealImpact];
+        let mut states = states_across_the_ranges(&m, 300);
+        states.push(some_state());
         let mut jac = [[0.0; N_STATES]; N_STATES];
-        m.jacobian_scaled(&mode, &ys, &mut jac);
-        for j in 0..N_STATES {
-            let jv = jvp_column(&m, &mode, &ys, j);
-            for i in 0..N_STATES {
-                let tol = 1e-13 * (1.0 + jv[i].abs());
-                assert!((jac[i][j] - jv[i]).abs() <= tol, "J[{i}][{j}] = {} vs {}", jac[i][j], jv[i]);
+        for y in &states {
+            let ys = scale(y);
+            for piston in pistons {
+                for valve in valves {
+                    let mode = Mode { piston, valve };
+                    m.jacobian_scaled(&mode, &ys, &mut jac);
+                    for j in 0..N_STATES {
+                        let jv = jvp_column(&m, &mode, &ys, j);
+                        for i in 0..N_STATES {
+                            if !READS[i].contains(&j) {
+                                assert_eq!(jv[i], 0.0, "f{i} depends on y{j}, which sparsity::READS leaves out ({mode:?}, {y:?})");
+                            }
+                            let tol = 1e-13 * (1.0 + jv[i].abs());
+                            assert!((jac[i][j] - jv[i]).abs() <= tol, "J[{i}][{j}] = {} vs {}", jac[i][j], jv[i]);
+                        }
+                    }
+                }
             }
         }
     }

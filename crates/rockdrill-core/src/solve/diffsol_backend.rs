@@ -3,7 +3,7 @@
 
 use super::dense_lu::FixedLu;
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
-use crate::model::{unscale, Mode, Model, N_EVENTS, N_POWERS, N_STATES};
+use crate::model::{Mode, Model, N_EVENTS, N_POWERS, N_STATES};
 use diffsol::{
     NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
@@ -147,7 +147,7 @@ pub fn with_integrator<R>(
         )
         .init(move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init), N_STATES)
         .root(
-            |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| y.copy_from_slice(&model.event_functions(&mode.get(), t, &unscale(x))),
+            |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| y.copy_from_slice(&model.event_functions(&mode.get(), t, x)),
             N_EVENTS,
         )
         .out_implicit(

@@ -1,0 +1,101 @@
+//! The structure of the model's Jacobian: which states each right-hand side reads, and a
+//! colouring of the columns such that columns of one colour never meet in a row. One dual pass
+//! with a lane per colour then gives the whole Jacobian (9 lanes instead of 14); the reads tell
+//! which column each lane's value in a row belongs to. A model test checks the reads against
+//! the exact Jacobian in every mode.
+
+use crate::model::{N_STATES, PC1, PC2, PF, PR, PS, PT, QH, QL, V, VH, VL, W, X, Y};
+
+/// Row `i`: the states `f_i` depends on (the balances of `model.rs`).
+pub const READS: [&[usize]; N_STATES] = [
+    /* X   */ &[V],
+    /* V   */ &[X, V, PF, PR, PT], // pressures, fit shear, seal and clamping friction, rear stop
+    /* Y   */ &[W],
+    /* W   */ &[Y, W, PS, PC1, PC2, PT], // pilots, land friction and clamping, cushions, stops
+    /* PS  */ &[Y, PS, PF, PR, QH], // valve P edges, relief, HP line
+    /* PF  */ &[X, V, Y, PS, PF, PC1, PT], // valve edges, return-signal hole, fits, motion
+    /* PR  */ &[X, V, Y, PS, PR, PC2, PT],
+    /* PC1 */ &[X, Y, W, PF, PC1, PT], // signal hole and drain, leakage, spool motion
+    /* PC2 */ &[X, Y, W, PR, PC2, PT],
+    /* PT  */ &[X, V, Y, PF, PR, PC1, PC2, PT, QL],
+    /* VH  */ &[QH],
+    /* QH  */ &[PS, VH, QH],
+    /* VL  */ &[QL],
+    /* QL  */ &[PT, VL, QL],
+];
+
+const fn reads(i: usize, j: usize) -> bool {
+    let row = READS[i];
+    let mut k = 0;
+    while k < row.len() {
+        if row[k] == j {
+            return true;
+        }
+        k += 1;
+    }
+    false
+}
+
+const fn share_a_row(a: usize, b: usize) -> bool {
+    let mut i = 0;
+    while i < N_STATES {
+        if reads(i, a) && reads(i, b) {
+            return true;
+        }
+        i += 1;
+    }
+    false
+}
+
+/// Greedy colouring in state order: each column takes the lowest colour no earlier column it
+/// shares a row with has.
+const COLOURING: ([usize; N_STATES], usize) = {
+    let mut colour = [0; N_STATES];
+    let mut count = 0;
+    let mut j = 0;
+    while j < N_STATES {
+        let mut c = 0;
+        loop {
+            let mut clash = false;
+            let mut k = 0;
+            while k < j {
+                if colour[k] == c && share_a_row(j, k) {
+                    clash = true;
+                }
+                k += 1;
+            }
+            if !clash {
+                break;
+            }
+            c += 1;
+        }
+        colour[j] = c;
+        if c + 1 > count {
+            count = c + 1;
+        }
+        j += 1;
+    }
+    (colour, count)
+};
+
+/// Colour (dual lane) of each column.
+pub const COLOURS: [usize; N_STATES] = COLOURING.0;
+pub const N_COLOURS: usize = COLOURING.1;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_of_one_colour_never_share_a_row() {
+        for a in 0..N_STATES {
+            for b in 0..a {
+                if COLOURS[a] == COLOURS[b] {
+                    assert!(!share_a_row(a, b), "columns {a} and {b} share colour {} and a row", COLOURS[a]);
+                }
+            }
+        }
+        // the return node reads 9 states, so 9 colours is the least possible
+        assert_eq!(N_COLOURS, 9);
+    }
+}
