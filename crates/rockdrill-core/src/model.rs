@@ -226,7 +226,6 @@ impl Model {
     #[inline(always)]
     pub fn evaluate<T: Real>(&self, mode: &Mode, y: &[T; N_STATES]) -> Eval<T> {
         let (p, oil) = (&self.params, &self.oil);
-        let mu = oil.viscosity;
         let frozen = !matches!(mode.piston, PistonMode::Free);
         let valve_fixed = mode.valve != ValveMode::Dynamic;
         let x = y[X];
@@ -249,8 +248,8 @@ impl Model {
         let q_sp = orifice_flow(a_sp, pr - pc2, oil);
         let q_sd = orifice_flow(a_sd, pc2 - pt, oil);
         let zero: T = c(0.0);
-        let q_leak1 = self.valve.pilot_leak.flow(pc1 - pt, zero, mu);
-        let q_leak2 = self.valve.pilot_leak.flow(pc2 - pt, zero, mu);
+        let q_leak1 = self.valve.pilot_leak.flow(pc1 - pt, zero);
+        let q_leak2 = self.valve.pilot_leak.flow(pc2 - pt, zero);
 
         // supply and return
         let q_rv = self.supply.relief_flow(ps);
@@ -258,10 +257,10 @@ impl Model {
         let q_pump = p.pump_flow_m3_s;
 
         // piston
-        let pf_forces = self.piston.forces(x, v, PistonPressures { front: pf, rear: pr, middle: pt }, mu);
+        let pf_forces = self.piston.forces(x, v, PistonPressures { front: pf, rear: pr, middle: pt });
         let fits = pf_forces.fit_flows;
         // valve spool
-        let vf = self.valve.forces(spool_y, w, pc1, pc2, ps - pt, mu);
+        let vf = self.valve.forces(spool_y, w, pc1, pc2, ps - pt);
 
         // accumulators
         let (vh, qh, vl, ql) = (y[VH], y[QH], y[VL], y[QL]);
@@ -323,7 +322,7 @@ impl Model {
         powers[3] = (pf - pc1) * q_rp + (pc1 - pt) * q_rd + (pr - pc2) * q_sp + (pc2 - pt) * q_sd;
         let mut fit_loss = zero;
         for i in 0..4 {
-            let shear = self.piston.fits[i].wall_force(pf_forces.fit_dp[i], v, mu);
+            let shear = self.piston.fits[i].wall_force(pf_forces.fit_dp[i], v);
             fit_loss += pf_forces.fit_dp[i] * fits[i] - shear * v;
         }
         powers[4] = fit_loss;

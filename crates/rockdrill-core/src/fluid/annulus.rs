@@ -38,23 +38,49 @@ impl Annulus {
         viscosity * PI * self.diameter * self.length / (self.clearance * (1.0 - e * e).sqrt())
     }
 
+    /// The coefficients of the laws at oil viscosity `viscosity`, computed once.
+    pub fn at(&self, viscosity: f64) -> Gap {
+        Gap {
+            conductance: self.conductance(viscosity),
+            drag_area: self.drag_area(),
+            shear: self.shear_coefficient(viscosity),
+            clamped_area: self.length * self.diameter,
+        }
+    }
+}
+
+/// An annulus at one viscosity: its laws with their coefficients computed once, so that the
+/// right-hand side does not redo a division and a square root per fit at every evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct Gap {
+    /// G (m^3/s/Pa).
+    pub conductance: f64,
+    /// Couette flow per unit wall velocity (m^2).
+    pub drag_area: f64,
+    /// Viscous shear coefficient c (N s/m).
+    pub shear: f64,
+    /// l d (m^2), the projected area the clamping pressure acts on.
+    pub clamped_area: f64,
+}
+
+impl Gap {
     /// Flow a -> b (m^3/s).
     #[inline]
-    pub fn flow<T: Real>(&self, dp: T, u: T, viscosity: f64) -> T {
-        dp * self.conductance(viscosity) + u * self.drag_area()
+    pub fn flow<T: Real>(&self, dp: T, u: T) -> T {
+        dp * self.conductance + u * self.drag_area
     }
 
     /// Axial force of the oil on the inner wall, along +s (N).
     #[inline]
-    pub fn wall_force<T: Real>(&self, dp: T, u: T, viscosity: f64) -> T {
-        dp * self.drag_area() - u * self.shear_coefficient(viscosity)
+    pub fn wall_force<T: Real>(&self, dp: T, u: T) -> T {
+        dp * self.drag_area - u * self.shear
     }
 
     /// Lateral clamping force `tau l d |dp|` (N); |dp| rounded within 10 kPa of zero so the
     /// friction it causes has no kink for the Newton iterations.
     #[inline]
     pub fn clamping_force<T: Real>(&self, dp: T, tau: f64) -> T {
-        (dp * dp + 1e8).sqrt() * (tau * self.length * self.diameter)
+        (dp * dp + 1e8).sqrt() * (tau * self.clamped_area)
     }
 }
 
@@ -78,16 +104,16 @@ mod tests {
         let cou = [0.60, 0.59, 0.57, 0.54];
         for (i, &(d, l)) in LANDS.iter().enumerate() {
             let a = land(d, l, 0.9);
-            let qp = a.flow(13e6_f64, 0.0, MU) / LPM;
+            let qp = a.at(MU).flow(13e6_f64, 0.0) / LPM;
             assert!((qp / pois[i] - 1.0).abs() < 5e-3, "land {i}: {qp} vs {}", pois[i]);
-            let qc = a.flow(0.0_f64, 7.7, MU) / LPM;
+            let qc = a.at(MU).flow(0.0_f64, 7.7) / LPM;
             assert!((qc - cou[i]).abs() < 0.006, "land {i}: {qc} vs {}", cou[i]);
         }
     }
 
     #[test]
     fn viscous_friction_of_four_lands() {
-        let total = |ecc: f64| -> f64 { LANDS.iter().map(|&(d, l)| -land(d, l, ecc).wall_force(0.0_f64, 7.7, MU)).sum() };
+        let total = |ecc: f64| -> f64 { LANDS.iter().map(|&(d, l)| -land(d, l, ecc).at(MU).wall_force(0.0_f64, 7.7)).sum() };
         assert!((total(0.0) / 1476.0 - 1.0).abs() < 1e-3, "{}", total(0.0));
         assert!((total(0.9) / 3386.0 - 1.0).abs() < 1e-3, "{}", total(0.9));
     }
@@ -95,22 +121,22 @@ mod tests {
     #[test]
     fn poiseuille_shear_on_a_land() {
         let a = land(83.0, 47.5, 0.0);
-        assert!((a.wall_force(13e6_f64, 0.0, MU) / 16.9 - 1.0).abs() < 3e-3);
+        assert!((a.at(MU).wall_force(13e6_f64, 0.0) / 16.9 - 1.0).abs() < 3e-3);
     }
 
     #[test]
     fn clamping_force_of_reference_section_g() {
         let a = Annulus { diameter: 83e-3, length: 100e-3, clearance: 10e-6, eccentricity: 0.9 };
-        assert!((a.clamping_force(13e6_f64, 0.209) / 22.6e3 - 1.0).abs() < 3e-3);
-        assert!((a.clamping_force(-13e6_f64, 0.261) / 28.2e3 - 1.0).abs() < 3e-3);
-        assert!((0.05 * a.clamping_force(13e6_f64, 0.209) / 1.13e3 - 1.0).abs() < 3e-3);
+        assert!((a.at(MU).clamping_force(13e6_f64, 0.209) / 22.6e3 - 1.0).abs() < 3e-3);
+        assert!((a.at(MU).clamping_force(-13e6_f64, 0.261) / 28.2e3 - 1.0).abs() < 3e-3);
+        assert!((0.05 * a.at(MU).clamping_force(13e6_f64, 0.209) / 1.13e3 - 1.0).abs() < 3e-3);
     }
 
     #[test]
     fn gap_dissipation_is_non_negative() {
-        let a = land(83.0, 47.5, 0.9);
+        let a = land(83.0, 47.5, 0.9).at(MU);
         for &(dp, u) in &[(1e7, -5.0), (-3e6, 7.0), (2e6, 2.0), (0.0, -1.0)] {
-            let d = dp * a.flow(dp, u, MU) - a.wall_force(dp, u, MU) * u;
+            let d = dp * a.flow(dp, u) - a.wall_force(dp, u) * u;
             assert!(d >= 0.0, "dp={dp} u={u}: {d}");
         }
     }

@@ -9,7 +9,7 @@
 //! seals with contact pressure `p_preload + zeta p`; the rear stop; gravity on an inclined feed.
 
 use super::stop::Stop;
-use crate::fluid::annulus::Annulus;
+use crate::fluid::annulus::{Annulus, Gap};
 use crate::params::Params;
 use crate::real::{c, ssign, Real};
 use std::f64::consts::PI;
@@ -30,7 +30,7 @@ pub struct Piston {
     /// Net forward-facing area of the middle groove, pi/4 (d1^2 - d3^2).
     pub area_middle: f64,
     /// The four fits, front to rear; each flows from its forward end to its rear end.
-    pub fits: [Annulus; 4],
+    pub fits: [Gap; 4],
     pub clamping_coefficient: f64,
     pub friction_coefficient: f64,
     /// pi d l5 of the front and rear rod seals.
@@ -73,7 +73,7 @@ pub struct PistonForces<T> {
 
 impl Piston {
     pub fn from_params(p: &Params) -> Self {
-        let ann = |d: f64, l: f64, h: f64| Annulus { diameter: d, length: l, clearance: h, eccentricity: p.eccentricity };
+        let ann = |d: f64, l: f64, h: f64| Annulus { diameter: d, length: l, clearance: h, eccentricity: p.eccentricity }.at(p.oil_viscosity_Pa_s);
         let ring = |a: f64, b: f64| PI / 4.0 * (a * a - b * b);
         Piston {
             mass: p.piston_mass_kg,
@@ -103,7 +103,7 @@ impl Piston {
     /// Forces at position `x`, velocity `v` (both SI, +x rearward) and the given pressures.
     /// External drains (outside the rod fits) are at 0 gauge.
     #[inline]
-    pub fn forces<T: Real>(&self, x: T, v: T, pr: PistonPressures<T>, viscosity: f64) -> PistonForces<T> {
+    pub fn forces<T: Real>(&self, x: T, v: T, pr: PistonPressures<T>) -> PistonForces<T> {
         let zero: T = c(0.0);
         // Forward and rear end pressures of each fit.
         let ends = [(zero, pr.front), (pr.front, pr.middle), (pr.middle, pr.rear), (pr.rear, zero)];
@@ -114,8 +114,8 @@ impl Piston {
         for i in 0..4 {
             let dp = ends[i].0 - ends[i].1;
             fit_dp[i] = dp;
-            fit_flows[i] = self.fits[i].flow(dp, v, viscosity);
-            fit_shear += self.fits[i].wall_force(dp, v, viscosity);
+            fit_flows[i] = self.fits[i].flow(dp, v);
+            fit_shear += self.fits[i].wall_force(dp, v);
             clamp += self.fits[i].clamping_force(dp, self.clamping_coefficient);
         }
         let sgn = ssign(v, self.smoothing_velocity);
@@ -168,8 +168,8 @@ mod tests {
     fn friction_opposes_motion_and_pressure_force_is_signed() {
         let p = Piston::from_params(&reference_for_tests());
         let pr = PistonPressures { front: 13e6, rear: 1.5e6, middle: 1.5e6 };
-        let up = p.forces(0.02, 5.0, pr, 0.0389);
-        let down = p.forces(0.02, -5.0, pr, 0.0389);
+        let up = p.forces(0.02, 5.0, pr);
+        let down = p.forces(0.02, -5.0, pr);
         assert!(up.seal_friction < 0.0 && down.seal_friction > 0.0);
         assert!(up.clamping_friction < 0.0 && down.clamping_friction > 0.0);
         assert!(up.pressure > 0.0);
@@ -188,7 +188,7 @@ mod tests {
         let r = reference_for_tests();
         let p = Piston::from_params(&r);
         let pr = PistonPressures { front: 0.0, rear: 0.0, middle: 0.0 };
-        assert_eq!(p.forces(r.max_stroke_m - 1e-4, 0.0, pr, 0.0389).stop, 0.0);
-        assert!(p.forces(r.max_stroke_m + 1e-5, 0.0, pr, 0.0389).stop < 0.0);
+        assert_eq!(p.forces(r.max_stroke_m - 1e-4, 0.0, pr).stop, 0.0);
+        assert!(p.forces(r.max_stroke_m + 1e-5, 0.0, pr).stop < 0.0);
     }
 }

@@ -11,7 +11,7 @@
 //! out). Hunt-Crossley end stops behind the cushions.
 
 use super::stop::Stop;
-use crate::fluid::annulus::Annulus;
+use crate::fluid::annulus::{Annulus, Gap};
 use crate::params::Params;
 use crate::real::{smax0, smin, ssign, step01, Real};
 use std::f64::consts::PI;
@@ -30,8 +30,8 @@ pub struct Valve {
     pub overlap: f64,
     pub port_width: f64,
     pub port_area_max: f64,
-    pub land: Annulus,
-    pub pilot_leak: Annulus,
+    pub land: Gap,
+    pub pilot_leak: Gap,
     pub clamping_coefficient: f64,
     pub friction_coefficient: f64,
     pub cushion_coefficient: f64,
@@ -72,8 +72,8 @@ impl Valve {
             port_width: PI * d6,
             port_area_max: PI / 4.0 * p.valve_port_diameter_m.powi(2),
             // two metering lands of length l6 carry the shear
-            land: Annulus { diameter: d6, length: 2.0 * p.spool_land_length_m, clearance: p.spool_clearance_m, eccentricity: p.eccentricity },
-            pilot_leak: Annulus { diameter: d6, length: p.cushion_land_length_m, clearance: p.spool_clearance_m, eccentricity: p.eccentricity },
+            land: Annulus { diameter: d6, length: 2.0 * p.spool_land_length_m, clearance: p.spool_clearance_m, eccentricity: p.eccentricity }.at(p.oil_viscosity_Pa_s),
+            pilot_leak: Annulus { diameter: d6, length: p.cushion_land_length_m, clearance: p.spool_clearance_m, eccentricity: p.eccentricity }.at(p.oil_viscosity_Pa_s),
             clamping_coefficient: p.valve_clamping_coefficient,
             friction_coefficient: p.friction_coefficient,
             cushion_coefficient,
@@ -101,11 +101,11 @@ impl Valve {
 
     /// Forces along +y for pilot pressures `p1`, `p2` and the supply-return difference `dp_st`.
     #[inline]
-    pub fn forces<T: Real>(&self, y: T, w: T, p1: T, p2: T, dp_st: T, viscosity: f64) -> ValveForces<T> {
+    pub fn forces<T: Real>(&self, y: T, w: T, p1: T, p2: T, dp_st: T) -> ValveForces<T> {
         let pilot = (p1 - p2) * self.pilot_area;
         let clamp = self.land.clamping_force(dp_st, self.clamping_coefficient) * self.friction_coefficient;
         let sgn = ssign(w, self.smoothing_velocity);
-        let friction = self.land.wall_force(T::from(0.0), w, viscosity) - clamp * sgn;
+        let friction = self.land.wall_force(T::from(0.0), w) - clamp * sgn;
         // cushion at each end, acting only while moving into it
         let toward_top = (sgn + 1.0) * 0.5;
         let toward_bottom = -toward_top + 1.0;
@@ -150,10 +150,10 @@ mod tests {
     fn cushion_only_brakes_entry() {
         let v = Valve::from_params(&test_drill());
         let y = v.stroke - 0.2 * v.cushion_length;
-        let entering = v.forces(y, 3.0, 0.0, 0.0, 0.0, 0.0389);
-        let leaving = v.forces(y, -3.0, 0.0, 0.0, 0.0, 0.0389);
+        let entering = v.forces(y, 3.0, 0.0, 0.0, 0.0);
+        let leaving = v.forces(y, -3.0, 0.0, 0.0, 0.0);
         assert!(entering.cushion < -1000.0);
         assert!(leaving.cushion.abs() < 1e-6);
-        assert_eq!(v.forces(0.5 * v.stroke, 3.0, 0.0, 0.0, 0.0, 0.0389).cushion, 0.0);
+        assert_eq!(v.forces(0.5 * v.stroke, 3.0, 0.0, 0.0, 0.0).cushion, 0.0);
     }
 }
