@@ -81,7 +81,9 @@ def test_late_valve_reset_gives_secondary_impacts(reference, reference_run):
     assert (~imp.primary).sum() > 10
     assert (imp[~imp.primary].velocity < imp[imp.primary].velocity.min()).all()
     assert late.blows.secondary_impacts.sum() > 0
-    assert late.summary["period"] == 2, "the late reset makes blows alternate (period doubling)"
+    # At the default accuracy these blows scatter by about 0.2 %, which an earlier version of
+    # this test read as period doubling; at rtol 1e-6 every blow is alike, so no period is asserted.
+    assert late.summary["steady"]
 
 
 def test_ideal_limit_approaches_the_three_stage_model(reference):
