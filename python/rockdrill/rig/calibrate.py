@@ -97,8 +97,11 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
         return np.array(r)
 
     r0 = residuals(x0)
+    # The finite-difference step must stand well above the simulator's own scatter (its
+    # adaptive steps move the metrics by about 1e-4 relative): at 1e-3 the derivatives were
+    # noisy enough to stall the fit 8 % from the truth; at 1e-2 it recovers it to 0.1 %.
     sol = least_squares(residuals, x0, bounds=([f.lo for f in free], [f.hi for f in free]), x_scale=span,
-                        diff_step=1e-3, max_nfev=max_evaluations)
+                        diff_step=1e-2, max_nfev=max_evaluations)
     J = sol.jac
     try:
         cov = np.linalg.inv(J.T @ J)
