@@ -394,16 +394,12 @@ impl Model {
 
     /// Power terms (W) at solver state `ys`.
     pub fn powers_scaled(&self, mode: &Mode, ys: &[f64], out: &mut [f64]) {
-        let e = self.evaluate(mode, &unscale(ys));
-        out[..N_POWERS].copy_from_slice(&e.powers);
+        out[..N_POWERS].copy_from_slice(&self.evaluate(mode, &unscale(ys)).powers);
     }
 
-    /// Directional derivative of the power terms (for the solver's output Jacobian).
-    pub fn powers_jvp_scaled(&self, mode: &Mode, ys: &[f64], dir: &[f64], out: &mut [f64]) {
-        let e = self.evaluate(mode, &unscale(&dual_direction(ys, dir)));
-        for i in 0..N_POWERS {
-            out[i] = e.powers[i].eps;
-        }
+    /// Power terms (W) at SI state `y`.
+    pub fn powers(&self, mode: &Mode, y: &[f64; N_STATES]) -> [f64; N_POWERS] {
+        self.evaluate(mode, y).powers
     }
 
     /// Event function of the current mode: impact (`x` reaches 0), end of the hold, or lift-off

@@ -3,6 +3,7 @@
 
 use crate::error::{Error, SimulationError};
 use crate::metrics::energy::{Audit, Snapshot};
+use crate::metrics::quadrature::RunningIntegral;
 use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady};
 use crate::model::{scale, unscale, Coordinate, Mode, Model, PistonMode, ValveMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, W, X, Y};
 use crate::params::Params;
@@ -145,15 +146,23 @@ struct Run<'m> {
     series: Option<Series>,
     next_output: f64,
     ys: [f64; N_STATES],
-    g: [f64; N_POWERS],
+    /// Integrals of the power terms (J).
+    energy: RunningIntegral<N_POWERS>,
 }
 
 impl<'m> Run<'m> {
-    fn snapshot(&self, t: f64, mode: &Mode, y: &[f64; N_STATES], g: &[f64; N_POWERS]) -> Snapshot {
-        Snapshot { time_s: t, integrals: *g, stored: self.model.stored_energy(mode, y), tool: self.rec.tool_energy, held: self.rec.held_energy }
+    fn snapshot(&self, t: f64, mode: &Mode, y: &[f64; N_STATES]) -> Snapshot {
+        Snapshot { time_s: t, integrals: self.energy.integrals, stored: self.model.stored_energy(mode, y), tool: self.rec.tool_energy, held: self.rec.held_energy }
     }
 
     /// Output rows for every output time up to `t_limit` inside the last step.
+    /// Integrates the power terms up to the accepted solver state `ys` at `t`.
+    fn integrate_powers(&mut self, t: f64, mode: &Mode, ys: &[f64; N_STATES]) {
+        let mut p = [0.0; N_POWERS];
+        self.model.powers_scaled(mode, ys, &mut p);
+        self.energy.advance(t, p);
+    }
+
     fn sample(&mut self, integ: &dyn Integrator, t_limit: f64, mode: &Mode) -> Result<(), String> {
         let Some(dt) = self.options.output_interval_s else { return Ok(()) };
         let Some(series) = self.series.as_mut() else { return Ok(()) };
@@ -201,9 +210,9 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
         series: options.output_interval_s.map(|_| Series { time_s: Vec::new(), columns: series::columns(), values: Vec::new() }),
         next_output: 0.0,
         ys: scale(&y0),
-        g: [0.0; N_POWERS],
+        energy: RunningIntegral::new(0.0, model.powers(&initial_mode, &y0)),
     };
-    let start_snapshot = run.snapshot(0.0, &initial_mode, &y0, &[0.0; N_POWERS]);
+    let start_snapshot = run.snapshot(0.0, &initial_mode, &y0);
     run.rec.on_sample(0.0, &y0);
 
     let result = with_integrator(&model, &mode, &scale(&y0), options.duration_s, &settings, |integ| -> Result<(), SimulationError> {
@@ -233,15 +242,15 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                     if y.iter().any(|v| !v.is_finite()) {
                         return Err(fail(integ, "state became non-finite".into()));
                     }
+                    let ys = run.ys;
+                    run.integrate_powers(t, &m, &ys);
                     run.rec.on_sample(t, &y);
                     if outcome == StepOutcome::Done {
-                        integ.quadratures(&mut run.g);
                         return Ok(());
                     }
                     if options.stop_at_steady && run.rec.blows.len() > blows_checked {
                         blows_checked = run.rec.blows.len();
                         if detect_steady(&run.rec.blows, options.steady_tolerance, options.steady_min_blows).is_some() {
-                            integ.quadratures(&mut run.g);
                             return Ok(());
                         }
                     }
@@ -250,12 +259,15 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                     run.sample(integ, te, &m).map_err(|e| fail(integ, e))?;
                     integ.move_back_to(te).map_err(|e| fail(integ, e))?;
                     integ.state(&mut run.ys);
-                    integ.quadratures(&mut run.g);
+                    let ys = run.ys;
+                    run.integrate_powers(te, &m, &ys);
                     let mut y = unscale(&run.ys);
                     run.rec.on_sample(te, &y);
                     let new_mode = handle_event(&model, &mut run, te, index, m, &mut y);
                     mode.set(new_mode);
                     let ys = scale(&y);
+                    // the power terms jump with the state and mode: a new smooth piece
+                    run.energy.restart(te, model.powers(&new_mode, &y));
                     let mut dydt = [0.0; N_STATES];
                     model.rhs_scaled(&new_mode, &ys, &mut dydt);
                     integ.restart_with(&ys, &dydt);
@@ -270,7 +282,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     };
     let end_mode = mode.get();
     let end_state = unscale(&run.ys);
-    let end_snapshot = run.snapshot(end_time, &end_mode, &end_state, &run.g);
+    let end_snapshot = run.snapshot(end_time, &end_mode, &end_state);
     let audit_run = Audit::between(&start_snapshot, &end_snapshot);
     let rec = run.rec;
     let mut warnings = Vec::new();
@@ -348,7 +360,7 @@ fn piston_event(model: &Model, run: &mut Run, t: f64, mode: Mode, y: &mut [f64; 
     match mode.piston {
         PistonMode::Free => {
             let v_i = (-y[V]).max(0.0);
-            let snap = run.snapshot(t, &mode, y, &run.g);
+            let snap = run.snapshot(t, &mode, y);
             y[X] = 0.0;
             y[V] = 0.0;
             if v_i < model.impact.min_bounce_velocity {

@@ -1,6 +1,6 @@
 //! Energy audit: over a time window, the hydraulic input must equal the energy delivered to
 //! the tool, plus every loss, plus the change of every store. Losses and oil compression are
-//! integrated by the solver as quadratures of the model's power terms; kinetic, gas, line and
+//! integrals of the model's power terms over the accepted steps ([`super::quadrature`]); kinetic, gas, line and
 //! stop energies are functions of the state; tool energy is counted at each impact event.
 
 use crate::model::{StoredEnergy, N_POWERS, P_COMPRESSION, P_INPUT, POWER_NAMES};

@@ -2,6 +2,7 @@
 //! summary, and the energy audit.
 
 pub mod energy;
+pub mod quadrature;
 pub mod recorder;
 pub mod series;
 pub mod steady;

@@ -3,7 +3,7 @@
 
 use super::dense_lu::FixedLu;
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
-use crate::model::{Mode, Model, N_EVENTS, N_POWERS, N_STATES};
+use crate::model::{Mode, Model, N_EVENTS, N_STATES};
 use diffsol::{
     NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
@@ -70,10 +70,6 @@ where
 
     fn state(&self, y: &mut [f64]) {
         copy_out(self.solver.state().y, y);
-    }
-
-    fn quadratures(&self, g: &mut [f64]) {
-        copy_out(self.solver.state().g, g);
     }
 
     fn step(&mut self) -> Result<StepOutcome, String> {
@@ -150,13 +146,6 @@ pub fn with_integrator<R>(
             |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| y.copy_from_slice(&model.event_functions(&mode.get(), t, x)),
             N_EVENTS,
         )
-        .out_implicit(
-            |x: &[f64], _p: &[f64], _t: f64, y: &mut [f64]| model.powers_scaled(&mode.get(), x, y),
-            |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| model.powers_jvp_scaled(&mode.get(), x, v, y),
-            N_POWERS,
-        )
-        .integrate_out(true)
-        .turn_off_output_error_control()
         .build()
         .map_err(|e| e.to_string())?;
     problem.ode_options.max_number_timesteps = settings.max_steps;

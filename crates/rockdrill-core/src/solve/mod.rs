@@ -55,13 +55,11 @@ pub struct SolverSettings {
     pub first_step: f64,
 }
 
-/// A running integration of the model (scaled states, quadratures of the power terms).
+/// A running integration of the model (scaled states).
 pub trait Integrator {
     fn t(&self) -> f64;
     /// Current scaled state.
     fn state(&self, y: &mut [f64]);
-    /// Current integrals of the power terms (J).
-    fn quadratures(&self, g: &mut [f64]);
     fn step(&mut self) -> Result<StepOutcome, String>;
     /// Scaled state at `t` inside the last step.
     fn interpolate(&self, t: f64, y: &mut [f64]) -> Result<(), String>;
