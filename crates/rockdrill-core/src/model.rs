@@ -392,11 +392,6 @@ impl Model {
         }
     }
 
-    /// Power terms (W) at solver state `ys`.
-    pub fn powers_scaled(&self, mode: &Mode, ys: &[f64], out: &mut [f64]) {
-        out[..N_POWERS].copy_from_slice(&self.evaluate(mode, &unscale(ys)).powers);
-    }
-
     /// Power terms (W) at SI state `y`.
     pub fn powers(&self, mode: &Mode, y: &[f64; N_STATES]) -> [f64; N_POWERS] {
         self.evaluate(mode, y).powers

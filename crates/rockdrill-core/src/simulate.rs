@@ -156,13 +156,6 @@ impl<'m> Run<'m> {
     }
 
     /// Output rows for every output time up to `t_limit` inside the last step.
-    /// Integrates the power terms up to the accepted solver state `ys` at `t`.
-    fn integrate_powers(&mut self, t: f64, mode: &Mode, ys: &[f64; N_STATES]) {
-        let mut p = [0.0; N_POWERS];
-        self.model.powers_scaled(mode, ys, &mut p);
-        self.energy.advance(t, p);
-    }
-
     fn sample(&mut self, integ: &dyn Integrator, t_limit: f64, mode: &Mode) -> Result<(), String> {
         let Some(dt) = self.options.output_interval_s else { return Ok(()) };
         let Some(series) = self.series.as_mut() else { return Ok(()) };
@@ -242,8 +235,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                     if y.iter().any(|v| !v.is_finite()) {
                         return Err(fail(integ, "state became non-finite".into()));
                     }
-                    let ys = run.ys;
-                    run.integrate_powers(t, &m, &ys);
+                    run.energy.advance(t, model.powers(&m, &y));
                     run.rec.on_sample(t, &y);
                     if outcome == StepOutcome::Done {
                         return Ok(());
@@ -259,9 +251,8 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                     run.sample(integ, te, &m).map_err(|e| fail(integ, e))?;
                     integ.move_back_to(te).map_err(|e| fail(integ, e))?;
                     integ.state(&mut run.ys);
-                    let ys = run.ys;
-                    run.integrate_powers(te, &m, &ys);
                     let mut y = unscale(&run.ys);
+                    run.energy.advance(te, model.powers(&m, &y));
                     run.rec.on_sample(te, &y);
                     let new_mode = handle_event(&model, &mut run, te, index, m, &mut y);
                     mode.set(new_mode);

@@ -37,7 +37,11 @@ fn log_capacity<T: Real>(p_abs: T, oil: &Oil) -> T {
 /// cavity's volume until inflow has refilled it.
 #[inline]
 pub fn log_pressure_rate<T: Real>(p: T, net: T, vol: T, oil: &Oil) -> T {
-    net / (vol * log_capacity(p + P_ATM, oil))
+    // the capacity over the common denominator (p_abs + p_c): one division instead of two
+    let p_abs = p + P_ATM;
+    let q = p_abs + P_CAVITY;
+    let air = oil.air_fraction.max(MIN_AIR) * P_ATM;
+    net * q / (vol * (q * p_abs * (1.0 / oil.bulk_modulus) + air))
 }
 
 #[cfg(test)]
