@@ -2,7 +2,8 @@
 //! colouring of the columns such that columns of one colour never meet in a row. One dual pass
 //! with a lane per colour then gives the whole Jacobian (9 lanes instead of 14); the reads tell
 //! which column each lane's value in a row belongs to. A model test checks the reads against
-//! the exact Jacobian in every mode.
+//! the exact Jacobian in every mode. The same structure names the kinematic rows that the
+//! Newton solver eliminates before its dense factorisation (`solve/newton_lu.rs`).
 
 use crate::model::{N_STATES, PC1, PC2, PF, PR, PS, PT, QH, QL, V, VH, VL, W, X, Y};
 
@@ -82,9 +83,60 @@ const COLOURING: ([usize; N_STATES], usize) = {
 pub const COLOURS: [usize; N_STATES] = COLOURING.0;
 pub const N_COLOURS: usize = COLOURING.1;
 
+/// Kinematic rows: `f_i` reads one other state `j` and not itself (`x' = v`, `y' = w`,
+/// `V_oil' = Q`), and no other such row reads `i`. In the Newton matrix `I - c J` such a row
+/// is exactly 1 on the diagonal and one entry at column `j`, so it can be eliminated first.
+const KINEMATIC_SPLIT: ([(usize, usize); N_STATES], usize, [usize; N_STATES]) = {
+    let mut kin = [(0, 0); N_STATES];
+    let mut n_kin = 0;
+    let mut rest = [0; N_STATES];
+    let mut n_rest = 0;
+    let mut i = 0;
+    while i < N_STATES {
+        let row = READS[i];
+        if row.len() == 1 && row[0] != i && READS[row[0]].len() != 1 {
+            kin[n_kin] = (i, row[0]);
+            n_kin += 1;
+        } else {
+            rest[n_rest] = i;
+            n_rest += 1;
+        }
+        i += 1;
+    }
+    (kin, n_kin, rest)
+};
+pub const N_KINEMATIC: usize = KINEMATIC_SPLIT.1;
+pub const N_REST: usize = N_STATES - N_KINEMATIC;
+/// (row, the one column it reads) of each kinematic row.
+pub const KINEMATIC: [(usize, usize); N_KINEMATIC] = {
+    let mut k = [(0, 0); N_KINEMATIC];
+    let mut i = 0;
+    while i < N_KINEMATIC {
+        k[i] = KINEMATIC_SPLIT.0[i];
+        i += 1;
+    }
+    k
+};
+/// The other rows, in state order.
+pub const REST: [usize; N_REST] = {
+    let mut r = [0; N_REST];
+    let mut i = 0;
+    while i < N_REST {
+        r[i] = KINEMATIC_SPLIT.2[i];
+        i += 1;
+    }
+    r
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_kinematic_rows_are_the_four_identities() {
+        assert_eq!(KINEMATIC, [(X, V), (Y, W), (VH, QH), (VL, QL)]);
+        assert_eq!(REST, [V, W, PS, PF, PR, PC1, PC2, PT, QH, QL]);
+    }
 
     #[test]
     fn columns_of_one_colour_never_share_a_row() {

@@ -1,4 +1,5 @@
-//! A dense LU factorisation (partial pivoting) of fixed size, as a diffsol linear solver.
+//! A dense LU factorisation (partial pivoting) of fixed size (the dense part of the Newton
+//! solver, `newton_lu.rs`).
 //!
 //! Why our own: diffsol's nalgebra LU works on dynamically sized views, and for our 14 x 14
 //! Newton matrix its triangular solves cost about 0.2 us each, a fifth of the whole run (one
@@ -6,16 +7,10 @@
 //! (Doolittle, row pivoting, as in LAPACK's getrf/getrs) runs on plain arrays the compiler
 //! unrolls. It is checked against diffsol's own LU in the tests below.
 
-use diffsol::{LaError, LaLinearOp as LinearOp, Matrix, NalgebraContext, NalgebraMat, NalgebraVec};
-use diffsol_la::LinearSolver;
-
-type M = NalgebraMat<f64>;
-
 /// LU of an `N x N` matrix, `L` (unit diagonal) and `U` stored together by columns
 /// (`lu[j][i]` is entry `(i, j)`): every inner loop below then runs down one contiguous column
 /// and its updates are independent of each other (no long chain of dependent additions).
 pub struct FixedLu<const N: usize> {
-    matrix: Option<M>,
     lu: [[f64; N]; N],
     /// `1 / U(k, k)`: the back substitution multiplies by it, so no division (a long-latency
     /// instruction) sits on its chain of dependent steps.
@@ -27,7 +22,7 @@ pub struct FixedLu<const N: usize> {
 
 impl<const N: usize> Default for FixedLu<N> {
     fn default() -> Self {
-        Self { matrix: None, lu: [[0.0; N]; N], inv_diag: [0.0; N], pivot: [0; N], singular: true }
+        Self { lu: [[0.0; N]; N], inv_diag: [0.0; N], pivot: [0; N], singular: true }
     }
 }
 
@@ -121,33 +116,6 @@ impl<const N: usize> FixedLu<N> {
             b.swap(k, self.pivot[k]);
         }
         true
-    }
-}
-
-fn failed() -> LaError {
-    LaError::Other("LU solve failed: the Newton matrix is singular".into())
-}
-
-impl<const N: usize> LinearSolver<M> for FixedLu<N> {
-    fn set_linearisation<C: LinearOp<V = NalgebraVec<f64>, T = f64, M = M, C = NalgebraContext>>(&mut self, op: &C) {
-        let mut a = self.matrix.take().expect("set_sparsity is called before set_linearisation");
-        op.matrix_inplace(&mut a);
-        self.factor(|i, j| a[(i, j)]);
-        self.matrix = Some(a);
-    }
-
-    fn set_sparsity<C: LinearOp<V = NalgebraVec<f64>, T = f64, M = M, C = NalgebraContext>>(&mut self, op: &C) {
-        assert!(op.nrows() == N && op.ncols() == N, "FixedLu<{N}> given a {} x {} operator", op.nrows(), op.ncols());
-        self.matrix = Some(M::new_from_sparsity(N, N, op.sparsity(), *op.context()));
-        self.singular = true;
-    }
-
-    fn solve_in_place(&self, b: &mut NalgebraVec<f64>) -> Result<(), LaError> {
-        if self.solve(b.batch_as_mut_slice(0)) { Ok(()) } else { Err(failed()) }
-    }
-
-    fn solve_transpose_in_place(&self, b: &mut NalgebraVec<f64>) -> Result<(), LaError> {
-        if self.solve_transpose(b.batch_as_mut_slice(0)) { Ok(()) } else { Err(failed()) }
     }
 }
 

@@ -1,7 +1,7 @@
 //! The one file that meets diffsol (pinned =0.19.0). Builds the problem from the model's
 //! closures and drives BDF or ESDIRK34 behind [`Integrator`].
 
-use super::dense_lu::FixedLu;
+use super::newton_lu::NewtonLu;
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
 use crate::model::{Mode, Model, N_EVENTS, N_STATES};
 use diffsol::{
@@ -11,7 +11,7 @@ use std::cell::{Cell, RefCell};
 use std::marker::PhantomData;
 
 type M = NalgebraMat<f64>;
-type LS = FixedLu<N_STATES>;
+type LS = NewtonLu;
 type V = NalgebraVec<f64>;
 
 struct Wrapped<'a, Eqn, S> {

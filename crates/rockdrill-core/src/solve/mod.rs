@@ -3,6 +3,7 @@
 
 mod dense_lu;
 mod diffsol_backend;
+mod newton_lu;
 
 pub use diffsol_backend::with_integrator;
 
