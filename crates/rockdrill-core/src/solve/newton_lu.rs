@@ -84,10 +84,7 @@ impl NewtonLu {
         if b.len() != N_STATES {
             return false;
         }
-        let mut z = [0.0; N_REST];
-        for (r, &k) in REST.iter().enumerate() {
-            z[r] = b[k];
-        }
+        let mut z = REST.map(|k| b[k]);
         for (t, &(i, _)) in KINEMATIC.iter().enumerate() {
             let bi = b[i];
             for (zr, c) in z.iter_mut().zip(&self.coupling[t]) {
@@ -97,8 +94,8 @@ impl NewtonLu {
         if !self.reduced.solve(&mut z) {
             return false;
         }
-        for (r, &k) in REST.iter().enumerate() {
-            b[k] = z[r];
+        for (&k, zk) in REST.iter().zip(z) {
+            b[k] = zk;
         }
         for (t, &(i, j)) in KINEMATIC.iter().enumerate() {
             b[i] -= self.beside[t] * b[j];
@@ -114,10 +111,7 @@ impl NewtonLu {
         if b.len() != N_STATES {
             return false;
         }
-        let mut z = [0.0; N_REST];
-        for (r, &k) in REST.iter().enumerate() {
-            z[r] = b[k];
-        }
+        let mut z = REST.map(|k| b[k]);
         for (t, &(i, j)) in KINEMATIC.iter().enumerate() {
             let r = REST.iter().position(|&k| k == j).expect("a partner is a rest row");
             z[r] -= self.beside[t] * b[i];
@@ -128,8 +122,8 @@ impl NewtonLu {
         for (t, &(i, _)) in KINEMATIC.iter().enumerate() {
             b[i] -= self.coupling[t].iter().zip(&z).map(|(c, zr)| c * zr).sum::<f64>();
         }
-        for (r, &k) in REST.iter().enumerate() {
-            b[k] = z[r];
+        for (&k, zk) in REST.iter().zip(z) {
+            b[k] = zk;
         }
         true
     }
