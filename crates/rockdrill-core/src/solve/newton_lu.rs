@@ -5,8 +5,9 @@
 //! A kinematic row `i` reads one state `j`: in `A` it is 1 on the diagonal and `a_ij` beside it,
 //! so `x_i = b_i - a_ij x_j`. Putting that into the other rows leaves the Schur complement
 //! `S = A_rr - A_rk R` (`R` has the one entry `a_ij` per kinematic row), which differs from
-//! `A_rr` only in the partner columns. A 10 x 10 LU costs about a third of a 14 x 14 one and
-//! its solves half. Should a matrix lack that structure (a row not exactly so), the whole
+//! `A_rr` only in the partner columns. In a micro benchmark a 10 x 10 factorisation took 0.37 of
+//! the 14 x 14 one's time and a solve 0.64 (the solves are bound by their chain of dependent
+//! steps more than by their flops). Should a matrix lack that structure (a row not exactly so), the whole
 //! matrix is factorised instead, so the answer never depends on the structure being declared
 //! right.
 
