@@ -15,6 +15,17 @@ from .errors import ParameterError, SimulationError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Simulate and study hydraulic rock-drill impact mechanisms.")
 
+# options several commands share, declared once
+BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
+Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).")]
+DesignDuration = Annotated[float, typer.Option("--duration", help="Simulated time per design (s).")]
+Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
+JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]
+# how a study runs its designs: sweep, optimize, sensitivity and calibrate-paper
+ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
+PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
+SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]
+
 BAD_INPUT = 2
 FAILED = 1
 
@@ -102,10 +113,10 @@ def format_metrics(m: dict) -> str:
 def simulate(
     params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
     set_: List[str] = typer.Option([], "--set", help="NAME=VALUE: change a parameter (canonical name or paper symbol; the value may carry a unit). Repeatable."),
-    duration: float = typer.Option(3.0, "--duration", help="Simulated time [s]."),
+    duration: Duration = 3.0,
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object of metrics on stdout."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write blow table, time series (CSV and Parquet), audit, metrics and PNG plots here."),
-    output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out [s]."),
+    output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol", help="Relative tolerance (default: from the convergence study)."),
     atol: Optional[float] = typer.Option(None, "--atol", help="Absolute tolerance on scaled states (mm, m/s, MPa, mL, L/s)."),
@@ -182,20 +193,15 @@ def format_study(table, names: list[str]) -> str:
     return "\n".join([line(head)] + [line(c) for c in rows])
 
 
-# how a study runs its designs: the same three options on sweep, optimize, sensitivity and calibrate-paper
-ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
-PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
-SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]
-
 
 @app.command()
 def sweep(
     specs: List[str] = typer.Argument(..., help="NAME=VALUES: a list (26.5,28.5,30.5 or '6,7,8 MPa'), a range LO:HI:N, or with --lhs a range LO:HI. Several give a full grid."),
-    base: str = typer.Option("reference", "--base", help="Base parameter set: a built-in name or a TOML file."),
+    base: BaseSet = "reference",
     out: Optional[Path] = typer.Option(None, "--out", help="Parquet file of the rows; finished designs are kept beside it (<out>.d/) and skipped on rerun."),
     lhs: Optional[int] = typer.Option(None, "--lhs", help="Latin hypercube of N designs over the NAME=LO:HI ranges instead of a grid."),
     seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
-    duration: float = typer.Option(3.0, "--duration", help="Simulated time per design [s]."),
+    duration: DesignDuration = 3.0,
     stop_at_steady: bool = typer.Option(False, "--stop-at-steady", help="End each run once its blows stop changing."),
     json_out: bool = typer.Option(False, "--json", help="Print a JSON list, one object per design."),
     plots: Optional[Path] = typer.Option(None, "--plots", help="Write overlay and metric plots (PNG) to this directory."),
@@ -269,13 +275,13 @@ def optimize(
     minimize: bool = typer.Option(False, "--minimize", help="Minimise instead of maximise."),
     constraint: List[str] = typer.Option([], "--constraint", help="METRIC<=X, METRIC>=X or METRIC=LO:HI, e.g. stroke_mm<=57, peak_rear_pressure_MPa<=32, frequency_Hz=35:50."),
     pareto_with: Optional[str] = typer.Option(None, "--pareto", help="Multi-objective (NSGA-II): a second metric to minimise against the first, e.g. peak_rear_pressure_MPa."),
-    base: str = typer.Option("reference", "--base"),
+    base: BaseSet = "reference",
     popsize: int = typer.Option(8, "--popsize", help="Population per variable (differential evolution) or in all (NSGA-II x 2)."),
     maxiter: int = typer.Option(15, "--maxiter", help="Generations."),
-    seed: int = typer.Option(0, "--seed"),
-    duration: float = typer.Option(3.0, "--duration"),
+    seed: Seed = 0,
+    duration: DesignDuration = 3.0,
     out: Optional[Path] = typer.Option(None, "--out", help="Directory: evaluated designs (kept for reruns), result JSON, Pareto plot."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
     scheduler: SchedulerAddress = None,
@@ -339,9 +345,9 @@ def compare(
     base: str = typer.Argument("reference", help="The first design: a parameter set name or TOML file."),
     other: Optional[str] = typer.Argument(None, help="The second design (default: the first with --set changes)."),
     set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes applied to the second design."),
-    duration: float = typer.Option(3.0, "--duration"),
+    duration: Duration = 3.0,
     out: Optional[Path] = typer.Option(None, "--out", help="Write overlay plots (PNG) here."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """Compare two designs: change in impact energy, frequency, power and stroke, curves overlaid."""
     from .params import load
@@ -395,11 +401,11 @@ def sensitivity(
     method: str = typer.Option("morris", "--method", help="morris (screening) or sobol."),
     metric: List[str] = typer.Option(["impact_power_kW"], "--metric", help="Metric(s) to analyse."),
     samples: int = typer.Option(8, "--samples", help="Morris trajectories, or Sobol base samples (a power of 2)."),
-    base: str = typer.Option("reference", "--base"),
-    duration: float = typer.Option(3.0, "--duration"),
-    seed: int = typer.Option(0, "--seed"),
+    base: BaseSet = "reference",
+    duration: DesignDuration = 3.0,
+    seed: Seed = 0,
     out: Optional[Path] = typer.Option(None, "--out", help="Directory for the table (CSV) and bar plots (PNG)."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
     scheduler: SchedulerAddress = None,
@@ -443,10 +449,10 @@ def sensitivity(
 @app.command(name="calibrate-paper")
 def calibrate_paper(
     free: List[str] = typer.Option([], "--free", help="Free setting NAME=LO:HI (default: the undocumented settings of rockdrill.studies.paper.DEFAULT_FREE)."),
-    base: str = typer.Option("reference", "--base"),
+    base: BaseSet = "reference",
     popsize: int = typer.Option(6, "--popsize"),
     maxiter: int = typer.Option(30, "--maxiter"),
-    seed: int = typer.Option(1, "--seed"),
+    seed: Seed = 1,
     out: Optional[Path] = typer.Option(None, "--out", help="Directory: every evaluated design (kept for reruns) and the fit (JSON)."),
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
@@ -521,7 +527,7 @@ def analyze(
     rate: RecordingRate = None,
     params: str = typer.Option("reference", "--params", help="Parameter set for the piston mass and the stroke signal position."),
     bandwidth: float = typer.Option(2000.0, "--bandwidth", help="Low-pass bandwidth of the velocity curve and the pressure peaks [Hz]."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
     out: Optional[Path] = typer.Option(None, "--out", help="Write the blow table (CSV, Parquet) and the summary (JSON) here."),
 ) -> None:
     """Analyse a rig recording's blows into the simulator's per-blow fields."""
@@ -558,7 +564,7 @@ def compare_rig(
     rate: RecordingRate = None,
     anti_alias: AntiAlias = None,
     out: Optional[Path] = typer.Option(None, "--out", help="Write the overlay plot (PNG) and the table (CSV) here."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """Model against recording: metric differences beside the rig's spread, curves overlaid on the impacts."""
     from .params import load
@@ -595,7 +601,7 @@ def calibrate(
     traces: bool = typer.Option(False, "--traces", help="Fit the mean cycles of displacement and pressures too."),
     max_evaluations: int = typer.Option(60, "--max-evaluations"),
     out: Optional[Path] = typer.Option(None, "--out", help="Write the calibrated parameter set (TOML) here."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """Fit uncertain parameters to a recording (least squares); report values, uncertainty, residuals."""
     from .design.export import write_toml
@@ -628,9 +634,9 @@ def generate_recording(
     out: Path = typer.Argument(..., help="Output file: .csv, .mat, .tdms, .uff, .mf4 (named *.generated.*)."),
     params: str = typer.Option("reference", "--params"),
     set_: List[str] = typer.Option([], "--set"),
-    duration: float = typer.Option(0.6, "--duration", help="Recorded time after the start-up [s]."),
+    duration: float = typer.Option(0.6, "--duration", help="Recorded time after the start-up (s)."),
     rate: float = typer.Option(20000.0, "--rate", help="Sample rate [Hz]."),
-    seed: int = typer.Option(0, "--seed"),
+    seed: Seed = 0,
     mat73: bool = typer.Option(False, "--mat73", help="MATLAB v7.3 (HDF5) instead of v5 for .mat."),
 ) -> None:
     """A synthetic rig recording from the simulator, degraded like a rig's (labelled generated)."""
@@ -662,7 +668,7 @@ def design(
     switching_time: Optional[float] = typer.Option(None, "--switching-time", help="Valve reversal time [ms]: signal to the forces reversing (default 1.25, half the paper's 2.5 ms signal-to-arrival: the ports cross at mid-travel)."),
     k_v: Optional[float] = typer.Option(None, "--kv", help="Valve switching coefficient k_v = t_v / T instead of --switching-time (0.12-0.18)."),
     friction: Optional[float] = typer.Option(None, "--friction", help="Constant friction [N]; default: estimated from the fits, seals and clamping."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """The classical three-stage (constant-pressure) design calculation of a drill."""
     from .design import calculator as calc
@@ -700,7 +706,7 @@ def size(
     return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure [MPa]; default: the LP pre-charge."),
     switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time [ms] (signal to the forces reversing)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write each proposal as a TOML parameter set here."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """Inverse sizing: areas, stroke and signal positions for a target blow and frequency."""
     from .design import calculator as calc
@@ -742,7 +748,7 @@ def accumulator(
     ripple: float = typer.Option(1.0, "--ripple", help="Allowed peak-to-peak supply pressure ripple [MPa]."),
     switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time of the design cycle [ms]."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write Bode plots (PNG) here."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """The HP accumulator: natural frequency and damping, Bode plots, volume for a ripple limit."""
     from .design import accumulator as acc
@@ -795,9 +801,9 @@ def _bode(dyn, directory: Path) -> None:
 def linear_vs_nonlinear(
     params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
     set_: List[str] = typer.Option([], "--set"),
-    duration: float = typer.Option(3.0, "--duration"),
+    duration: Duration = 3.0,
     out: Optional[Path] = typer.Option(None, "--out", help="Write the ideal-limit convergence plot (PNG) here."),
-    json_out: bool = typer.Option(False, "--json"),
+    json_out: JsonOutput = False,
 ) -> None:
     """The design through the full model and the linear theory, side by side; and the ideal limit."""
     from .design import versus

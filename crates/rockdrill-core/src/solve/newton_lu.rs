@@ -79,12 +79,25 @@ impl NewtonLu {
 
     /// Solves `A x = b` in place; false if `A` was singular.
     pub fn solve(&self, b: &mut [f64]) -> bool {
-        if let Some(full) = &self.full {
-            return full.solve(b);
+        self.solve_either(b, false)
+    }
+
+    /// Solves `A^T y = b` in place; false if `A` was singular.
+    pub fn solve_transpose(&self, b: &mut [f64]) -> bool {
+        self.solve_either(b, true)
+    }
+
+    fn solve_either(&self, b: &mut [f64], transpose: bool) -> bool {
+        match &self.full {
+            Some(full) if transpose => full.solve_transpose(b),
+            Some(full) => full.solve(b),
+            None if b.len() != N_STATES => false,
+            None if transpose => self.solve_reduced_transpose(b),
+            None => self.solve_reduced(b),
         }
-        if b.len() != N_STATES {
-            return false;
-        }
+    }
+
+    fn solve_reduced(&self, b: &mut [f64]) -> bool {
         let mut z = REST.map(|k| b[k]);
         for (t, &(i, _)) in KINEMATIC.iter().enumerate() {
             let bi = b[i];
@@ -104,14 +117,8 @@ impl NewtonLu {
         true
     }
 
-    /// Solves `A^T y = b` in place: `S^T y_r = b_r - R^T b_k`, then `y_k = b_k - A_rk^T y_r`.
-    pub fn solve_transpose(&self, b: &mut [f64]) -> bool {
-        if let Some(full) = &self.full {
-            return full.solve_transpose(b);
-        }
-        if b.len() != N_STATES {
-            return false;
-        }
+    /// `S^T y_r = b_r - R^T b_k`, then `y_k = b_k - A_rk^T y_r`.
+    fn solve_reduced_transpose(&self, b: &mut [f64]) -> bool {
         let mut z = REST.map(|k| b[k]);
         for (t, &(i, j)) in KINEMATIC.iter().enumerate() {
             let r = REST.iter().position(|&k| k == j).expect("a partner is a rest row");
