@@ -7,7 +7,7 @@ import pytest
 
 import rockdrill as rd
 from rockdrill.errors import ParameterError
-from rockdrill.params import PROVENANCE, specs
+from rockdrill.params import PROVENANCE, option_name, specs
 
 PAPER_TABLE = {  # symbol -> value in its display unit (shared/paper/brief.md)
     "Q": 140, "P_H": 6, "V_H": 208, "P_L": 1.5, "V_L": 208, "m_p": 11.5, "m_v": 0.5, "d0": 3,
@@ -117,7 +117,26 @@ def test_file_missing_key_unknown_key_and_bad_toml(tmp_path, reference):
 def test_roundtrip_of_si_numbers(reference, tmp_path):
     lines = ['name = "si"']
     for n, e in reference.entries.items():
-        lines += [f"[parameters.{n}]", f"value = {e.value!r}", 'provenance = "user"']
+        value = f'"{option_name(n, e.value)}"' if specs()[n].options else repr(e.value)  # a choice by name
+        lines += [f"[parameters.{n}]", f"value = {value}", 'provenance = "user"']
     p = rd.load_params(_write(tmp_path, "\n".join(lines)))
     assert p.vector() == reference.vector()
     assert all(math.isfinite(v) for v in p.vector())
+
+
+def test_a_choice_parameter_is_given_by_name(reference, tmp_path):
+    from rockdrill.design.export import write_toml
+    from rockdrill.params import specs
+
+    options = specs()["valve_topology"].options
+    assert reference.display("valve_topology") in options
+    for option in options:
+        q = reference.replace(valve_topology=option)
+        assert q.display("valve_topology") == option
+        # written by name and read back
+        assert rd.load_params(write_toml(q, tmp_path / f"{option}.toml"))["valve_topology"] == q["valve_topology"]
+    for bad in ["no_such_valve", 1, True, "1"]:
+        with pytest.raises(ParameterError) as e:
+            reference.replace(valve_topology=bad)
+        assert e.value.name == "valve_topology" and "must be one of" in e.value.rule
+    assert f"| {reference.display('valve_topology')} |" in reference.markdown()

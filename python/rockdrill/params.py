@@ -43,12 +43,14 @@ class Spec:
     min_exclusive: bool
     rule: str
     description: str
+    options: tuple[str, ...] = ()
+    """For a choice parameter, its options; the SI value is the option's index."""
 
 
 @lru_cache(maxsize=1)
 def specs() -> dict[str, Spec]:
     """Every parameter's metadata, in the core's order."""
-    return {d["name"]: Spec(**d) for d in _core.parameter_specs()}
+    return {d["name"]: Spec(**{**d, "options": tuple(d["options"])}) for d in _core.parameter_specs()}
 
 
 @lru_cache(maxsize=1)
@@ -138,7 +140,8 @@ class ParameterSet(Mapping[str, float]):
         lines = ["| name | symbol | unit | meaning | value | provenance | note |", "|---|---|---|---|---|---|---|"]
         for _, r in self.table().iterrows():
             note = r["note"].replace("|", "/")
-            lines.append(f"| `{r['name']}` | {r['symbol']} | {r['unit']} | {r['description']} | {r['value']:.6g} | {r['provenance']} | {note} |")
+            value = r["value"] if isinstance(r["value"], str) else f"{r['value']:.6g}"
+            lines.append(f"| `{r['name']}` | {r['symbol']} | {r['unit']} | {r['description']} | {value} | {r['provenance']} | {note} |")
         return "\n".join(lines)
 
     def table(self):
@@ -153,12 +156,16 @@ class ParameterSet(Mapping[str, float]):
         return pd.DataFrame(rows)
 
 
-def _display_value(si_value: float, spec: Spec) -> float:
+def _display_value(si_value: float, spec: Spec) -> float | str:
+    if spec.options:
+        return spec.options[int(si_value)]
     return from_si(si_value, spec.unit, spec.display_unit) if spec.display_unit else si_value
 
 
 def _shown(si_value: float, spec: Spec) -> str:
     v = _display_value(si_value, spec)
+    if spec.options:
+        return str(v)
     unit = f" {spec.display_unit}" if spec.display_unit else ""
     return f"{v:.6g}{unit}"
 
@@ -187,12 +194,28 @@ def convert(key: str, raw: object, source: str | None = None) -> float:
     display unit)."""
     name = resolve_name(key, source)
     spec = specs()[name]
+    if spec.options:
+        return _option_index(name, raw, spec, source)
     default = spec.display_unit if key != name else spec.unit
     value = to_si(name, raw, spec.unit, default, source)
     low_ok = value > spec.min if spec.min_exclusive else value >= spec.min
     if not (low_ok and value <= spec.max):
         raise ParameterError(name, raw, spec.rule, source)
     return value
+
+
+def _option_index(name: str, raw: object, spec: Spec, source: str | None) -> float:
+    """Index of the option `raw` names (a choice parameter is given by its option's name)."""
+    text = raw.strip() if isinstance(raw, str) else None
+    if text not in spec.options:
+        raise ParameterError(name, raw, spec.rule, source)
+    return float(spec.options.index(text))
+
+
+def option_name(name: str, si_value: float) -> str | None:
+    """The option a choice parameter's value stands for (None for a number parameter)."""
+    spec = specs()[name]
+    return spec.options[int(si_value)] if spec.options else None
 
 
 def builtin_names() -> list[str]:

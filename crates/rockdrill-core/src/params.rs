@@ -20,11 +20,17 @@ pub struct ParamSpec {
     /// true: the value must be strictly greater than `min`.
     pub min_exclusive: bool,
     pub description: &'static str,
+    /// For a choice parameter, the names of its options; the value is the option's index.
+    /// Empty for a number.
+    pub options: &'static [&'static str],
 }
 
 impl ParamSpec {
     /// The range rule as people read it, e.g. "must be in (0, 1000] kg".
     pub fn rule(&self) -> String {
+        if !self.options.is_empty() {
+            return format!("must be one of {}", self.options.join(", "));
+        }
         let lo = if self.min_exclusive { "(" } else { "[" };
         format!("must be in {lo}{}, {}] {}", fmt_num(self.min), fmt_num(self.max), self.unit)
     }
@@ -34,10 +40,16 @@ impl ParamSpec {
         if !value.is_finite() {
             return Err(ParamError::new(self.name, value, "must be a finite number".into()));
         }
-        if below || value > self.max {
+        let not_an_option = !self.options.is_empty() && value.fract() != 0.0;
+        if below || value > self.max || not_an_option {
             return Err(ParamError::new(self.name, value, self.rule()));
         }
         Ok(())
+    }
+
+    /// The option a choice parameter's value stands for.
+    pub fn option(&self, value: f64) -> Option<&'static str> {
+        self.options.get(value as usize).copied().filter(|_| value >= 0.0 && value.fract() == 0.0)
     }
 }
 
@@ -54,7 +66,7 @@ fn fmt_num(x: f64) -> String {
 macro_rules! parameters {
     ($( $group:literal {
         $( $field:ident : $unit:literal, $disp:literal, $sym:literal,
-           $lo:tt $min:expr, $max:expr ; $desc:literal )*
+           $lo:tt $min:expr, $max:expr $(, [$($opt:literal),+])? ; $desc:literal )*
     } )*) => {
         /// All parameters of the drill model, SI units (the unit is the last part of each name).
         #[derive(Debug, Clone, PartialEq)]
@@ -64,7 +76,7 @@ macro_rules! parameters {
         pub static SPECS: &[ParamSpec] = &[ $( $( ParamSpec {
             name: stringify!($field), unit: $unit, display_unit: $disp, symbol: $sym,
             group: $group, min: $min, max: $max, min_exclusive: parameters!(@excl $lo),
-            description: $desc,
+            description: $desc, options: &[$($($opt),+)?],
         }, )* )* ];
 
         impl Params {
@@ -164,6 +176,7 @@ parameters! {
     pilot_dead_volume_m3: "m^3", "mL", "", gt 1e-9, 1e-2; "Volume of each pilot chamber with its signal passage at the spool's nearest position"
 }
 "valve" {
+    valve_topology: "", "", "", ge 0.0, 0.0, ["double_pilot"]; "Reversing valve topology: double_pilot (two pilot chambers fed from the working chambers)"
     spool_mass_kg: "kg", "kg", "m_v", gt 0.0, 100.0; "Reversing valve spool mass"
     spool_large_diameter_m: "m", "mm", "d6", gt 0.0, 0.5; "Spool large diameter (outer edge of the pilot annulus)"
     spool_small_diameter_m: "m", "mm", "d7", gt 0.0, 0.5; "Spool small diameter (inner edge of the pilot annulus)"
@@ -269,6 +282,18 @@ mod tests {
         assert!(spec.check(f64::NAN).unwrap_err().rule.contains("finite"));
         assert!(spec.check(11.5).is_ok());
     }
+
+    #[test]
+    fn a_choice_is_an_option_index() {
+        for spec in SPECS.iter().filter(|s| !s.options.is_empty()) {
+            // the range is exactly the option indices
+            assert_eq!((spec.min, spec.max, spec.min_exclusive), (0.0, (spec.options.len() - 1) as f64, false), "{}", spec.name);
+            assert!(spec.check(0.5).unwrap_err().rule.starts_with("must be one of"));
+            assert!(spec.check(spec.max + 1.0).is_err());
+            assert_eq!(spec.option(spec.max), spec.options.last().copied());
+        }
+        assert!(Params::spec("valve_topology").is_some_and(|s| s.options.contains(&"double_pilot")));
+    }
 }
 
 /// A complete parameter set for the core's own unit tests (the paper's values and the
@@ -298,7 +323,7 @@ pub fn test_drill() -> Params {
         rear_stop_stiffness_N_m: 1e9, rear_stop_damping_s_m: 0.5, inclination_deg: 0.0,
         return_signal_position_m: 28.5 * mm, stroke_signal_position_m: 8.0 * mm, signal_hole_diameter_m: 3.0 * mm,
         signal_overlap_m: 0.5 * mm, pilot_dead_volume_m3: 2e-6,
-        spool_mass_kg: 0.5, spool_large_diameter_m: 37.0 * mm, spool_small_diameter_m: 35.0 * mm,
+        valve_topology: 0.0, spool_mass_kg: 0.5, spool_large_diameter_m: 37.0 * mm, spool_small_diameter_m: 35.0 * mm,
         spool_stroke_m: 6.0 * mm, spool_overlap_m: 0.5 * mm, spool_land_length_m: 8.0 * mm,
         spool_clearance_m: 0.01 * mm, valve_clamping_coefficient: 0.261, valve_port_diameter_m: 20.0 * mm,
         cushion_land_length_m: 5.0 * mm, cushion_clearance_m: 0.05 * mm, cushion_length_m: 1.0 * mm,

@@ -56,6 +56,7 @@ fn parameter_specs(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         d.set_item("min_exclusive", s.min_exclusive)?;
         d.set_item("rule", s.rule())?;
         d.set_item("description", s.description)?;
+        d.set_item("options", s.options.to_vec())?;
         list.append(d)?;
     }
     Ok(list)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..params import ParameterSet, specs
+from ..params import ParameterSet, option_name, specs
 
 
 def toml_text(p: ParameterSet, title: str = "") -> str:
@@ -14,7 +14,9 @@ def toml_text(p: ParameterSet, title: str = "") -> str:
     for name in specs():
         e = p.entries[name]
         provenance = e.provenance if e.provenance != "user" else "derived"
-        lines += [f"[parameters.{name}]", f"value = {e.value!r}", f"provenance = {json.dumps(provenance)}",
+        option = option_name(name, e.value)
+        value = json.dumps(option) if option is not None else repr(e.value)
+        lines += [f"[parameters.{name}]", f"value = {value}", f"provenance = {json.dumps(provenance)}",
                   f"note = {json.dumps(e.note)}", ""]
     return "\n".join(lines)
 

@@ -30,10 +30,13 @@ class Task:
     keep_curves: bool = False
 
 
-def given_value(name: str, raw: str) -> float:
-    """The value as a number in the unit its name implies (display unit for symbols, SI else)."""
+def given_value(name: str, raw: str) -> float | str:
+    """The value as a number in the unit its name implies (display unit for symbols, SI else);
+    a choice parameter's option by name."""
     si = convert(name, raw)
     canonical = resolve_name(name)
+    if specs()[canonical].options:
+        return specs()[canonical].options[int(si)]
     if name == canonical:
         return si
     s = specs()[canonical]
