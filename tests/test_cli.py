@@ -64,6 +64,9 @@ def test_params_lists_every_parameter_with_provenance():
     rows = json.loads(run("params", "--json").stdout)
     assert {"name", "symbol", "unit", "value", "provenance", "note"} <= set(rows[0])
     assert len(rows) == len({r["name"] for r in rows}) == len(specs())
+    choices = [r for r in rows if specs()[r["name"]].options]
+    assert choices and all(r["value"] in specs()[r["name"]].options for r in choices)
+    assert all(r["name"] in out for r in choices)
 
 
 @pytest.mark.parametrize(

@@ -163,7 +163,8 @@ def params(
     typer.echo(f"{p.name}: {p.title}")
     for _, r in df.iterrows():
         sym = f"({r['symbol']})" if r["symbol"] else ""
-        typer.echo(f"  {r['name']:<38} {sym:<10} {r['value']:>12.6g} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
+        value = r["value"] if isinstance(r["value"], str) else f"{r['value']:.6g}"
+        typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
 
 
 def _executor(executor: str, workers: Optional[int], scheduler: Optional[str]):
