@@ -53,7 +53,7 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
     series = pd.read_parquet(d / "series.parquet")
     assert "front_pressure [Pa]" in series.columns and "time [s]" in series.columns
     assert (series["time [s]"].diff().dropna() > 0).all()
-    for png in ("piston_displacement", "piston_velocity", "valve_displacement", "valve_velocity", "chamber_pressures", "accumulator_flow", "overview"):
+    for png in ("piston_displacement", "piston_velocity", "valve_displacement", "valve_velocity", "chamber_pressures", "accumulator_flow", "control_chamber", "overview"):
         assert (d / f"{png}.png").stat().st_size > 5000
     assert json.loads((d / "metrics.json").read_text())["blows"] > 3
 

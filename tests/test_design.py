@@ -16,6 +16,7 @@ from rockdrill.design import accumulator as acc
 from rockdrill.design import calculator as calc
 from rockdrill.design import three_stage
 from rockdrill.errors import ParameterError
+from rockdrill.verification import numpy_model as S  # the state layout
 
 
 def test_zero_switching_time_no_friction_no_rebound_is_the_three_stage_model(reference):
@@ -98,7 +99,7 @@ def test_accumulator_formulas_by_hand(reference):
     d = acc.dynamics(reference, 14e6)
     vg = 208e-6 * (6 / 14) ** (1 / 1.4)  # reference-numbers H: 114 mL at 14 MPa
     assert d.gas_volume == pytest.approx(vg, rel=1e-12) and d.gas_volume == pytest.approx(114e-6, abs=0.6e-6)
-    inertance = 850 * 0.1 / (math.pi / 4 * 0.01 ** 2)
+    inertance = 850 * reference["acc_line_length_m"] / (math.pi / 4 * reference["acc_line_diameter_m"] ** 2)
     assert d.natural_frequency_Hz == pytest.approx(1 / (2 * math.pi * math.sqrt(inertance * vg / (1.4 * 14e6))), rel=1e-12)
     f = np.array([d.natural_frequency_Hz])
     assert abs(d.gas_response(f)[0]) == pytest.approx(1 / (2 * d.damping_ratio), rel=1e-9)
@@ -121,20 +122,21 @@ def _rest_equilibrium(p):
     """Piston resting on the shank with the valve in the impact position: the pump's flow leaves
     through the relief valve; solve the pressures and stored volumes for rest."""
     values = p.vector()
-    y = np.zeros(14)
-    y[2] = p["spool_stroke_m"]
-    free = [4, 5, 6, 7, 8, 9, 10, 12]
+    y = np.zeros(S.N_STATES)
+    y[S.Y] = p["spool_stroke_m"]
+    pressures = [S.PS, S.PF, S.PR, S.PC1, S.PC2, S.PT, S.PA, S.PB]
+    free = pressures + [S.VH, S.VL, S.QA, S.QB]
     p_s, p_t = p["relief_pressure_Pa"] + p["relief_override_Pa"], p["return_back_pressure_Pa"]
     stored = lambda v0, p0, pr: v0 * (1 - (p0 / pr) ** (1 / p["gas_polytropic_exponent"]))  # noqa: E731
-    guess = np.array([p_s, p_t, p_s, p_t, p_s, p_t, stored(p["hp_volume_m3"], p["hp_precharge_Pa"], p_s),
-                      stored(p["lp_volume_m3"], p["lp_precharge_Pa"], p_t)])
-    scale = np.array([1e6, 1e6, 1e6, 1e6, 1e6, 1e6, 1e-6, 1e-6])
+    guess = np.array([p_s, p_t, p_s, p_s, p_s, p_t, p_t, p_s, stored(p["hp_volume_m3"], p["hp_precharge_Pa"], p_s),
+                      stored(p["lp_volume_m3"], p["lp_precharge_Pa"], p_t), 0.0, 0.0])
+    scale = np.array([1e6] * 8 + [1e-6, 1e-6, 1e-6, 1e-6])
 
     def rates(z):
         y[free] = z * scale
         dy, _ = _core.evaluate(values, list(y), "resting")
         dy = np.array(dy)
-        return np.concatenate([dy[[4, 5, 6, 7, 8, 9]] / 1e9, [dy[11] * 1e3, dy[13] * 1e3]])
+        return np.concatenate([dy[pressures] / 1e9, dy[[S.QH, S.QL, S.QA, S.QB]] * 1e3])
 
     z, info, ok, msg = fsolve(rates, guess / scale, full_output=True, xtol=1e-13)
     assert ok == 1, msg
@@ -147,7 +149,8 @@ def _jacobian(p, y, mode="resting"):
     n = len(y)
     J = np.zeros((n, n))
     for j in range(n):
-        h = 1e-7 * max(abs(y[j]), {0: 1e-3, 1: 1, 2: 1e-3, 3: 1, 10: 1e-6, 11: 1e-3, 12: 1e-6, 13: 1e-3}.get(j, 1e6))
+        nominal = {S.X: 1e-3, S.V: 1, S.Y: 1e-3, S.W: 1, S.VH: 1e-6, S.QH: 1e-3, S.VL: 1e-6, S.QL: 1e-3, S.QA: 1e-3, S.QB: 1e-3}
+        h = 1e-7 * max(abs(y[j]), nominal.get(j, 1e6))
         yp, ym = y.copy(), y.copy()
         yp[j] += h
         ym[j] -= h
@@ -157,12 +160,16 @@ def _jacobian(p, y, mode="resting"):
 
 def test_accumulator_resonance_matches_the_full_models_small_signal_response(reference):
     # a return back pressure above the LP pre-charge keeps both accumulators on their gas
-    p = reference.replace(entrained_air_fraction=0, return_back_pressure_Pa="2 MPa")
+    # The accumulator model has one supply node: join the rear chamber to it with a short, wide
+    # passage (the paper's 10 x 100 mm one makes the chamber a resonator of its own and moves the
+    # supply mode 4 % down)
+    p = reference.replace(entrained_air_fraction=0, return_back_pressure_Pa="2 MPa", passage_length_m="1 mm", passage_diameter_m="50 mm")
     y = _rest_equilibrium(p)
-    p_s = y[4]
-    # the supply node sees the rear chamber through the open P->R port and the relief valve
+    p_s = y[S.PS]
+    # the supply node sees the valve chamber P4 and the rear chamber through the open P->P4 port,
+    # and the relief valve
     d = _core.derived(p.vector())
-    node = p["supply_volume_m3"] + p["rear_dead_volume_m3"] + d["rear_area_m2"] * p["max_stroke_m"]
+    node = p["supply_volume_m3"] + p["valve_chamber_volume_m3"] + p["rear_dead_volume_m3"] + d["rear_area_m2"] * p["max_stroke_m"]
     g_relief = p["pump_flow_m3_s"] / p["relief_override_Pa"]
     pred = acc.dynamics(p, p_s, node_volume=node, node_conductance=g_relief)
     eig = np.linalg.eigvals(_jacobian(p, y))
@@ -171,7 +178,7 @@ def test_accumulator_resonance_matches_the_full_models_small_signal_response(ref
     nearest = f[np.argmin(np.abs(f - pred.supply_resonance_Hz))]
     assert nearest == pytest.approx(pred.supply_resonance_Hz, rel=0.03), (sorted(set(np.round(f, 1))), pred)
     # and the gas/line pair alone has the accumulator's natural frequency
-    sub = _jacobian(p, y)[np.ix_([10, 11], [10, 11])]
+    sub = _jacobian(p, y)[np.ix_([S.VH, S.QH], [S.VH, S.QH])]
     w = np.abs(np.linalg.eigvals(sub))[0]
     assert w / (2 * np.pi) == pytest.approx(acc.dynamics(p, p_s).natural_frequency_Hz, rel=1e-3)
 

@@ -10,25 +10,34 @@ from rockdrill.verification import numpy_model
 MM, MPA, ML = 1e-3, 1e6, 1e-6
 
 
+N = numpy_model.N_STATES
+
+
 def random_states(n, seed):
     rng = np.random.default_rng(seed)
-    lo = np.array([-1 * MM, -9, -0.2 * MM, -5, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, -0.1 * MPA, 0, -6e-3, 0, -6e-3])
-    hi = np.array([58 * MM, 9, 6.2 * MM, 5, 30 * MPA, 30 * MPA, 30 * MPA, 30 * MPA, 30 * MPA, 10 * MPA, 190 * ML, 6e-3, 190 * ML, 6e-3])
-    ys = lo + (hi - lo) * rng.random((n, 14))
+    lo = np.array([-1 * MM, -9, -0.2 * MM, -5] + [-0.1 * MPA] * 8 + [0, -6e-3, 0, -6e-3, -8e-3, -8e-3])
+    hi = np.array([58 * MM, 9, 6.2 * MM, 5] + [30 * MPA] * 5 + [10 * MPA] + [30 * MPA] * 2 + [190 * ML, 6e-3, 190 * ML, 6e-3, 8e-3, 8e-3])
+    ys = lo + (hi - lo) * rng.random((n, N))
     # a third of the accumulator volumes on or near the screen (contact ramp ~3e-10 m^3),
     # a sixth at full stretch (187.2 mL)
-    for col in (10, 12):
+    for col in (numpy_model.VH, numpy_model.VL):
         k = rng.random(n)
         ys[k < 1 / 3, col] = rng.uniform(-1.5e-9, 1e-10, (k < 1 / 3).sum())
         full = k > 5 / 6
         ys[full, col] = 187.2 * ML + rng.uniform(-1e-10, 1.5e-9, full.sum())
+    # a sixth of the piston positions within 0.1 mm of a control port's edge (28.5 or 8 mm)
+    k = rng.random(n)
+    near = k < 1 / 6
+    ys[near, numpy_model.X] = np.where(rng.random(near.sum()) < 0.5, 28.5 * MM, 8 * MM) + rng.uniform(-0.1 * MM, 0.1 * MM, near.sum())
     return ys
 
 
+@pytest.mark.parametrize("topology, passages", [("differential", "inertial"), ("double_pilot", "inertial"), ("differential", "none")])
 @pytest.mark.parametrize("mode", ["free", "resting"])
-def test_rhs_and_powers_agree_to_1e9(reference, mode):
-    values = reference.vector()
-    p = dict(reference)
+def test_rhs_and_powers_agree_to_1e9(reference, mode, topology, passages):
+    drill = reference.replace(valve_topology=topology, passage_model=passages)
+    values = drill.vector()
+    p = dict(drill)
     for y in random_states(300, seed=7 if mode == "free" else 11):
         dy_rust, pw_rust = map(np.array, _core.evaluate(values, list(y), mode))
         dy_np, pw_np = numpy_model.evaluate(p, y, mode)
@@ -41,5 +50,8 @@ def test_states_cover_the_regimes(reference):
     ys = random_states(300, 7)
     assert (ys[:, 0] > reference["max_stroke_m"]).any()
     assert (ys[:, 2] < 0).any() and (ys[:, 2] > reference["spool_stroke_m"]).any()
-    assert (ys[:, 10] < 0).any() and (ys[:, 12] > 187.2 * ML).any()
+    assert (ys[:, numpy_model.VH] < 0).any() and (ys[:, numpy_model.VL] > 187.2 * ML).any()
     assert ((ys[:, 0] > reference["return_signal_position_m"]) & (ys[:, 0] < reference["return_signal_position_m"] + reference["signal_hole_diameter_m"])).any()
+    # the control chamber's ports within 0.1 mm of opening, where edge, orifice and land all act
+    for edge in (reference["return_signal_position_m"], reference["stroke_signal_position_m"]):
+        assert (np.abs(ys[:, 0] - edge) < 0.1 * MM).any()

@@ -70,8 +70,8 @@ def plot_velocity(result: Result, part: str = "piston", ax=None, span=None, labe
 
 
 def plot_pressures(result: Result, ax=None, span=None, label: str | None = None,
-                   chambers=("front", "rear", "return_signal"), **kw):
-    """Front, rear and signal chamber pressures [MPa]."""
+                   chambers=("front", "rear", "control"), **kw):
+    """Front, rear and control (signal) chamber pressures [MPa]."""
     ax = _axes(ax, "pressure [MPa]")
     s, t = _frame(result, span)
     for c in chambers:
@@ -88,6 +88,29 @@ def plot_accumulator_flow(result: Result, ax=None, span=None, label: str | None 
         ax.plot(t, s[f"{w}_line_flow"] * 6e4, label=f"{w.upper()} line{_suffix(label)}", **kw)
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.legend(fontsize=8)
+    return ax
+
+
+def plot_control_chamber(result: Result, ax=None, cycles: int = 3, label: str | None = None, **kw):
+    """Control (signal) chamber pressure against piston displacement over the last cycles, with
+    the two signal holes marked: fed from the supply within the stroke signal's reach of the
+    impact point, trapped on the return, drained from S_R on (physics-notes 1.1a)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    s, _ = _frame(result, window(result, cycles))
+    p = result.params
+    returning = s["piston_velocity"] >= 0
+    for part, name in ((returning, "return stroke"), (~returning, "impact stroke")):
+        x = (s["piston_position"] * 1e3).where(part)
+        ax.plot(x, s["control_pressure"] * 1e-6, label=f"{name}{_suffix(label)}", lw=0.9, **kw)
+    ax.plot(s["piston_position"] * 1e3, s["supply_pressure"] * 1e-6, color="0.7", lw=0.6, label="supply")
+    for pos, text in ((p["stroke_signal_position_m"], "stroke signal"), (p["return_signal_position_m"], "return signal S_R")):
+        ax.axvline(pos * 1e3, color="0.3", ls="--", lw=0.8)
+        ax.annotate(text, (pos * 1e3, ax.get_ylim()[1]), rotation=90, va="top", ha="right", fontsize=8)
+    ax.set_xlabel("piston displacement from the impact point [mm]")
+    ax.set_ylabel("control chamber pressure [MPa]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="center right")
     return ax
 
 
@@ -115,6 +138,7 @@ def save_overview(result: Result, out_dir: Path) -> list[Path]:
         "valve_velocity": lambda ax: plot_velocity(result, "valve", ax),
         "chamber_pressures": lambda ax: plot_pressures(result, ax),
         "accumulator_flow": lambda ax: plot_accumulator_flow(result, ax),
+        "control_chamber": lambda ax: plot_control_chamber(result, ax),
     }
     for name, draw in panels.items():
         fig, ax = plt.subplots(figsize=(7, 3.2))

@@ -1,22 +1,28 @@
-//! The assembled machine ("M1" of physics-notes §8): 14 states, the right-hand side, the power
-//! terms of the energy audit and the event functions. Knows nothing of the solver.
+//! The assembled machine ("M1" of physics-notes §8, with the paper's valve and passages of
+//! §1.1a): 18 states, the right-hand side, the power terms of the energy audit and the event
+//! functions. Knows nothing of the solver.
 //!
 //! Nodes and their balances (`V/beta_e dp/dt = sum of inflows - dV/dt`, gauge pressures):
-//! supply (pump, relief, HP line, valve P), front and rear chambers (valve edges, signal holes,
-//! piston fits, piston motion), the two pilot chambers (signal holes, leakage, spool motion) and
-//! the return node (valve T, signal drains, middle groove, LP line, return line).
+//! supply (pump, relief, HP line, the valve's normal chamber with its leakage Qu1 and the
+//! spool's displacement, the stroke signal), the valve chambers P2 and P4 (metering edges, the
+//! passages), front and rear chambers (passages, piston fits, piston motion; the double-pilot
+//! signal holes), the control chamber or pilot 1 and pilot 2 (signal ports, leakage Qu2, spool
+//! motion) and the return node (valve T, signal drains, middle groove, LP line, return line).
+//! The passages from P2 and P4 to the chambers (d x l) carry their flows as states (inertance).
 
 use crate::error::ParamError;
 use crate::fluid::bulk::log_pressure_rate;
 use crate::fluid::orifice::orifice_flow;
 use crate::fluid::{Oil, P_ATM};
 use crate::params::Params;
-use crate::parts::accumulator::{Accumulator, Line};
+use crate::parts::accumulator::Accumulator;
 use crate::parts::contact::Impact;
+use crate::parts::control::ControlPorts;
+use crate::parts::line::Line;
 use crate::parts::piston::{Piston, PistonForces, PistonPressures, FRONT_COLLAR, FRONT_ROD, REAR_COLLAR, REAR_ROD};
 use crate::parts::signal::SignalPort;
 use crate::parts::supply::Supply;
-use crate::parts::valve::{PortAreas, Valve, ValveForces};
+use crate::parts::valve::{PortAreas, SpoolPressures, Topology, Valve, ValveForces};
 use crate::real::{c, Dual64, Real};
 use crate::sparsity::{COLOURS, N_COLOURS, READS};
 use num_dual::{Derivative, DualSVec64};
@@ -25,7 +31,7 @@ use nalgebra::SVector;
 /// A dual number with one derivative lane per Jacobian colour.
 type JacobianDual = DualSVec64<N_COLOURS>;
 
-pub const N_STATES: usize = 14;
+pub const N_STATES: usize = 18;
 pub const X: usize = 0;
 pub const V: usize = 1;
 pub const Y: usize = 2;
@@ -33,22 +39,34 @@ pub const W: usize = 3;
 pub const PS: usize = 4;
 pub const PF: usize = 5;
 pub const PR: usize = 6;
+/// The control chamber (differential topology) or pilot 1 (double pilot).
 pub const PC1: usize = 7;
+/// Pilot 2 (double pilot only; constant otherwise).
 pub const PC2: usize = 8;
 pub const PT: usize = 9;
-pub const VH: usize = 10;
-pub const QH: usize = 11;
-pub const VL: usize = 12;
-pub const QL: usize = 13;
+/// Valve chamber P2, feeding the front chamber.
+pub const PA: usize = 10;
+/// Valve chamber P4, feeding the rear chamber.
+pub const PB: usize = 11;
+pub const VH: usize = 12;
+pub const QH: usize = 13;
+pub const VL: usize = 14;
+pub const QL: usize = 15;
+/// Passage flow from P2 to the front chamber.
+pub const QA: usize = 16;
+/// Passage flow from P4 to the rear chamber.
+pub const QB: usize = 17;
+/// The pressure nodes, contiguous from PS.
+pub const N_PRESSURES: usize = 8;
 
 pub const STATE_NAMES: [&str; N_STATES] = [
     "piston_position", "piston_velocity", "spool_position", "spool_velocity",
-    "supply_pressure", "front_pressure", "rear_pressure", "return_signal_pressure",
-    "stroke_signal_pressure", "return_pressure", "hp_oil_volume", "hp_line_flow",
-    "lp_oil_volume", "lp_line_flow",
+    "supply_pressure", "front_pressure", "rear_pressure", "control_pressure",
+    "pilot2_pressure", "return_pressure", "front_valve_chamber_pressure", "rear_valve_chamber_pressure",
+    "hp_oil_volume", "hp_line_flow", "lp_oil_volume", "lp_line_flow", "front_passage_flow", "rear_passage_flow",
 ];
 pub const STATE_UNITS: [&str; N_STATES] = [
-    "m", "m/s", "m", "m/s", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "m^3", "m^3/s", "m^3", "m^3/s",
+    "m", "m/s", "m", "m/s", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "m^3", "m^3/s", "m^3", "m^3/s", "m^3/s", "m^3/s",
 ];
 /// How the solver sees a state: scaled to O(1) (`state / scale`: mm, m/s, mL, L/s), or, for the
 /// pressures, as `ln(p_abs / 1 MPa)`: every solver value is then a physical (positive absolute)
@@ -62,7 +80,7 @@ pub enum Coordinate {
 
 pub const COORDINATES: [Coordinate; N_STATES] = {
     use Coordinate::{LogPressure as P, Scaled as S};
-    [S(1e-3), S(1.0), S(1e-3), S(1.0), P, P, P, P, P, P, S(1e-6), S(1e-3), S(1e-6), S(1e-3)]
+    [S(1e-3), S(1.0), S(1e-3), S(1.0), P, P, P, P, P, P, P, P, S(1e-6), S(1e-3), S(1e-6), S(1e-3), S(1e-3), S(1e-3)]
 };
 
 /// Reference pressure of the log-pressure coordinate (Pa, absolute).
@@ -73,11 +91,11 @@ pub const P_REF: f64 = 1e6;
 pub const POWER_NAMES: [&str; N_POWERS] = [
     "hydraulic_input", "relief_valve", "valve_ports", "signal_holes", "piston_fits",
     "piston_seals", "piston_clamping", "rear_stop", "spool_friction", "spool_cushions_and_stops",
-    "pilot_leakage", "accumulator_lines", "return_line", "oil_compression",
+    "valve_leakage", "accumulator_lines", "return_line", "passages", "oil_compression",
 ];
-pub const N_POWERS: usize = 14;
+pub const N_POWERS: usize = 15;
 pub const P_INPUT: usize = 0;
-pub const P_COMPRESSION: usize = 13;
+pub const P_COMPRESSION: usize = 14;
 
 /// Below this net rearward force (N) a piston resting on the shank stays there.
 pub const LIFT_THRESHOLD_N: f64 = 1.0;
@@ -121,14 +139,17 @@ pub const N_EVENTS: usize = 2;
 #[derive(Debug, Clone, Copy)]
 pub struct Eval<T> {
     pub dydt: [T; N_STATES],
-    /// d ln(p_abs)/dt of the six pressure nodes (the solver's pressure coordinates).
-    pub dlnp: [T; 6],
+    /// d ln(p_abs)/dt of the pressure nodes (the solver's pressure coordinates).
+    pub dlnp: [T; N_PRESSURES],
     pub ports: PortAreas<T>,
-    /// Valve edge flows: P->F, F->T, P->R, R->T.
+    /// Valve edge flows: P->P2, P2->T, P->P4, P4->T.
     pub port_flows: [T; 4],
-    /// Signal openings (return-signal pressure, drain; stroke-signal pressure, drain).
+    /// Signal openings (return-signal pressure side, drain side; stroke-signal pressure side,
+    /// drain side). Differential: the return signal's drain in slot 0, the stroke signal's
+    /// feed in slot 2.
     pub signal_areas: [T; 4],
-    /// Into pilot 1 from the front chamber, pilot 1 to drain, into pilot 2 from the rear, pilot 2 to drain.
+    /// Into the control chamber (pilot 1), out of it to the return, into pilot 2, out of it
+    /// (m^3/s; differential: the feed and drain with their lands' leakage).
     pub signal_flows: [T; 4],
     pub relief_flow: T,
     pub return_flow: T,
@@ -164,10 +185,13 @@ pub struct Model {
     pub valve: Valve,
     pub return_signal: SignalPort,
     pub stroke_signal: SignalPort,
+    pub control_ports: ControlPorts,
     pub hp: Accumulator,
     pub lp: Accumulator,
     pub hp_line: Line,
     pub lp_line: Line,
+    /// The d x l passages from the valve chambers to the piston chambers.
+    pub passage: Line,
     pub supply: Supply,
     pub impact: Impact,
     /// Critical damping of an accumulator contact against its line, `2 sqrt(k I)` (Pa s/m^3).
@@ -202,10 +226,12 @@ impl Model {
             valve: Valve::from_params(p),
             return_signal: port(p.return_signal_position_m, 1.0),
             stroke_signal: port(p.stroke_signal_position_m, -1.0),
+            control_ports: ControlPorts::from_params(p),
             hp: acc(p.hp_precharge_Pa, p.hp_volume_m3),
             lp: acc(p.lp_precharge_Pa, p.lp_volume_m3),
             hp_line: line(),
             lp_line: line(),
+            passage: Line::new(p.passage_diameter_m, p.passage_length_m, p.passage_friction_factor, p.passage_minor_loss, p.oil_density_kg_m3, p.oil_viscosity_Pa_s),
             supply: Supply::new(p.pump_flow_m3_s, p.relief_pressure_Pa, p.relief_override_Pa, p.return_line_drop_Pa, p.return_back_pressure_Pa, &oil),
             impact: Impact::from_params(p),
             contact_damping: 2.0 * (screen * line().inertance).sqrt(),
@@ -231,25 +257,44 @@ impl Model {
         let x = y[X];
         let v = if frozen { c(0.0) } else { y[V] };
         let (spool_y, w) = (y[Y], y[W]);
-        let (ps, pf, pr, pc1, pc2, pt) = (y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT]);
-
-        // valve edges
-        let ports = self.valve.port_areas(spool_y);
-        let q_pf = orifice_flow(ports.p_to_front, ps - pf, oil);
-        let q_ft = orifice_flow(ports.front_to_tank, pf - pt, oil);
-        let q_pr = orifice_flow(ports.p_to_rear, ps - pr, oil);
-        let q_rt = orifice_flow(ports.rear_to_tank, pr - pt, oil);
-
-        // signal holes: pilot 1 from the front chamber, pilot 2 from the rear chamber
-        let (a_rp, a_rd) = self.return_signal.areas(x);
-        let (a_sp, a_sd) = self.stroke_signal.areas(x);
-        let q_rp = orifice_flow(a_rp, pf - pc1, oil);
-        let q_rd = orifice_flow(a_rd, pc1 - pt, oil);
-        let q_sp = orifice_flow(a_sp, pr - pc2, oil);
-        let q_sd = orifice_flow(a_sd, pc2 - pt, oil);
+        let (ps, pf, pr, pc1, pc2, pt, pa, pb) = (y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT], y[PA], y[PB]);
         let zero: T = c(0.0);
-        let q_leak1 = self.valve.pilot_leak.flow(pc1 - pt, zero);
-        let q_leak2 = self.valve.pilot_leak.flow(pc2 - pt, zero);
+
+        // valve edges: the normal chamber (supply) to the valve chambers, those to the return;
+        // without passages the edges open straight into the piston chambers
+        let passages = p.passage_model == 0.0;
+        let (pa, pb) = if passages { (pa, pb) } else { (pf, pr) };
+        let ports = self.valve.port_areas(spool_y);
+        let q_pa = orifice_flow(ports.p_to_front, ps - pa, oil);
+        let q_at = orifice_flow(ports.front_to_tank, pa - pt, oil);
+        let q_pb = orifice_flow(ports.p_to_rear, ps - pb, oil);
+        let q_bt = orifice_flow(ports.rear_to_tank, pb - pt, oil);
+        let port_flows = [q_pa, q_at, q_pb, q_bt];
+        // into the piston chambers: the passage flows, or the edges' net flows
+        let (qa, qb) = if passages { (y[QA], y[QB]) } else { (q_pa - q_at, q_pb - q_bt) };
+        // the normal chamber's leakage Qu1, the control chamber's (pilots') Qu2
+        let q_u1 = self.valve.normal_leak.flow(ps - pt, zero);
+        let q_u2 = self.valve.control_leak.flow(pc1 - pt, zero);
+
+        // signal ports. Flows: [into PC1 (pressure side), PC1 -> T, into PC2, PC2 -> T]
+        let differential = self.valve.topology == Topology::Differential;
+        let (signal_areas, signal_flows, q_leak2) = if differential {
+            // feed from the supply at the stroke signal, drain at the return signal, the lands between
+            let o = self.control_ports.openings(x);
+            let feed = orifice_flow(o.feed_area, ps - pc1, oil) + (ps - pc1) * o.feed_land;
+            let drain = orifice_flow(o.drain_area, pc1 - pt, oil) + (pc1 - pt) * o.drain_land;
+            ([o.drain_area, zero, o.feed_area, zero], [feed, drain, zero, zero], zero)
+        } else {
+            // pilot 1 from the front chamber, pilot 2 from the rear chamber
+            let (a_rp, a_rd) = self.return_signal.areas(x);
+            let (a_sp, a_sd) = self.stroke_signal.areas(x);
+            let flows = [orifice_flow(a_rp, pf - pc1, oil), orifice_flow(a_rd, pc1 - pt, oil), orifice_flow(a_sp, pr - pc2, oil), orifice_flow(a_sd, pc2 - pt, oil)];
+            ([a_rp, a_rd, a_sp, a_sd], flows, self.valve.control_leak.flow(pc2 - pt, zero))
+        };
+        let [q_in1, q_out1, q_in2, q_out2] = signal_flows;
+        // where pilot 1's feed comes from: the supply (differential) or the front chamber
+        let (from_supply, from_front) = if differential { (q_in1, zero) } else { (zero, q_in1) };
+        let source1 = if differential { ps } else { pf };
 
         // supply and return
         let q_rv = self.supply.relief_flow(ps);
@@ -260,7 +305,9 @@ impl Model {
         let pf_forces = self.piston.forces(x, v, PistonPressures { front: pf, rear: pr, middle: pt });
         let fits = pf_forces.fit_flows;
         // valve spool
-        let vf = self.valve.forces(spool_y, w, pc1, pc2, ps - pt);
+        let spool_p = SpoolPressures { supply: ps, front_chamber: pa, rear_chamber: pb, control: pc1, pilot2: pc2, tank: pt };
+        let vf = self.valve.forces(spool_y, w, &spool_p, &ports, &port_flows);
+        let [dv_s, dv_c1, dv_c2, dv_t] = self.valve.displacement_rates(w);
 
         // accumulators
         let (vh, qh, vl, ql) = (y[VH], y[QH], y[VL], y[QL]);
@@ -268,29 +315,39 @@ impl Model {
         let p_lp = self.lp.pressure(vl);
 
         // node volumes and their rates of change
-        let (sw1, sw2) = self.valve.pilot_swept(spool_y);
+        let (sw1, sw2) = self.valve.control_swept(spool_y);
         let vol_f = x * self.piston.area_front + p.front_dead_volume_m3;
         let vol_r = (-x + p.max_stroke_m) * self.piston.area_rear + p.rear_dead_volume_m3;
         let vol_t = -(x * self.piston.area_middle) + p.return_volume_m3;
         let vol_c1 = sw1 + p.pilot_dead_volume_m3;
         let vol_c2 = sw2 + p.pilot_dead_volume_m3;
+        let vol_v = c(p.valve_chamber_volume_m3);
 
-        let net_s = -q_rv - qh - q_pf - q_pr + q_pump;
-        let net_f = q_pf - q_ft - q_rp + fits[FRONT_ROD] - fits[FRONT_COLLAR] - v * self.piston.area_front;
-        let net_r = q_pr - q_rt - q_sp + fits[REAR_COLLAR] - fits[REAR_ROD] + v * self.piston.area_rear;
-        let net_c1 = q_rp - q_rd - q_leak1 - w * self.valve.pilot_area;
-        let net_c2 = q_sp - q_sd - q_leak2 + w * self.valve.pilot_area;
-        let net_t = q_ft + q_rt + q_rd + q_sd + q_leak1 + q_leak2 + fits[FRONT_COLLAR] - fits[REAR_COLLAR] - ql - q_ret
-            + v * self.piston.area_middle;
+        let net_s = -q_rv - qh - q_pa - q_pb - q_u1 - from_supply - dv_s + q_pump;
+        let net_a = q_pa - q_at - qa;
+        let net_b = q_pb - q_bt - qb;
+        let net_f = qa - from_front + fits[FRONT_ROD] - fits[FRONT_COLLAR] - v * self.piston.area_front;
+        let net_r = qb - q_in2 + fits[REAR_COLLAR] - fits[REAR_ROD] + v * self.piston.area_rear;
+        let net_c1 = q_in1 - q_out1 - q_u2 - dv_c1;
+        let net_c2 = q_in2 - q_out2 - q_leak2 - dv_c2;
+        let net_t = q_at + q_bt + q_out1 + q_out2 + q_u1 + q_u2 + q_leak2 + fits[FRONT_COLLAR] - fits[REAR_COLLAR] - ql - q_ret
+            + v * self.piston.area_middle
+            - dv_t;
 
-        let nodes = [(ps, net_s, c(p.supply_volume_m3)), (pf, net_f, vol_f), (pr, net_r, vol_r), (pc1, net_c1, vol_c1), (pc2, net_c2, vol_c2), (pt, net_t, vol_t)];
-        let mut dlnp = [zero; 6];
-        let mut dp = [zero; 6];
+        let nodes = [
+            (ps, net_s, c(p.supply_volume_m3)), (pf, net_f, vol_f), (pr, net_r, vol_r), (pc1, net_c1, vol_c1),
+            (pc2, net_c2, vol_c2), (pt, net_t, vol_t), (pa, net_a, vol_v), (pb, net_b, vol_v),
+        ];
+        let mut dlnp = [zero; N_PRESSURES];
+        let mut dp = [zero; N_PRESSURES];
         for (k, &(pres, net, vol)) in nodes.iter().enumerate() {
+            let absent = (k == PC2 - PS && differential) || (!passages && (k == PA - PS || k == PB - PS));
+            if absent {
+                continue; // no pilot 2, or no valve chambers: a constant state
+            }
             dlnp[k] = log_pressure_rate(pres, net, vol, oil);
             dp[k] = dlnp[k] * (pres + P_ATM);
         }
-        let [dps, dpf, dpr, dpc1, dpc2, dpt] = dp;
 
         let mut dydt = [zero; N_STATES];
         if !frozen {
@@ -301,25 +358,26 @@ impl Model {
             dydt[Y] = w;
             dydt[W] = vf.total * (1.0 / self.valve.mass);
         }
-        dydt[PS] = dps;
-        dydt[PF] = dpf;
-        dydt[PR] = dpr;
-        dydt[PC1] = dpc1;
-        dydt[PC2] = dpc2;
-        dydt[PT] = dpt;
+        dydt[PS..PS + N_PRESSURES].copy_from_slice(&dp);
         dydt[VH] = qh;
         let hp_loss = self.hp_line.loss(qh) + qh * self.hp.contact_engagement(vh) * self.contact_damping;
         let lp_loss = self.lp_line.loss(ql) + ql * self.lp.contact_engagement(vl) * self.contact_damping;
         dydt[QH] = (ps - p_hp - hp_loss) * (1.0 / self.hp_line.inertance);
         dydt[VL] = ql;
         dydt[QL] = (pt - p_lp - lp_loss) * (1.0 / self.lp_line.inertance);
+        let (qa_loss, qb_loss) = if passages { (self.passage.loss(qa), self.passage.loss(qb)) } else { (zero, zero) };
+        if passages {
+            dydt[QA] = (pa - pf - qa_loss) * (1.0 / self.passage.inertance);
+            dydt[QB] = (pb - pr - qb_loss) * (1.0 / self.passage.inertance);
+        }
 
         // power terms
         let mut powers = [zero; N_POWERS];
         powers[P_INPUT] = ps * q_pump;
         powers[1] = ps * q_rv;
-        powers[2] = (ps - pf) * q_pf + (pf - pt) * q_ft + (ps - pr) * q_pr + (pr - pt) * q_rt;
-        powers[3] = (pf - pc1) * q_rp + (pc1 - pt) * q_rd + (pr - pc2) * q_sp + (pc2 - pt) * q_sd;
+        // the edges' dissipation, less the work their jets do on the spool (flow forces)
+        powers[2] = (ps - pa) * q_pa + (pa - pt) * q_at + (ps - pb) * q_pb + (pb - pt) * q_bt - vf.flow * w;
+        powers[3] = (source1 - pc1) * q_in1 + (pc1 - pt) * q_out1 + (pr - pc2) * q_in2 + (pc2 - pt) * q_out2;
         let mut fit_loss = zero;
         for i in 0..4 {
             let shear = self.piston.fits[i].wall_force(pf_forces.fit_dp[i], v);
@@ -331,9 +389,10 @@ impl Model {
         powers[7] = self.piston.rear_stop.dissipation(x - self.piston.max_stroke, v);
         powers[8] = -(vf.friction * w);
         powers[9] = -(vf.cushion * w) + self.valve.stops.dissipation(-spool_y, -w) + self.valve.stops.dissipation(spool_y - self.valve.stroke, w);
-        powers[10] = (pc1 - pt) * q_leak1 + (pc2 - pt) * q_leak2;
+        powers[10] = (ps - pt) * q_u1 + (pc1 - pt) * q_u2 + (pc2 - pt) * q_leak2;
         powers[11] = hp_loss * qh + lp_loss * ql;
         powers[12] = pt * q_ret;
+        powers[13] = qa_loss * qa + qb_loss * qb;
         // p V/beta_e dp/dt, which is p times the node's net inflow
         powers[P_COMPRESSION] = nodes.iter().fold(zero, |acc, &(pres, net, _)| acc + pres * net);
 
@@ -341,9 +400,9 @@ impl Model {
             dydt,
             dlnp,
             ports,
-            port_flows: [q_pf, q_ft, q_pr, q_rt],
-            signal_areas: [a_rp, a_rd, a_sp, a_sd],
-            signal_flows: [q_rp, q_rd, q_sp, q_sd],
+            port_flows,
+            signal_areas,
+            signal_flows,
             relief_flow: q_rv,
             return_flow: q_ret,
             piston: pf_forces,
@@ -429,7 +488,8 @@ impl Model {
             piston_kinetic: 0.5 * self.piston.mass * v * v,
             spool_kinetic: 0.5 * self.valve.mass * y[W] * y[W],
             accumulators: self.hp.potential(y[VH]) + self.lp.potential(y[VL]),
-            line_kinetic: 0.5 * (self.hp_line.inertance * y[QH] * y[QH] + self.lp_line.inertance * y[QL] * y[QL]),
+            line_kinetic: 0.5 * (self.hp_line.inertance * y[QH] * y[QH] + self.lp_line.inertance * y[QL] * y[QL]
+                + self.passage.inertance * (y[QA] * y[QA] + y[QB] * y[QB])),
             stops: self.piston.rear_stop.energy(y[X] - self.piston.max_stroke)
                 + self.valve.stops.energy(-y[Y])
                 + self.valve.stops.energy(y[Y] - self.valve.stroke),
@@ -503,7 +563,7 @@ mod tests {
     }
 
     fn some_state() -> [f64; N_STATES] {
-        [0.02, 3.0, 2e-3, 0.5, 13e6, 12e6, 2e6, 8e6, 1.5e6, 1.8e6, 80e-6, 0.5e-3, 10e-6, -0.2e-3]
+        [0.02, 3.0, 2e-3, 0.5, 13e6, 12e6, 2e6, 8e6, 1.5e6, 1.8e6, 12.5e6, 2.5e6, 80e-6, 0.5e-3, 10e-6, -0.2e-3, 1.5e-3, -1e-3]
     }
 
     #[test]
@@ -537,7 +597,8 @@ mod tests {
         let ranges = [
             (-2e-3, p.max_stroke_m + 3e-3), (-9.0, 9.0), (-0.5e-3, m.valve.stroke + 0.5e-3), (-5.0, 5.0),
             (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 10e6),
-            (0.0, p.hp_volume_m3), (-5e-3, 5e-3), (0.0, p.lp_volume_m3), (-5e-3, 5e-3),
+            (-0.09e6, 30e6), (-0.09e6, 30e6),
+            (0.0, p.hp_volume_m3), (-5e-3, 5e-3), (0.0, p.lp_volume_m3), (-5e-3, 5e-3), (-8e-3, 8e-3), (-8e-3, 8e-3),
         ];
         let mut seed = 2024u64;
         (0..n)

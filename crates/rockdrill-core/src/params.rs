@@ -130,9 +130,9 @@ parameters! {
     hp_volume_m3: "m^3", "mL", "V_H", gt 1e-7, 1.0; "HP accumulator gas volume at pre-charge"
     lp_precharge_Pa: "Pa", "MPa", "P_L", gt 1e4, 1e8; "LP (return) accumulator gas pre-charge"
     lp_volume_m3: "m^3", "mL", "V_L", gt 1e-7, 1.0; "LP accumulator gas volume at pre-charge"
-    acc_line_diameter_m: "m", "mm", "d", gt 1e-4, 0.2; "Bore of the accumulator connecting lines"
-    acc_line_length_m: "m", "mm", "l", gt 1e-4, 10.0; "Length of the accumulator connecting lines"
-    acc_line_friction_factor: "", "", "Lambda", ge 0.0, 1.0; "Darcy friction factor of the accumulator lines"
+    acc_line_diameter_m: "m", "mm", "", gt 1e-4, 0.2; "Bore of the accumulator connecting lines"
+    acc_line_length_m: "m", "mm", "", gt 1e-4, 10.0; "Length of the accumulator connecting lines"
+    acc_line_friction_factor: "", "", "", ge 0.0, 1.0; "Darcy friction factor of the accumulator lines"
     acc_line_minor_loss: "", "", "", ge 0.0, 20.0; "Minor-loss coefficient of the accumulator lines (entry + exit)"
     gas_polytropic_exponent: "", "", "", gt 1.0, 1.7; "Polytropic exponent of the nitrogen charge"
     acc_min_gas_fraction: "", "", "", gt 0.0, 0.9; "Smallest gas volume the diaphragm allows, as a fraction of the gas volume"
@@ -171,26 +171,37 @@ parameters! {
 "signal" {
     return_signal_position_m: "m", "mm", "S_R", gt 0.0, 1.0; "Return-signal advance: piston travel at which the return signal hole starts to open"
     stroke_signal_position_m: "m", "mm", "", gt 0.0, 1.0; "Distance before the impact point at which the stroke signal hole starts to open"
-    signal_hole_diameter_m: "m", "mm", "d0", gt 0.0, 0.05; "Diameter of the signal holes"
-    signal_overlap_m: "m", "mm", "", ge 0.0, 0.05; "Land overlap between a signal hole's pressure and drain openings"
-    pilot_dead_volume_m3: "m^3", "mL", "", gt 1e-9, 1e-2; "Volume of each pilot chamber with its signal passage at the spool's nearest position"
+    signal_hole_diameter_m: "m", "mm", "d0", gt 0.0, 0.05; "Diameter of the signal holes (differential topology: the orifice between each signal groove and the control chamber)"
+    signal_overlap_m: "m", "mm", "", ge 0.0, 0.05; "Land overlap between a signal hole's pressure and drain openings (double-pilot topology)"
+    pilot_dead_volume_m3: "m^3", "mL", "", gt 1e-9, 1e-2; "Volume of the control chamber (each pilot chamber) with its signal passages at the spool's nearest position"
 }
 "valve" {
-    valve_topology: "", "", "", ge 0.0, 0.0, ["double_pilot"]; "Reversing valve topology: double_pilot (two pilot chambers fed from the working chambers)"
+    valve_topology: "", "", "", ge 0.0, 1.0, ["differential", "double_pilot"]; "Reversing valve topology: differential (normal chamber at supply on A6 - A7, one control chamber A1 fed, trapped and drained by the piston) or double_pilot (two pilot chambers fed from the working chambers)"
     spool_mass_kg: "kg", "kg", "m_v", gt 0.0, 100.0; "Reversing valve spool mass"
-    spool_large_diameter_m: "m", "mm", "d6", gt 0.0, 0.5; "Spool large diameter (outer edge of the pilot annulus)"
-    spool_small_diameter_m: "m", "mm", "d7", gt 0.0, 0.5; "Spool small diameter (inner edge of the pilot annulus)"
+    spool_large_diameter_m: "m", "mm", "d6", gt 0.0, 0.5; "Spool large land diameter: A6 of the normal chamber (differential), outer edge of the pilot annulus (double pilot); the metering diameter"
+    spool_small_diameter_m: "m", "mm", "d7", gt 0.0, 0.5; "Spool small land diameter: A7 of the normal chamber (differential), inner edge of the pilot annulus (double pilot)"
+    control_area_m2: "m^2", "mm^2", "A1", gt 0.0, 0.1; "Area of the spool's control chamber (differential topology): pushes it to the return position when pressurised"
+    control_land_length_m: "m", "mm", "l7", gt 0.0, 0.5; "Mating length of the land sealing the control chamber (its leakage Qu2 to the return gallery)"
     spool_stroke_m: "m", "mm", "", gt 0.0, 0.1; "Spool travel between its stops"
     spool_overlap_m: "m", "mm", "", ge 0.0, 0.05; "Overlap of the metering edges (all ports closed over this travel at mid-stroke)"
-    spool_land_length_m: "m", "mm", "l6", gt 0.0, 0.5; "Mating length of each spool land (friction and clamping)"
-    spool_clearance_m: "m", "mm", "", gt 1e-7, 1e-3; "Radial clearance of the spool lands"
+    spool_land_length_m: "m", "mm", "l6", gt 0.0, 0.5; "Mating length of each metering land (friction, clamping, and the normal chamber's leakage Qu1)"
+    spool_clearance_m: "m", "mm", "h5", gt 1e-7, 1e-3; "Radial clearance between spool and valve body (leakage, viscous friction, clamping)"
     valve_clamping_coefficient: "", "", "tau2", ge 0.0, 0.3; "Hydraulic clamping coefficient of the spool"
-    valve_port_diameter_m: "m", "mm", "", gt 0.0, 0.2; "Diameter of the drilled passages behind the valve ports (caps the port area)"
-    cushion_land_length_m: "m", "mm", "l7", gt 0.0, 0.1; "Length of the end-cushion land"
-    cushion_clearance_m: "m", "mm", "h5", gt 1e-7, 1e-3; "Radial clearance of the end-cushion land"
+    spool_jet_angle_deg: "deg", "deg", "", ge 0.0, 90.0; "Jet angle of the flow through a metering edge (steady flow force 2 C_d C_v A dp cos(angle))"
+    valve_port_diameter_m: "m", "mm", "", gt 0.0, 0.2; "Diameter of the drilled port behind each metering edge (caps the port area)"
+    valve_chamber_volume_m3: "m^3", "mL", "", gt 1e-9, 1e-2; "Oil volume of each valve chamber (P2, P4) with half of its passage"
+    cushion_land_length_m: "m", "mm", "", gt 0.0, 0.1; "Length of the end-cushion land"
+    cushion_clearance_m: "m", "mm", "", gt 1e-7, 1e-3; "Radial clearance of the end-cushion land"
     cushion_length_m: "m", "mm", "", gt 0.0, 0.05; "Travel before each stop over which the cushion engages"
     spool_stop_stiffness_N_m: "N/m", "N/m", "", gt 0.0, 1e13; "Stiffness of the spool end stops"
     spool_stop_damping_s_m: "s/m", "s/m", "", ge 0.0, 1e3; "Hunt-Crossley damping of the spool end stops"
+}
+"passages" {
+    passage_model: "", "", "", ge 0.0, 1.0, ["inertial", "none"]; "Valve-to-chamber passages: inertial (valve chambers P2, P4 joined to the piston chambers by d x l lines with inertance and friction) or none (the valve's edges open straight into the piston chambers)"
+    passage_diameter_m: "m", "mm", "d", gt 1e-4, 0.2; "Bore of the passages from the valve chambers (P2, P4) to the front and rear piston chambers"
+    passage_length_m: "m", "mm", "l", gt 1e-4, 10.0; "Length of each valve-to-chamber passage"
+    passage_friction_factor: "", "", "Lambda", ge 0.0, 1.0; "Darcy friction factor of the valve-to-chamber passages"
+    passage_minor_loss: "", "", "", ge 0.0, 20.0; "Minor-loss coefficient of each valve-to-chamber passage (entry + exit)"
 }
 "impact" {
     steel_youngs_modulus_Pa: "Pa", "GPa", "", gt 1e9, 1e12; "Young's modulus of piston and shank steel"
@@ -218,7 +229,12 @@ impl Params {
         }
         if p.spool_large_diameter_m <= p.spool_small_diameter_m {
             return err("spool_large_diameter_m", p.spool_large_diameter_m,
-                format!("must exceed spool_small_diameter_m ({} m) so the pilot annulus has an area", p.spool_small_diameter_m));
+                format!("must exceed spool_small_diameter_m ({} m) so the normal chamber (pilot annulus) has a net area", p.spool_small_diameter_m));
+        }
+        let net_area = std::f64::consts::PI / 4.0 * (p.spool_large_diameter_m.powi(2) - p.spool_small_diameter_m.powi(2));
+        if p.valve_topology == 0.0 && p.control_area_m2 <= net_area {
+            return err("control_area_m2", p.control_area_m2,
+                format!("must exceed the normal chamber's net area pi/4 (d6^2 - d7^2) = {net_area:e} m^2, or the control chamber cannot return the spool"));
         }
         if p.return_signal_position_m + p.signal_hole_diameter_m > p.max_stroke_m {
             return err("return_signal_position_m", p.return_signal_position_m,
@@ -309,7 +325,7 @@ pub fn test_drill() -> Params {
         pump_flow_m3_s: 140.0 / 60_000.0, relief_pressure_Pa: 20e6, relief_override_Pa: 1.5e6,
         supply_volume_m3: 0.5e-3, return_volume_m3: 0.5e-3, return_line_drop_Pa: 2e6, return_back_pressure_Pa: 0.0,
         hp_precharge_Pa: 6e6, hp_volume_m3: 208e-6, lp_precharge_Pa: 1.5e6, lp_volume_m3: 208e-6,
-        acc_line_diameter_m: 10.0 * mm, acc_line_length_m: 100.0 * mm, acc_line_friction_factor: 0.1,
+        acc_line_diameter_m: 16.0 * mm, acc_line_length_m: 50.0 * mm, acc_line_friction_factor: 0.04,
         acc_line_minor_loss: 1.5, gas_polytropic_exponent: 1.4, acc_min_gas_fraction: 0.1, acc_screen_volume_m3: 1e-6,
         piston_mass_kg: 11.5, front_collar_diameter_m: 83.0 * mm, front_rod_diameter_m: 78.0 * mm,
         rear_collar_diameter_m: 81.0 * mm, rear_rod_diameter_m: 75.0 * mm,
@@ -319,15 +335,18 @@ pub fn test_drill() -> Params {
         piston_clamping_coefficient: 0.209, friction_coefficient: 0.05, seal_width_m: 6.1 * mm,
         seal_pressure_coefficient: 0.1, seal_preload_pressure_Pa: 1e6, seal_breakaway_ratio: 1.3,
         stribeck_velocity_m_s: 0.05, friction_smoothing_velocity_m_s: 0.01,
-        front_dead_volume_m3: 25e-6, rear_dead_volume_m3: 25e-6, max_stroke_m: 57.0 * mm,
+        front_dead_volume_m3: 15e-6, rear_dead_volume_m3: 15e-6, max_stroke_m: 57.0 * mm,
         rear_stop_stiffness_N_m: 1e9, rear_stop_damping_s_m: 0.5, inclination_deg: 0.0,
         return_signal_position_m: 28.5 * mm, stroke_signal_position_m: 8.0 * mm, signal_hole_diameter_m: 3.0 * mm,
         signal_overlap_m: 0.5 * mm, pilot_dead_volume_m3: 2e-6,
         valve_topology: 0.0, spool_mass_kg: 0.5, spool_large_diameter_m: 37.0 * mm, spool_small_diameter_m: 35.0 * mm,
+        control_area_m2: 226.2e-6, control_land_length_m: 5.0 * mm,
         spool_stroke_m: 6.0 * mm, spool_overlap_m: 0.5 * mm, spool_land_length_m: 8.0 * mm,
-        spool_clearance_m: 0.01 * mm, valve_clamping_coefficient: 0.261, valve_port_diameter_m: 20.0 * mm,
+        spool_clearance_m: 0.05 * mm, valve_clamping_coefficient: 0.261, spool_jet_angle_deg: 69.0,
+        valve_port_diameter_m: 20.0 * mm, valve_chamber_volume_m3: 8e-6,
         cushion_land_length_m: 5.0 * mm, cushion_clearance_m: 0.05 * mm, cushion_length_m: 1.0 * mm,
         spool_stop_stiffness_N_m: 1e8, spool_stop_damping_s_m: 0.5,
+        passage_model: 0.0, passage_diameter_m: 10.0 * mm, passage_length_m: 100.0 * mm, passage_friction_factor: 0.1, passage_minor_loss: 1.0,
         steel_youngs_modulus_Pa: 210e9, steel_density_kg_m3: 7850.0, shank_diameter_m: 50.0 * mm,
         shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, min_bounce_velocity_m_s: 0.05,
     }

@@ -1,28 +1,32 @@
 //! The structure of the model's Jacobian: which states each right-hand side reads, and a
 //! colouring of the columns such that columns of one colour never meet in a row. One dual pass
-//! with a lane per colour then gives the whole Jacobian (9 lanes instead of 14); the reads tell
+//! with a lane per colour then gives the whole Jacobian (13 lanes instead of 18); the reads tell
 //! which column each lane's value in a row belongs to. A model test checks the reads against
 //! the exact Jacobian in every mode. The same structure names the kinematic rows that the
 //! Newton solver eliminates before its dense factorisation (`solve/newton_lu.rs`).
 
-use crate::model::{N_STATES, PC1, PC2, PF, PR, PS, PT, QH, QL, V, VH, VL, W, X, Y};
+use crate::model::{N_STATES, PA, PB, PC1, PC2, PF, PR, PS, PT, QA, QB, QH, QL, V, VH, VL, W, X, Y};
 
 /// Row `i`: the states `f_i` depends on (the balances of `model.rs`).
 pub const READS: [&[usize]; N_STATES] = [
     /* X   */ &[V],
     /* V   */ &[X, V, PF, PR, PT], // pressures, fit shear, seal and clamping friction, rear stop
     /* Y   */ &[W],
-    /* W   */ &[Y, W, PS, PC1, PC2, PT], // pilots, land friction and clamping, cushions, stops
-    /* PS  */ &[Y, PS, PF, PR, QH], // valve P edges, relief, HP line
-    /* PF  */ &[X, V, Y, PS, PF, PC1, PT], // valve edges, return-signal hole, fits, motion
-    /* PR  */ &[X, V, Y, PS, PR, PC2, PT],
-    /* PC1 */ &[X, Y, W, PF, PC1, PT], // signal hole and drain, leakage, spool motion
+    /* W   */ &[Y, W, PS, PC1, PC2, PT, PA, PB], // pressures, flow forces, land friction and clamping, cushions, stops
+    /* PS  */ &[X, Y, W, PS, PC1, PT, PA, PB, QH], // valve P edges, Qu1, stroke signal, spool displacement, relief, HP line
+    /* PF  */ &[X, V, PF, PC1, PT, QA], // passage, double-pilot return-signal hole, fits, motion
+    /* PR  */ &[X, V, PR, PC2, PT, QB],
+    /* PC1 */ &[X, Y, W, PS, PF, PC1, PT], // signal ports and lands, leakage, spool motion
     /* PC2 */ &[X, Y, W, PR, PC2, PT],
-    /* PT  */ &[X, V, Y, PF, PR, PC1, PC2, PT, QL],
+    /* PT  */ &[X, V, Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB, QL],
+    /* PA  */ &[Y, PS, PA, PT, QA], // metering edges, passage
+    /* PB  */ &[Y, PS, PB, PT, QB],
     /* VH  */ &[QH],
     /* QH  */ &[PS, VH, QH],
     /* VL  */ &[QL],
     /* QL  */ &[PT, VL, QL],
+    /* QA  */ &[PF, PA, QA],
+    /* QB  */ &[PR, PB, QB],
 ];
 
 const fn reads(i: usize, j: usize) -> bool {
@@ -135,7 +139,7 @@ mod tests {
     #[test]
     fn the_kinematic_rows_are_the_four_identities() {
         assert_eq!(KINEMATIC, [(X, V), (Y, W), (VH, QH), (VL, QL)]);
-        assert_eq!(REST, [V, W, PS, PF, PR, PC1, PC2, PT, QH, QL]);
+        assert_eq!(REST, [V, W, PS, PF, PR, PC1, PC2, PT, PA, PB, QH, QL, QA, QB]);
     }
 
     #[test]
@@ -147,7 +151,7 @@ mod tests {
                 }
             }
         }
-        // the return node reads 9 states, so 9 colours is the least possible
-        assert_eq!(N_COLOURS, 9);
+        // the return node reads 13 states, so 13 colours is the least possible
+        assert_eq!(N_COLOURS, 13);
     }
 }

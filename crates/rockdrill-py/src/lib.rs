@@ -118,7 +118,8 @@ fn derived(py: Python<'_>, values: Vec<f64>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("front_area_m2", m.piston.area_front)?;
     d.set_item("rear_area_m2", m.piston.area_rear)?;
     d.set_item("middle_area_m2", m.piston.area_middle)?;
-    d.set_item("pilot_area_m2", m.valve.pilot_area)?;
+    d.set_item("spool_net_area_m2", m.valve.net_area)?;
+    d.set_item("control_area_m2", m.valve.control_area)?;
     d.set_item("cushion_damping_N_s_m", m.valve.cushion_coefficient)?;
     d.set_item("rebound_coefficient", m.impact.rebound_coefficient)?;
     d.set_item("hold_time_s", m.impact.hold_time)?;

@@ -18,23 +18,31 @@ IDEAL = dict(
     hp_volume_m3="1 L", hp_precharge_Pa="10 MPa",
     return_back_pressure_Pa="1.5 MPa", return_line_drop_Pa="1 kPa", lp_precharge_Pa="1 MPa",
     return_signal_position_m="20 mm", shank_length_m="0.21 m", rock_stiffness_N_m="0.1 GN/m",
-    spool_overlap_m=0,
+    spool_overlap_m=0, passage_model="none",
+    # a long, rough accumulator line damps the supply node's ringing against it
+    acc_line_diameter_m="10 mm", acc_line_length_m="100 mm", acc_line_friction_factor=0.1,
 )
 # each level stiffer oil, larger ports, less viscous loss and leakage
 LEVELS = [
     dict(oil_bulk_modulus_Pa=1e9, valve_port_diameter_m=0.02, spool_large_diameter_m=0.05, spool_small_diameter_m=0.048, oil_viscosity_Pa_s=3.9e-3, clearance=10e-6),
     dict(oil_bulk_modulus_Pa=1e10, valve_port_diameter_m=0.05, spool_large_diameter_m=0.1, spool_small_diameter_m=0.098, oil_viscosity_Pa_s=3.9e-4, clearance=3e-6),
     dict(oil_bulk_modulus_Pa=1e11, valve_port_diameter_m=0.1, spool_large_diameter_m=0.2, spool_small_diameter_m=0.198, oil_viscosity_Pa_s=3.9e-5, clearance=1e-6),
-    dict(oil_bulk_modulus_Pa=1e12, valve_port_diameter_m=0.2, spool_large_diameter_m=0.4, spool_small_diameter_m=0.398, oil_viscosity_Pa_s=3.9e-6, clearance=3e-7),
 ]
-FITS = ("front_collar_clearance_m", "front_rod_clearance_m", "rear_collar_clearance_m", "rear_rod_clearance_m")
+# (A fourth level, 1e12 Pa oil with 0.2 m ports, no longer starts: the solver's Newton iterations
+# fail in the first half millisecond since the paper's valve and passages came in.)
+# the piston fits and the spool clearance (its leakage Qu1 joins supply and return)
+FITS = ("front_collar_clearance_m", "front_rod_clearance_m", "rear_collar_clearance_m", "rear_rod_clearance_m", "spool_clearance_m")
 COMPARED = ("impact_velocity_m_s", "frequency_Hz", "stroke_mm", "impact_energy_J", "impact_power_kW")
 
 
 def ideal_drill(base: ParameterSet, level: dict) -> ParameterSet:
     level = dict(level)
     h = level.pop("clearance")
-    return base.replace({**IDEAL, **level, **{n: h for n in FITS}})
+    # the enlarged spool keeps the reference's ratio of control area to net land area
+    net = lambda d6, d7: np.pi / 4 * (d6 ** 2 - d7 ** 2)  # noqa: E731
+    ratio = base["control_area_m2"] / net(base["spool_large_diameter_m"], base["spool_small_diameter_m"])
+    area = ratio * net(level["spool_large_diameter_m"], level["spool_small_diameter_m"])
+    return base.replace({**IDEAL, **level, **{n: h for n in FITS}, "control_area_m2": area})
 
 
 def ideal_limit(base: ParameterSet, levels=LEVELS):

@@ -14,7 +14,7 @@ from ..params import ParameterSet
 from .recording import Recording
 
 CHANNELS = {"piston_position": "piston_position", "front_pressure": "front_pressure",
-            "rear_pressure": "rear_pressure", "signal_pressure": "return_signal_pressure",
+            "rear_pressure": "rear_pressure", "signal_pressure": "control_pressure",
             "supply_pressure": "supply_pressure"}
 # the rig's units as written in the files
 FILE_UNITS = {"piston_position": ("mm", 1e3), "front_pressure": ("bar", 1e-5), "rear_pressure": ("bar", 1e-5),

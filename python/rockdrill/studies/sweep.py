@@ -18,7 +18,7 @@ from .store import Store, atomic_write_bytes, design_key
 
 # time-series columns kept per design for the overlay plots
 CURVES = ("time", "piston_position", "piston_velocity", "spool_position", "spool_velocity", "front_pressure",
-          "rear_pressure", "return_signal_pressure", "hp_line_flow")
+          "rear_pressure", "control_pressure", "hp_line_flow")
 
 
 @dataclass(frozen=True)

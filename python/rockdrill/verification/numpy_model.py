@@ -22,7 +22,10 @@ CONTACT_RAMP_PRESSURE = 1e5  # accumulator contact stiffness ramp (Pa)
 CUSHION_CHAMFER = 0.1  # cushion entry chamfer, fraction of the cushion travel
 LIFT_THRESHOLD_N = 1.0
 
-X, V, Y, W, PS, PF, PR, PC1, PC2, PT, VH, QH, VL, QL = range(14)
+X, V, Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB, VH, QH, VL, QL, QA, QB = range(18)
+N_STATES = 18
+JET_CV = 0.98  # velocity coefficient of a metering edge's jet
+SIGNAL_MIN_LAND = 0.5e-3  # shortest leaking land of a control-chamber signal port (m)
 
 
 def smax0(x, eps):
@@ -76,9 +79,11 @@ class Annulus:
 
 
 def hunt_crossley(depth, rate, k, c):
+    """(force, dissipated power): k d (1 + c d'), never pulling (clamped at zero)."""
     if depth <= 0:
         return 0.0, 0.0
-    return k * depth * (1 + c * rate), k * c * depth * rate * rate
+    force = k * depth * max(0.0, 1 + c * rate)
+    return force, force * rate - k * depth * rate
 
 
 class Accumulator:
@@ -111,18 +116,23 @@ def bulk_capacity(p_gauge, p):
 
 
 def evaluate(p: dict, y, mode: str = "free"):
-    """dy/dt (SI) and the 14 power terms at SI state `y`; `p` maps canonical names to SI."""
+    """dy/dt (SI) and the 15 power terms at SI state `y`; `p` maps canonical names to SI."""
     dydt, powers, _ = evaluate_with_log_rates(p, y, mode)
     return dydt, powers
 
 
 def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
-    """As `evaluate`, plus d ln(p_abs)/dt of the six pressure nodes (finite even at vacuum)."""
+    """As `evaluate`, plus d ln(p_abs)/dt of the eight pressure nodes (finite even at vacuum)."""
     mu = p["oil_viscosity_Pa_s"]
     ecc = p["eccentricity"]
+    rho, cd = p["oil_density_kg_m3"], p["discharge_coefficient"]
+    differential = p["valve_topology"] == 0.0
     x, v = y[X], (y[V] if mode == "free" else 0.0)
     ys, w = y[Y], y[W]
-    ps, pf, pr, pc1, pc2, pt = y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT]
+    ps, pf, pr, pc1, pc2, pt, pa, pb = y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT], y[PA], y[PB]
+    passages = p["passage_model"] == 0.0
+    if not passages:  # the valve's edges open straight into the piston chambers
+        pa, pb = pf, pr
 
     d1, d2, d3, d4 = (p["front_collar_diameter_m"], p["front_rod_diameter_m"], p["rear_collar_diameter_m"], p["rear_rod_diameter_m"])
     a_f = math.pi / 4 * (d1 ** 2 - d2 ** 2)
@@ -140,19 +150,49 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     half = (stroke_v - lap) / 2
     a_ret = edge(half - ys)
     a_imp = edge(ys - (stroke_v - half))
-    q_pf, q_ft = orifice(a_ret, ps - pf, p), orifice(a_imp, pf - pt, p)
-    q_pr, q_rt = orifice(a_imp, ps - pr, p), orifice(a_ret, pr - pt, p)
+    # normal chamber (supply) to valve chamber P2 (front) / P4 (rear), and those to return
+    q_pa, q_at = orifice(a_ret, ps - pa, p), orifice(a_imp, pa - pt, p)
+    q_pb, q_bt = orifice(a_imp, ps - pb, p), orifice(a_ret, pb - pt, p)
 
-    # signal holes
+    # leakage between spool and body (clearance h5): Qu1 from the normal chamber over one l6
+    # land on d6; Qu2 from the control chamber over its l7 land, whose end face is A1
+    # (each pilot seals on d6 in the double-pilot valve)
+    h5 = p["spool_clearance_m"]
+    a1 = p["control_area_m2"]
+    q_u1 = Annulus(d6, p["spool_land_length_m"], h5, ecc).leak(ps - pt, 0.0, mu)
+    control_land = Annulus(math.sqrt(4 * a1 / math.pi) if differential else d6, p["control_land_length_m"], h5, ecc)
+    q_u2 = control_land.leak(pc1 - pt, 0.0, mu)
+
+    # signal ports
     d0, o_s = p["signal_hole_diameter_m"], p["signal_overlap_m"]
-    s_r = x - p["return_signal_position_m"]
-    s_s = p["stroke_signal_position_m"] - x
-    a_rp, a_rd = hole(s_r, d0), hole(-s_r - o_s, d0)
-    a_sp, a_sd = hole(s_s, d0), hole(-s_s - o_s, d0)
-    q_rp, q_rd = orifice(a_rp, pf - pc1, p), orifice(a_rd, pc1 - pt, p)
-    q_sp, q_sd = orifice(a_sp, pr - pc2, p), orifice(a_sd, pc2 - pt, p)
-    pilot_leak = Annulus(d6, p["cushion_land_length_m"], p["spool_clearance_m"], ecc)
-    q_l1, q_l2 = pilot_leak.leak(pc1 - pt, 0.0, mu), pilot_leak.leak(pc2 - pt, 0.0, mu)
+    if differential:
+        # grooves in the rear collar's bore (diameter d3) joined to the control chamber by d0
+        d3, h3 = p["rear_collar_diameter_m"], p["rear_collar_clearance_m"]
+        a0 = math.pi * d0 ** 2 / 4
+
+        def groove(s_open):
+            e = math.pi * d3 * smax0(s_open, EDGE_SMOOTHING)
+            return e * a0 / math.sqrt(e * e + a0 * a0)
+
+        def land(length):
+            return Annulus(d3, smax0(length, EDGE_SMOOTHING) + SIGNAL_MIN_LAND, h3, ecc).leak(1.0, 0.0, mu)
+
+        open_feed = p["stroke_signal_position_m"] - x  # stroke signal: supply -> control
+        open_drain = x - p["return_signal_position_m"]  # return signal: control -> return
+        a_feed, a_drain = groove(open_feed), groove(open_drain)
+        q_in1 = orifice(a_feed, ps - pc1, p) + land(-open_feed) * (ps - pc1)
+        q_out1 = orifice(a_drain, pc1 - pt, p) + land(-open_drain) * (pc1 - pt)
+        q_in2 = q_out2 = q_l2 = 0.0
+        source1 = ps
+    else:
+        s_r = x - p["return_signal_position_m"]
+        s_s = p["stroke_signal_position_m"] - x
+        a_rp, a_rd = hole(s_r, d0), hole(-s_r - o_s, d0)
+        a_sp, a_sd = hole(s_s, d0), hole(-s_s - o_s, d0)
+        q_in1, q_out1 = orifice(a_rp, pf - pc1, p), orifice(a_rd, pc1 - pt, p)
+        q_in2, q_out2 = orifice(a_sp, pr - pc2, p), orifice(a_sd, pc2 - pt, p)
+        q_l2 = control_land.leak(pc2 - pt, 0.0, mu)
+        source1 = pf
 
     # pump, relief, return line
     q_pump = p["pump_flow_m3_s"]
@@ -187,10 +227,14 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
 
     # spool
     a_v = math.pi / 4 * (d6 ** 2 - d7 ** 2)
-    land = Annulus(d6, 2 * p["spool_land_length_m"], p["spool_clearance_m"], ecc)
+    metering = Annulus(d6, p["spool_land_length_m"], h5, ecc)  # one of the two metering lands
     sgn_w = math.tanh(w / p["friction_smoothing_velocity_m_s"])
-    v_clamp = p["friction_coefficient"] * land.clamp(ps - pt, p["valve_clamping_coefficient"])
-    f_v_fric = land.shear(0.0, w, mu) - v_clamp * sgn_w
+    tau2 = p["valve_clamping_coefficient"]
+    v_clamp = p["friction_coefficient"] * (metering.clamp(ps - pa, tau2) + metering.clamp(ps - pb, tau2))
+    f_v_fric = 2 * metering.shear(0.0, w, mu) - v_clamp * sgn_w
+    # steady flow forces, 2 C_d C_v cos(theta) A dp = C_v cos(theta) rho Q^2 / (C_d A), closing each edge
+    k_flow = JET_CV * math.cos(math.radians(p["spool_jet_angle_deg"])) * rho / cd
+    f_flow = k_flow * (q_pa ** 2 / a_ret + q_bt ** 2 / a_ret - q_at ** 2 / a_imp - q_pb ** 2 / a_imp)
     c_cush = a_v ** 2 * 12 * mu * p["cushion_land_length_m"] / (math.pi * d6 * p["cushion_clearance_m"] ** 3)
     l_c = p["cushion_length_m"]
     toward_top = (sgn_w + 1) / 2
@@ -200,7 +244,16 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     k_s, c_s = p["spool_stop_stiffness_N_m"], p["spool_stop_damping_s_m"]
     f_lo, loss_lo = hunt_crossley(-ys, -w, k_s, c_s)
     f_hi, loss_hi = hunt_crossley(ys - stroke_v, w, k_s, c_s)
-    f_spool = a_v * (pc1 - pc2) + f_v_fric + f_cush + f_lo - f_hi
+    if differential:
+        # normal chamber on A6 - A7 toward impact, control chamber A1 back, the rest of A1 vented
+        f_press_v = ps * a_v - pc1 * a1 + pt * (a1 - a_v)
+        vol_c1, vol_c2 = a1 * (stroke_v - ys), 0.0
+        dvol = {"s": a_v * w, "c1": -a1 * w, "c2": 0.0, "t": (a1 - a_v) * w}
+    else:
+        f_press_v = a_v * (pc1 - pc2)
+        vol_c1, vol_c2 = a_v * ys, a_v * (stroke_v - ys)
+        dvol = {"s": 0.0, "c1": a_v * w, "c2": -a_v * w, "t": 0.0}
+    f_spool = f_press_v + f_flow + f_v_fric + f_cush + f_lo - f_hi
 
     # accumulators and their lines
     k_screen = p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"]
@@ -217,42 +270,68 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     loss_h = k_turb * qh * abs(qh) + r_lam * qh + c_contact * hp.engagement(y[VH]) * qh
     loss_l = k_turb * ql * abs(ql) + r_lam * ql + c_contact * lp.engagement(y[VL]) * ql
 
+    # passages P2 -> front chamber, P4 -> rear chamber: (Lambda l/d + zeta) rho u^2/2 + Hagen-Poiseuille
+    dp_, lp_ = p["passage_diameter_m"], p["passage_length_m"]
+    a_pass = math.pi / 4 * dp_ ** 2
+    i_pass = rho * lp_ / a_pass
+    qa, qb = (y[QA], y[QB]) if passages else (q_pa - q_at, q_pb - q_bt)
+
+    def passage_loss(q):
+        k = p["passage_friction_factor"] * lp_ / dp_ + p["passage_minor_loss"]
+        return k * rho / 2 * q * abs(q) / a_pass ** 2 + 128 * mu * lp_ / (math.pi * dp_ ** 4) * q
+
+    loss_a, loss_b = (passage_loss(qa), passage_loss(qb)) if passages else (0.0, 0.0)
+
     # node balances: (pressure, net inflow, volume)
     vol_c0 = p["pilot_dead_volume_m3"]
+    feed_from_supply = q_in1 if differential else 0.0
+    feed_from_front = 0.0 if differential else q_in1
+    vol_v = p["valve_chamber_volume_m3"]
     nodes = [
-        (ps, q_pump - q_rv - qh - q_pf - q_pr, p["supply_volume_m3"]),
-        (pf, q_pf - q_ft - q_rp + q_fit[0] - q_fit[1] - a_f * v, p["front_dead_volume_m3"] + a_f * x),
-        (pr, q_pr - q_rt - q_sp + q_fit[2] - q_fit[3] + a_r * v, p["rear_dead_volume_m3"] + a_r * (p["max_stroke_m"] - x)),
-        (pc1, q_rp - q_rd - q_l1 - a_v * w, vol_c0 + a_v * ys),
-        (pc2, q_sp - q_sd - q_l2 + a_v * w, vol_c0 + a_v * (stroke_v - ys)),
-        (pt, q_ft + q_rt + q_rd + q_sd + q_l1 + q_l2 + q_fit[1] - q_fit[2] - ql - q_ret + a_m * v, p["return_volume_m3"] - a_m * x),
+        (ps, q_pump - q_rv - qh - q_pa - q_pb - q_u1 - feed_from_supply - dvol["s"], p["supply_volume_m3"]),
+        (pf, qa - feed_from_front + q_fit[0] - q_fit[1] - a_f * v, p["front_dead_volume_m3"] + a_f * x),
+        (pr, qb - q_in2 + q_fit[2] - q_fit[3] + a_r * v, p["rear_dead_volume_m3"] + a_r * (p["max_stroke_m"] - x)),
+        (pc1, q_in1 - q_out1 - q_u2 - dvol["c1"], vol_c0 + vol_c1),
+        (pc2, q_in2 - q_out2 - q_l2 - dvol["c2"], vol_c0 + vol_c2),
+        (pt, q_at + q_bt + q_out1 + q_out2 + q_u1 + q_u2 + q_l2 + q_fit[1] - q_fit[2] - ql - q_ret + a_m * v - dvol["t"],
+         p["return_volume_m3"] - a_m * x),
+        (pa, q_pa - q_at - qa, vol_v),
+        (pb, q_pb - q_bt - qb, vol_v),
     ]
-    dydt = np.zeros(14)
+    dydt = np.zeros(N_STATES)
     if mode == "free":
         dydt[X] = v
         dydt[V] = f_piston / p["piston_mass_kg"]
     dydt[Y] = w
     dydt[W] = f_spool / p["spool_mass_kg"]
     dlnp = np.array([net / (vol * bulk_capacity(pres, p)) for pres, net, vol in nodes])
-    dydt[PS:PT + 1] = dlnp * (np.array([n[0] for n in nodes]) + P_ATM)
+    if differential:
+        dlnp[PC2 - PS] = 0.0  # no pilot 2
+    if not passages:
+        dlnp[PA - PS] = dlnp[PB - PS] = 0.0  # no valve chambers
+    dydt[PS:PB + 1] = dlnp * (np.array([n[0] for n in nodes]) + P_ATM)
     dydt[VH], dydt[VL] = qh, ql
     dydt[QH] = (ps - hp.pressure(y[VH]) - loss_h) / inertance
     dydt[QL] = (pt - lp.pressure(y[VL]) - loss_l) / inertance
+    if passages:
+        dydt[QA] = (pa - pf - loss_a) / i_pass
+        dydt[QB] = (pb - pr - loss_b) / i_pass
 
     powers = np.array([
         ps * q_pump,
         ps * q_rv,
-        (ps - pf) * q_pf + (pf - pt) * q_ft + (ps - pr) * q_pr + (pr - pt) * q_rt,
-        (pf - pc1) * q_rp + (pc1 - pt) * q_rd + (pr - pc2) * q_sp + (pc2 - pt) * q_sd,
+        (ps - pa) * q_pa + (pa - pt) * q_at + (ps - pb) * q_pb + (pb - pt) * q_bt - f_flow * w,
+        (source1 - pc1) * q_in1 + (pc1 - pt) * q_out1 + (pr - pc2) * q_in2 + (pc2 - pt) * q_out2,
         fit_loss,
         -f_seal * v,
         -f_clamp * v,
         stop_loss,
         -f_v_fric * w,
         -f_cush * w + loss_lo + loss_hi,
-        (pc1 - pt) * q_l1 + (pc2 - pt) * q_l2,
+        (ps - pt) * q_u1 + (pc1 - pt) * q_u2 + (pc2 - pt) * q_l2,
         loss_h * qh + loss_l * ql,
         pt * q_ret,
+        loss_a * qa + loss_b * qb,
         sum(pres * net for pres, net, _ in nodes),
     ])
     return dydt, powers, dlnp

@@ -3,14 +3,14 @@
 
 use crate::model::{Mode, Model, PistonMode, N_STATES, STATE_NAMES, STATE_UNITS};
 
-const DERIVED: [(&str, &str); 24] = [
+const DERIVED: [(&str, &str); 25] = [
     ("port_area_p_front", "m^2"), ("port_area_front_tank", "m^2"), ("port_area_p_rear", "m^2"), ("port_area_rear_tank", "m^2"),
     ("flow_p_front", "m^3/s"), ("flow_front_tank", "m^3/s"), ("flow_p_rear", "m^3/s"), ("flow_rear_tank", "m^3/s"),
     ("signal_area_return", "m^2"), ("signal_area_return_drain", "m^2"), ("signal_area_stroke", "m^2"), ("signal_area_stroke_drain", "m^2"),
     ("relief_flow", "m^3/s"), ("return_line_flow", "m^3/s"),
     ("hp_accumulator_pressure", "Pa"), ("lp_accumulator_pressure", "Pa"),
     ("piston_pressure_force", "N"), ("piston_friction_force", "N"), ("piston_stop_force", "N"), ("piston_net_force", "N"),
-    ("spool_pilot_force", "N"), ("spool_net_force", "N"), ("input_power", "W"), ("piston_mode", ""),
+    ("spool_pressure_force", "N"), ("spool_flow_force", "N"), ("spool_net_force", "N"), ("input_power", "W"), ("piston_mode", ""),
 ];
 
 /// (name, unit) of every column after time.
@@ -43,7 +43,7 @@ pub fn row(model: &Model, mode: &Mode, y: &[f64; N_STATES]) -> Vec<f64> {
         e.signal_areas[0], e.signal_areas[1], e.signal_areas[2], e.signal_areas[3],
         e.relief_flow, e.return_flow, e.hp_pressure, e.lp_pressure,
         f.pressure, f.fit_shear + f.seal_friction + f.clamping_friction, f.stop, f.total,
-        e.valve.pilot, e.valve.total, e.powers[crate::model::P_INPUT], mode_code(&mode.piston),
+        e.valve.pressure, e.valve.flow, e.valve.total, e.powers[crate::model::P_INPUT], mode_code(&mode.piston),
     ]);
     r
 }

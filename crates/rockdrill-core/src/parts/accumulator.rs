@@ -7,12 +7,10 @@
 //! Newton iterations see no kink) and are critically damped against the line's inertance (the
 //! diaphragm closing the port), so the oil column does not ring on the screen. The oil-side
 //! pressure has the exact potential `U(V) = integral of p dV` (gas energy
-//! `(p_g V_g - p0 V0)/(kappa - 1)` plus the contact energies) for the energy audit. The line to the accumulator has inertance
-//! `rho l / A`, a turbulent loss `(Lambda l/d + zeta) rho u^2 / 2` and the laminar loss
-//! `128 mu l Q / (pi d^4)` (Hagen-Poiseuille).
+//! `(p_g V_g - p0 V0)/(kappa - 1)` plus the contact energies) for the energy audit. The line to the accumulator is a
+//! [`super::line::Line`].
 
 use crate::real::{c, step01, Real};
-use std::f64::consts::PI;
 
 /// Pressure over which a contact's stiffness ramps to its full value (Pa).
 const CONTACT_RAMP_PRESSURE: f64 = 1e5;
@@ -99,34 +97,6 @@ impl Accumulator {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-pub struct Line {
-    pub area: f64,
-    pub inertance: f64,
-    /// dp = turbulent * Q |Q| + laminar * Q.
-    pub turbulent: f64,
-    pub laminar: f64,
-}
-
-impl Line {
-    pub fn new(diameter: f64, length: f64, friction_factor: f64, minor_loss: f64, density: f64, viscosity: f64) -> Self {
-        let area = PI / 4.0 * diameter * diameter;
-        let k = friction_factor * length / diameter + minor_loss;
-        Line {
-            area,
-            inertance: density * length / area,
-            turbulent: k * density / (2.0 * area * area),
-            laminar: 128.0 * viscosity * length / (PI * diameter.powi(4)),
-        }
-    }
-
-    /// Pressure lost (Pa) at flow `q`.
-    #[inline]
-    pub fn loss<T: Real>(&self, q: T) -> T {
-        q * q.abs() * self.turbulent + q * self.laminar
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,16 +145,5 @@ mod tests {
             let du = a.potential(v1) - a.potential(v0);
             assert!((integral - du).abs() < 1e-6 * du.abs().max(1e-3), "{v0}..{v1}: {integral} vs {du}");
         }
-    }
-
-    #[test]
-    fn line_losses() {
-        // d = 10 mm, l = 100 mm, Lambda = 0.1, zeta = 1: K = 2, dp at u = 12.7 m/s = 2 * 850/2 * u^2
-        let l = Line::new(10e-3, 0.1, 0.1, 1.0, 850.0, 0.0389);
-        let q = 12.7 * l.area;
-        let turb = l.turbulent * q * q;
-        assert!((turb / (850.0 * 12.7 * 12.7) - 1.0).abs() < 1e-9);
-        assert!((l.inertance / (850.0 * 0.1 / l.area) - 1.0).abs() < 1e-12);
-        assert_eq!(l.loss(-q), -l.loss(q));
     }
 }

@@ -2,6 +2,8 @@
 
 pub mod accumulator;
 pub mod contact;
+pub mod control;
+pub mod line;
 pub mod piston;
 pub mod signal;
 pub mod stop;
