@@ -4,6 +4,8 @@
     p = rd.load_params("reference").replace(S_R="30.5 mm")
     r = rd.simulate(p)
     r.metrics()["impact_velocity_m_s"], r.blows, r.series, r.audit.table()
+    b = rd.blow(p, 10.0)       # one blow of the drill steel as stress waves
+    b.metrics()["transfer_efficiency"], b.gauge
     rd.plots.plot_pressures(r)
 """
 
@@ -11,10 +13,11 @@ from .errors import ParameterError, SimulationError
 from .params import ParameterSet, load as load_params, specs
 from .result import METRIC_KEYS, Result
 from .simulation import default_tolerances, simulate
+from .wave import BLOW_KEYS, BlowResult, blow
 
 __all__ = [
-    "METRIC_KEYS", "ParameterError", "ParameterSet", "Result", "SimulationError",
-    "default_tolerances", "load_params", "simulate", "specs",
+    "BLOW_KEYS", "BlowResult", "METRIC_KEYS", "ParameterError", "ParameterSet", "Result", "SimulationError",
+    "blow", "default_tolerances", "load_params", "simulate", "specs",
 ]
 __version__ = "0.1.0"
 

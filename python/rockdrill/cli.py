@@ -143,6 +143,54 @@ def simulate(
             typer.echo(f"wrote {len(files)} files to {out}")
 
 
+_BLOW_PEOPLE = [
+    ("impact velocity", "impact_velocity_m_s", "m/s", "{:.3f}"),
+    ("impact energy", "impact_energy_J", "J", "{:.1f}"),
+    ("rebound velocity", "rebound_velocity_m_s", "m/s", "{:.3f}"),
+    ("energy to rock", "energy_to_rock_J", "J", "{:.1f}"),
+    ("transfer efficiency", "transfer_efficiency", "%", "{:.1%}"),
+    ("  with rebound recovered", "transfer_efficiency_with_rebound", "%", "{:.1%}"),
+    ("penetration", "penetration_mm", "mm", "{:.3f}"),
+    ("peak force on rock", "peak_force_kN", "kN", "{:.0f}"),
+    ("peak contact force", "peak_contact_force_kN", "kN", "{:.0f}"),
+    ("contact time", "contact_time_ms", "ms", "{:.3f}"),
+    ("peak shank stress", "peak_shank_stress_MPa", "MPa", "{:.0f}"),
+    ("secondary impacts", "secondary_impacts", "", "{}"),
+    ("gauge: incident energy", "gauge_incident_energy_J", "J", "{:.1f}"),
+    ("gauge: reflected energy", "gauge_reflected_energy_J", "J", "{:.1f}"),
+    ("energy balance error", "energy_balance_error", "", "{:.1e}"),
+]
+
+
+@app.command()
+def blow(
+    params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE: change a parameter (as for simulate). Repeatable."),
+    velocity: float = typer.Option(..., "--velocity", help="Impact velocity of the piston (m/s)."),
+    json_out: JsonOutput = False,
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the strain-gauge trace (CSV and Parquet), the metrics and a plot of the incident and reflected waves here."),
+    classical: bool = typer.Option(False, "--classical", help="The textbook case: a uniform piston of d2 and the piston mass on the shank alone, the shank on the rock."),
+) -> None:
+    """One blow of the drill steel as 1-D stress waves, no hydraulics: rebound, energy to the rock, penetration."""
+    from .wave import blow as strike
+
+    p = _load_with(params, set_)
+    b = strike(p, velocity, classical=classical)
+    m = b.metrics()
+    if json_out:
+        typer.echo(json.dumps(m))
+    else:
+        rows = [(label, "n/a" if m.get(k) is None else fmt.format(m[k]), "" if unit == "%" else unit) for label, k, unit, fmt in _BLOW_PEOPLE]
+        kind = "classical: uniform piston on the shank" if classical else "stepped piston on the drill steel"
+        end = "the piston left" if m["separated"] else "the window ended before the piston left"
+        typer.echo(f"{p.name}, one blow at {velocity:g} m/s ({kind}); {m['duration_ms']:.2f} ms, {end}\n" + _table(rows))
+    if out is not None:
+        with _writing("--out", out):
+            files = b.write(out)
+        if not json_out:
+            typer.echo(f"wrote {len(files)} files to {out}")
+
+
 @app.command()
 def params(
     name: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),

@@ -130,3 +130,20 @@ def save_overview(result: Result, out_dir: Path) -> list[Path]:
     plt.close(fig)
     paths.append(path)
     return paths
+
+
+def plot_gauge_waves(blow, ax=None, label: str = ""):
+    """The strain gauge of one blow: the measured force and its incident and reflected waves."""
+    g = blow.gauge
+    ax = _axes(ax, "force at the gauge [kN]")
+    ax.set_xlabel("time from impact [ms]")
+    t = g["time"] * 1e3
+    sep = f" {label}" if label else ""
+    ax.plot(t, g["force"] / 1e3, color="k", lw=1.2, label=f"measured{sep}")
+    ax.plot(t, g["incident_force"] / 1e3, lw=1, label=f"incident{sep}")
+    ax.plot(t, g["reflected_force"] / 1e3, lw=1, label=f"reflected{sep}")
+    m = blow.metrics()
+    ax.set_title(f"gauge at {m['gauge_position_mm']:.0f} mm: incident {m['gauge_incident_energy_J']:.0f} J, "
+                 f"reflected {m['gauge_reflected_energy_J']:.0f} J", fontsize=9)
+    ax.legend(fontsize=8)
+    return ax

@@ -185,7 +185,19 @@ parameters! {
     shank_diameter_m: "m", "mm", "", gt 0.0, 0.5; "Shank adapter diameter (its wave impedance)"
     shank_length_m: "m", "mm", "", gt 0.0, 10.0; "Shank adapter length (the wave's round trip sets the contact time)"
     rock_stiffness_N_m: "N/m", "GN/m", "K_rock", gt 0.0, 1e13; "Loading stiffness of rock (or rig impact cylinder) at the shank"
+    rock_unloading_factor: "", "", "gamma", ge 1.0, 1e9; "Unloading over loading stiffness of the rock (1: elastic; very large: no elastic recovery)"
     min_bounce_velocity_m_s: "m/s", "m/s", "", gt 0.0, 10.0; "Impacts slower than this end in rest on the shank instead of a bounce"
+}
+"drill steel" {
+    piston_front_rod_length_m: "m", "mm", "", gt 0.0, 1.0; "Length of the piston's striking-end section (diameter d2) in the wave model"
+    rod_length_m: "m", "m", "", ge 0.0, 50.0; "Drill rod length between coupling and bit (0: no rod, the shank loads the rock)"
+    rod_diameter_m: "m", "mm", "", gt 0.0, 0.5; "Drill rod diameter (solid section of equal area)"
+    coupling_length_m: "m", "mm", "", ge 0.0, 1.0; "Coupling sleeve length between shank and rod (0: none; only with a rod)"
+    coupling_diameter_m: "m", "mm", "", gt 0.0, 0.5; "Coupling diameter (solid section of equal area, sleeve with the thread ends inside)"
+    bit_mass_kg: "kg", "kg", "", ge 0.0, 100.0; "Lumped bit mass on the rock (0: none)"
+    feed_force_N: "N", "kN", "", ge 0.0, 1e6; "Feed force holding the string against the rock (acts on the shank's rear face)"
+    gauge_position_m: "m", "mm", "", ge 0.0, 50.0; "Virtual strain gauge: distance from the shank's striking face along the steel"
+    wave_cell_length_m: "m", "mm", "", gt 1e-5, 0.05; "Cell length of the wave model (cells of equal travel time)"
 }
 }
 
@@ -230,6 +242,7 @@ impl Params {
             return err("cushion_length_m", p.cushion_length_m,
                 format!("must be less than half of spool_stroke_m ({} m)", p.spool_stroke_m));
         }
+        crate::wave::drill::check(p)?;
         if p.return_back_pressure_Pa >= p.relief_pressure_Pa {
             return err("relief_pressure_Pa", p.relief_pressure_Pa,
                 format!("must exceed return_back_pressure_Pa ({} Pa)", p.return_back_pressure_Pa));
@@ -304,6 +317,8 @@ pub fn test_drill() -> Params {
         cushion_land_length_m: 5.0 * mm, cushion_clearance_m: 0.05 * mm, cushion_length_m: 1.0 * mm,
         spool_stop_stiffness_N_m: 1e8, spool_stop_damping_s_m: 0.5,
         steel_youngs_modulus_Pa: 210e9, steel_density_kg_m3: 7850.0, shank_diameter_m: 50.0 * mm,
-        shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, min_bounce_velocity_m_s: 0.05,
+        shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, rock_unloading_factor: 10.0, min_bounce_velocity_m_s: 0.05,
+        piston_front_rod_length_m: 84.0 * mm, rod_length_m: 0.0, rod_diameter_m: 45.0 * mm, coupling_length_m: 0.2,
+        coupling_diameter_m: 63.0 * mm, bit_mass_kg: 0.0, feed_force_N: 0.0, gauge_position_m: 0.275, wave_cell_length_m: 1.0 * mm,
     }
 }

@@ -253,6 +253,73 @@ fn simulate<'py>(py: Python<'py>, values: Vec<f64>, options: Option<&Bound<'py, 
     outcome_dict(py, outcome?)
 }
 
+/// One blow of the drill steel at `velocity_m_s` (no hydraulics): the wave model's metrics, its
+/// energy account, the strain-gauge trace and the steel it built. `classical`: the uniform
+/// piston of d2 on the shank alone.
+#[pyfunction]
+#[pyo3(signature = (values, velocity_m_s, classical=false, max_window_s=10e-3))]
+fn blow<'py>(py: Python<'py>, values: Vec<f64>, velocity_m_s: f64, classical: bool, max_window_s: f64) -> PyResult<Bound<'py, PyDict>> {
+    use rockdrill_core::wave::{strike, BlowSettings, Steel, SteelKind};
+    let p = params_from(values)?;
+    if !(velocity_m_s.is_finite() && velocity_m_s > 0.0 && velocity_m_s <= 100.0) {
+        return Err(param_err(&ParamError::new("velocity", velocity_m_s, "must be in (0, 100] m/s".into())));
+    }
+    if !(max_window_s.is_finite() && max_window_s > 0.0 && max_window_s <= 1.0) {
+        return Err(param_err(&ParamError::new("max_window", max_window_s, "must be in (0, 1] s".into())));
+    }
+    let kind = if classical { SteelKind::Classical } else { SteelKind::Drill };
+    let (steel, o) = py.detach(|| {
+        guarded("blow", || {
+            let steel = Steel::from_params(&p, kind)?;
+            let o = strike(&steel, velocity_m_s, &BlowSettings { max_window_s, record_gauge: true });
+            Ok((steel, o))
+        })
+    })?;
+    let d = PyDict::new(py);
+    for (k, v) in [
+        ("impact_velocity_m_s", o.impact_velocity_m_s), ("impact_energy_J", o.impact_energy_J),
+        ("rebound_velocity_m_s", o.rebound_velocity_m_s), ("energy_to_rock_J", o.energy_to_rock_J),
+        ("transfer_efficiency", o.transfer_efficiency), ("transfer_efficiency_with_rebound", o.transfer_efficiency_with_rebound),
+        ("penetration_m", o.penetration_m), ("peak_rock_force_N", o.peak_rock_force_N), ("peak_contact_force_N", o.peak_contact_force_N),
+        ("contact_time_s", o.contact_time_s), ("peak_shank_stress_Pa", o.peak_shank_stress_Pa), ("duration_s", o.duration_s),
+        ("incident_energy_J", o.gauge.incident_energy_J()), ("reflected_energy_J", o.gauge.reflected_energy_J()),
+    ] {
+        d.set_item(k, v)?;
+    }
+    d.set_item("secondary_impacts", o.secondary_impacts)?;
+    d.set_item("separated", o.separated)?;
+    let e = PyDict::new(py);
+    for (k, v) in [
+        ("initial_J", o.energy.initial_J), ("external_work_J", o.energy.external_work_J), ("piston_rigid_J", o.energy.piston_rigid_J),
+        ("piston_internal_J", o.energy.piston_internal_J), ("string_waves_J", o.energy.string_waves_J),
+        ("bit_kinetic_J", o.energy.bit_kinetic_J), ("rock_work_J", o.energy.rock_work_J), ("residual_J", o.energy.residual_J),
+    ] {
+        e.set_item(k, v)?;
+    }
+    d.set_item("energy", e)?;
+    let g = &o.gauge;
+    let n = g.time_s.len();
+    d.set_item("gauge_time", g.time_s.clone().into_pyarray(py))?;
+    d.set_item("gauge_forward", g.forward_N.clone().into_pyarray(py))?;
+    d.set_item("gauge_backward", g.backward_N.clone().into_pyarray(py))?;
+    d.set_item("gauge_strain", (0..n).map(|i| g.strain(i)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("gauge_velocity", (0..n).map(|i| g.velocity_m_s(i)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("gauge_position_m", g.position_m)?;
+    d.set_item("gauge_area_m2", g.area_m2)?;
+    let st = PyDict::new(py);
+    st.set_item("cells", steel.line.len())?;
+    st.set_item("piston_cells", steel.piston.len())?;
+    st.set_item("time_step_s", steel.line.dt)?;
+    st.set_item("piston_length_m", steel.piston_length_m())?;
+    st.set_item("string_length_m", steel.string_length_m())?;
+    st.set_item("closing_length_m", steel.closing_length_m)?;
+    st.set_item("piston_mass_kg", steel.piston_mass_kg)?;
+    st.set_item("impedance", steel.line.impedance.clone())?;
+    st.set_item("bar_start", steel.line.bar_start.clone())?;
+    d.set_item("steel", st)?;
+    Ok(d)
+}
+
 /// Default solver accuracy (for docs and tests).
 #[pyfunction]
 fn default_tolerances() -> (f64, f64) {
@@ -270,5 +337,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(derived, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
+    m.add_function(wrap_pyfunction!(blow, m)?)?;
     Ok(())
 }

@@ -266,3 +266,166 @@ def lift_force(p: dict, y) -> float:
     a_m = math.pi / 4 * (d1 ** 2 - d3 ** 2)
     grav = -p["piston_mass_kg"] * G * math.sin(math.radians(p["inclination_deg"]))
     return y[PF] * a_f - y[PR] * a_r - y[PT] * a_m + grav
+
+
+# ---------------------------------------------------------------- one blow as 1-D stress waves
+# Written from physics-notes §3.14 and the README's "One blow" section: cells of equal travel
+# time, force waves a (toward the rock) and b (back), F = a + b, v = (a - b)/Z; welded joints
+# F* = (2 Z2 a1 + 2 Z1 b2)/(Z1 + Z2); the unilateral striking face with its gap; the bilinear
+# rock (trapezoidal while it loads, the end-of-step force while it unloads), its implicit
+# equation solved here by bisection (the core solves it piece by piece in closed form).
+
+
+def _cells(length, dx):
+    return max(1, int(math.floor(length / dx + 0.5)))
+
+
+def wave_bars(p: dict, classical: bool = False):
+    """(cells, area) of every bar from the piston's rear face to the bit, and the piston's bar count."""
+    rho, dx = p["steel_density_kg_m3"], p["wave_cell_length_m"]
+    area = lambda d: math.pi / 4.0 * d * d  # noqa: E731
+    shank = (_cells(p["shank_length_m"], dx), area(p["shank_diameter_m"]))
+    if classical:
+        n = _cells(p["piston_mass_kg"] / (rho * area(p["front_rod_diameter_m"])), dx)
+        return [(n, p["piston_mass_kg"] / (rho * n * dx)), shank], 1
+    front = [(_cells(p["rear_collar_length_m"], dx), area(p["rear_collar_diameter_m"])),
+             (_cells(p["front_collar_length_m"], dx), area(p["front_collar_diameter_m"])),
+             (_cells(p["piston_front_rod_length_m"], dx), area(p["front_rod_diameter_m"]))]
+    rest = p["piston_mass_kg"] - sum(rho * a * n * dx for n, a in front)
+    n4 = _cells(rest / (rho * area(p["rear_rod_diameter_m"])), dx)
+    bars = [(n4, rest / (rho * n4 * dx))] + front + [shank]
+    if p["rod_length_m"] > 0:
+        if p["coupling_length_m"] > 0:
+            bars.append((_cells(p["coupling_length_m"], dx), area(p["coupling_diameter_m"])))
+        bars.append((_cells(p["rod_length_m"], dx), area(p["rod_diameter_m"])))
+    return bars, 4
+
+
+def _rock_force(u, u_max, k, gamma):
+    if u >= u_max:
+        return k * u
+    return max(0.0, k * u_max - gamma * k * (u_max - u))
+
+
+def blow(p: dict, v_i: float, classical: bool = False, max_window: float = 10e-3) -> dict:
+    """One blow at v_i (m/s): the metrics of `rockdrill._core.blow` (SI) and the gauge trace."""
+    rho, e_mod, dx = p["steel_density_kg_m3"], p["steel_youngs_modulus_Pa"], p["wave_cell_length_m"]
+    c = math.sqrt(e_mod / rho)
+    dt = dx / c
+    bars, n_piston_bars = wave_bars(p, classical)
+    area = np.concatenate([np.full(n, a) for n, a in bars])
+    z = rho * c * area
+    n = len(z)
+    npc = sum(b[0] for b in bars[:n_piston_bars])
+    shank = slice(npc, npc + bars[n_piston_bars][0])
+    k, gamma = p["rock_stiffness_N_m"], p["rock_unloading_factor"]
+    m_bit = 0.0 if classical else p["bit_mass_kg"]
+    feed = 0.0 if classical else p["feed_force_N"]
+    m_p = float(np.sum(area[:npc]) * rho * dx)
+    m_s = float(np.sum(area[npc:]) * rho * dx)
+    gauge = min(npc + int(math.floor(p["gauge_position_m"] / dx)), n - 1)
+
+    a = np.zeros(n)
+    b = np.zeros(n)
+    a[:npc] = z[:npc] * v_i / 2.0
+    b[:npc] = -z[:npc] * v_i / 2.0
+    a[npc:] = b[npc:] = feed / 2.0
+    gap, closed, f_contact = 0.0, True, 0.0
+    u = u_max = feed / k
+    u_start = u_max
+    r, v_bit, work = feed, 0.0, 0.0
+    t = 0.0
+    peak_rock, peak_contact = r, 0.0
+    peak_stress = max(0.0, float(np.max((a[shank] + b[shank]) / area[shank])))
+    contact_time, secondary, opened_at, was_closed = 0.0, 0, None, True
+    round_trip = 2.0 * (n - npc) * dx / c
+    tol = 1e-9 * v_i
+    times, fwd, bwd = [], [], []
+    while True:
+        times.append(t)
+        fwd.append(a[gauge])
+        bwd.append(b[gauge])
+        na, nb = np.empty(n), np.empty(n)
+        z1, z2, a1, b2 = z[:-1], z[1:], a[:-1], b[1:]
+        f_star = (2 * z2 * a1 + 2 * z1 * b2) / (z1 + z2)
+        na[1:] = f_star - b2
+        nb[:-1] = f_star - a1
+        na[0] = -b[0]
+        # the striking face
+        i = npc - 1
+        zl, zr, al, br = z[i], z[i + 1], a[i], b[i + 1]
+        f_c = (2 * zr * al + 2 * zl * br - zl * feed) / (zl + zr) if gap <= 0 else -1.0
+        if gap <= 0 and f_c > 0:
+            closed, f_contact, gap = True, f_c, 0.0
+            nb[i] = f_c - al
+            na[i + 1] = f_c + feed - br
+        else:
+            closed, f_contact = False, 0.0
+            gap += ((feed - 2 * br) / zr - 2 * al / zl) * dt
+            nb[i] = -al
+            na[i + 1] = feed - br
+        # the bit on the rock: c1 (u' - u) + Fr = rhs; Fr = (R + K u')/2 while loading beyond
+        # u_max, Fr = R(u') (the force at the step's end) while unloading; bisection
+        aN, zN = a[-1], z[-1]
+        c1 = 2 * m_bit / dt**2 + zN / dt
+        rhs = 2 * aN + 2 * m_bit * v_bit / dt
+        loading = c1 * (u_max - u) + k * u_max <= rhs
+        if loading:
+            f_rock = lambda x: (r + k * x) / 2  # noqa: E731
+            lo, hi = u_max, u_max + (rhs - c1 * (u_max - u)) / c1 + 1e-30
+        else:
+            f_rock = lambda x: _rock_force(x, u_max, k, gamma)  # noqa: E731
+            lo, hi = u + (rhs - k * u_max) / c1 - 1e-30, u_max  # the rock pushes back at most K u_max
+        g = lambda x: c1 * (x - u) + f_rock(x) - rhs  # noqa: E731
+        for _ in range(400):
+            mid = 0.5 * (lo + hi)
+            if mid in (lo, hi):
+                break
+            if g(mid) > 0:
+                hi = mid
+            else:
+                lo = mid
+        u_new = lo if abs(g(lo)) <= abs(g(hi)) else hi
+        fr = f_rock(u_new)
+        r_new = k * u_new if loading else fr
+        v_mean = (u_new - u) / dt
+        work += fr * (u_new - u)
+        v_bit = 2 * v_mean - v_bit if m_bit > 0 else v_mean
+        u, u_max, r = u_new, max(u_max, u_new), r_new
+        nb[-1] = 2 * aN - zN * v_mean - aN
+        a, b = na, nb
+        t += dt
+        if closed and f_contact > 0:
+            contact_time += dt
+        if closed and not was_closed:
+            secondary += 1
+            opened_at = None
+        if not closed and was_closed:
+            opened_at = t
+        was_closed = closed
+        peak_rock = max(peak_rock, r)
+        peak_contact = max(peak_contact, f_contact)
+        peak_stress = max(peak_stress, float(np.max((a[shank] + b[shank]) / area[shank])))
+        v_p = float(np.sum(a[:npc] - b[:npc])) * dt / m_p
+        if opened_at is not None:
+            v_s = (float(np.sum(a[npc:] - b[npc:])) * dt + m_bit * v_bit) / (m_s + m_bit)
+            if t - opened_at >= round_trip and v_p <= tol and v_p <= v_s + tol:
+                separated = True
+                break
+        if t >= max_window:
+            separated = False
+            break
+    times.append(t)
+    fwd.append(a[gauge])
+    bwd.append(b[gauge])
+    energy = 0.5 * m_p * v_i**2
+    v_b = -v_p
+    permanent = lambda um: um * (1 - 1 / gamma)  # noqa: E731
+    return {
+        "impact_energy_J": energy, "rebound_velocity_m_s": v_b, "energy_to_rock_J": work,
+        "transfer_efficiency": work / energy, "transfer_efficiency_with_rebound": (work + 0.5 * m_p * max(v_b, 0.0) ** 2) / energy,
+        "penetration_m": permanent(u_max) - permanent(u_start), "peak_rock_force_N": peak_rock,
+        "peak_contact_force_N": peak_contact, "contact_time_s": contact_time, "peak_shank_stress_Pa": peak_stress,
+        "secondary_impacts": secondary, "duration_s": t, "separated": separated,
+        "gauge_time": np.array(times), "gauge_forward": np.array(fwd), "gauge_backward": np.array(bwd),
+    }
