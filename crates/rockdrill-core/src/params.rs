@@ -242,7 +242,6 @@ impl Params {
             return err("cushion_length_m", p.cushion_length_m,
                 format!("must be less than half of spool_stroke_m ({} m)", p.spool_stroke_m));
         }
-        crate::wave::drill::check(p)?;
         if p.return_back_pressure_Pa >= p.relief_pressure_Pa {
             return err("relief_pressure_Pa", p.relief_pressure_Pa,
                 format!("must exceed return_back_pressure_Pa ({} Pa)", p.return_back_pressure_Pa));

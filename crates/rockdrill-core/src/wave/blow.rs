@@ -112,7 +112,10 @@ impl<'s> Wave<'s> {
 
     /// Largest compressive stress in the shank now (Pa).
     pub fn peak_shank_stress(&self) -> f64 {
-        self.steel.shank.clone().map(|k| (self.a[k] + self.b[k]) / self.steel.line.area[k]).fold(0.0, f64::max)
+        // the shank is one bar: one section
+        let r = self.steel.shank.clone();
+        let peak = self.a[r.clone()].iter().zip(&self.b[r.clone()]).map(|(a, b)| a + b).fold(0.0, f64::max);
+        peak / self.steel.line.area[r.start]
     }
 }
 
@@ -372,5 +375,45 @@ mod tests {
             let exact = rock_rebound_ratio(beta);
             assert!((e - exact).abs() < 1e-3, "beta {beta}: {e} vs {exact}");
         }
+    }
+
+    #[test]
+    fn without_feed_a_blow_scales_with_the_impact_velocity() {
+        // every rule is positively homogeneous (the rock law through the origin, the contact's
+        // thresholds at zero): twice the velocity, the same ratios and times
+        let p = crate::params::test_drill();
+        let s = Steel::from_params(&p, crate::wave::SteelKind::Drill).unwrap();
+        let (slow, fast) = (strike(&s, 4.0, &BlowSettings::default()), strike(&s, 8.0, &BlowSettings::default()));
+        assert!((fast.rebound_velocity_m_s / 8.0 - slow.rebound_velocity_m_s / 4.0).abs() < 1e-12);
+        assert!((fast.transfer_efficiency - slow.transfer_efficiency).abs() < 1e-12);
+        assert!((fast.penetration_m - 2.0 * slow.penetration_m).abs() < 1e-12 * fast.penetration_m);
+        assert_eq!((fast.contact_time_s, fast.duration_s, fast.secondary_impacts), (slow.contact_time_s, slow.duration_s, slow.secondary_impacts));
+    }
+
+    #[test]
+    fn a_force_on_the_piston_rear_face_does_its_work_and_passes_its_impulse() {
+        // the hydraulic push at impact (about 11.6 kN forward on the reference drill)
+        let p = crate::params::test_drill();
+        let s = Steel::from_params(&p, crate::wave::SteelKind::Drill).unwrap();
+        let mut w = Wave::new(&s, 7.75);
+        w.rear_force_N = 11.6e3;
+        let all = 0..s.line.len();
+        let p0 = s.line.momentum(&w.a, &w.b, all.clone());
+        let mut rock_impulse = 0.0;
+        let mut external = 0.0;
+        while w.time_s < 0.8e-3 {
+            let before = w.external_work_J;
+            let b0 = w.b[0];
+            w.step();
+            // the face moves at (a - b)/Z: its work is F v dt
+            external += 11.6e3 * (w.a[0] - b0) / s.line.impedance[0] * s.line.dt;
+            assert!((w.external_work_J - before - 11.6e3 * (w.a[0] - b0) / s.line.impedance[0] * s.line.dt).abs() < 1e-9);
+            rock_impulse += w.bit.force_N * s.line.dt;
+        }
+        assert!(w.account().closure_error() < 1e-12);
+        assert!((w.external_work_J - external).abs() < 1e-9 * external.abs());
+        let dp = s.line.momentum(&w.a, &w.b, all) - p0;
+        // momentum: F t in, the rock's impulse out (to the rock force's step rule, 1e-3)
+        assert!((dp - (11.6e3 * w.time_s - rock_impulse)).abs() < 1e-3 * rock_impulse, "{dp}");
     }
 }

@@ -134,7 +134,8 @@ impl Steel {
     }
 }
 
-/// The rules of the wave parameters that tie several together.
+/// The rules of the wave parameters that tie several together (checked where the wave model is
+/// built, not for every parameter set: the hydraulic model does not use them).
 pub fn check(p: &Params) -> Result<(), ParamError> {
     let mut lengths = vec![("piston_front_rod_length_m", p.piston_front_rod_length_m), ("front_collar_length_m", p.front_collar_length_m),
         ("rear_collar_length_m", p.rear_collar_length_m), ("shank_length_m", p.shank_length_m)];

@@ -93,10 +93,12 @@ impl Line {
     /// One step across every interior interface: `a`/`b` in, `na`/`nb` out (cells 1.. of `na`
     /// and ..n-1 of `nb`; the two ends and any contact are left to their own rules).
     pub fn shift(&self, a: &[f64], b: &[f64], na: &mut [f64], nb: &mut [f64]) {
-        for (k, t) in self.coefficients.iter().enumerate() {
-            let (ak, bk) = (a[k], b[k + 1]);
-            na[k + 1] = t[0] * ak + t[1] * bk;
-            nb[k] = t[2] * ak + t[3] * bk;
+        let n = a.len();
+        // slices and zips rather than indices: no bounds checks, so the loop vectorises
+        let cells = self.coefficients.iter().zip(&a[..n - 1]).zip(&b[1..]).zip(&mut na[1..]).zip(&mut nb[..n - 1]);
+        for ((((t, &ak), &bk), nak), nbk) in cells {
+            *nak = t[0] * ak + t[1] * bk;
+            *nbk = t[2] * ak + t[3] * bk;
         }
     }
 
@@ -107,7 +109,7 @@ impl Line {
 
     /// Momentum of the cells in `range` (forward positive, N s): `rho A dx v = dt (a - b)`.
     pub fn momentum(&self, a: &[f64], b: &[f64], range: std::ops::Range<usize>) -> f64 {
-        range.map(|k| a[k] - b[k]).sum::<f64>() * self.dt
+        (a[range.clone()].iter().sum::<f64>() - b[range].iter().sum::<f64>()) * self.dt
     }
 }
 
