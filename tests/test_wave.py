@@ -131,3 +131,10 @@ def test_blow_bad_input_exits_2_with_one_clear_line(args, fragment):
     assert fragment in p.stderr
     assert "Traceback" not in p.stderr and "panicked" not in p.stderr
     assert p.stderr.strip().count("\n") == 0, p.stderr
+
+
+def test_blow_unwritable_out_is_bad_input(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    p = run("blow", "--velocity", "8", "--out", str(f / "sub"), check_code=2)
+    assert "--out" in p.stderr and p.stderr.strip().count("\n") == 0

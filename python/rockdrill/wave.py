@@ -95,6 +95,7 @@ class BlowResult:
         from .plots import plot_gauge_waves
 
         ax = plot_gauge_waves(self)
+        ax.figure.tight_layout()
         ax.figure.savefig(out / "waves.png", dpi=100)
         import matplotlib.pyplot as plt
 
