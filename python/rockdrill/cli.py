@@ -492,20 +492,28 @@ def calibrate_paper(
 MapFile = Annotated[Optional[Path], typer.Option("--map", help="Channel map TOML (which channel is what, units, sign, zero).")]
 Channels = Annotated[List[str], typer.Option("--channel", help="NAME=SOURCE:UNIT[:SIGN], e.g. piston_position=Laser:mm:-1. Repeatable.")]
 RecordingRate = Annotated[Optional[float], typer.Option("--rate", help="Sample rate [Hz] when the file has no time channel.")]
-AntiAlias = Annotated[Optional[float], typer.Option("--anti-alias", help="The rig front end's anti-alias cutoff [Hz], applied to the model's curves.")]
+AntiAlias = Annotated[Optional[float], typer.Option("--anti-alias", help="The rig front end's anti-alias cutoff (Hz), applied to the model's curves.")]
+AllowGaps = Annotated[bool, typer.Option("--allow-gaps", help="Interpolate across missing-sample runs and time-base gaps beyond the limit instead of refusing the file.")]
 
 
-def _read_recording(recording: Path, map_file: Optional[Path], channels: List[str], rate: Optional[float]):
+def _read_recording(recording: Path, map_file: Optional[Path], channels: List[str], rate: Optional[float], allow_gaps: bool = False):
     """The recording, through the channel map the options describe."""
+    from .design.inputs import checked
     from .rig import read
     from .rig.recording import ChannelMap
 
+    rate = checked("--rate", rate, "Hz", hi=1e8)
     cmap = ChannelMap.load(map_file) if map_file else ChannelMap.default()
     if channels:
         cmap = cmap.with_overrides(channels)
     if rate is not None:
         cmap = ChannelMap(cmap.channels, None, cmap.time_unit, rate)
-    return read(recording, cmap)
+    return read(recording, cmap, allow_gaps=allow_gaps)
+
+
+def _warn(warnings) -> None:
+    for w in warnings:
+        typer.echo(f"warning: {w}", err=True)
 
 
 def _described(recording: Path, rec) -> str:
@@ -526,19 +534,24 @@ def analyze(
     channel: Channels = [],
     rate: RecordingRate = None,
     params: str = typer.Option("reference", "--params", help="Parameter set for the piston mass and the stroke signal position."),
-    bandwidth: float = typer.Option(2000.0, "--bandwidth", help="Low-pass bandwidth of the velocity curve and the pressure peaks [Hz]."),
+    bandwidth: float = typer.Option(2000.0, "--bandwidth", help="Low-pass bandwidth of the velocity curve and the pressure peaks (Hz)."),
+    allow_gaps: AllowGaps = False,
     json_out: JsonOutput = False,
     out: Optional[Path] = typer.Option(None, "--out", help="Write the blow table (CSV, Parquet) and the summary (JSON) here."),
 ) -> None:
     """Analyse a rig recording's blows into the simulator's per-blow fields."""
+    from .design.inputs import checked
     from .params import load
     from .result import headed
     from .rig import Settings
     from .rig import analyze as run
 
+    bandwidth = checked("--bandwidth", bandwidth, "Hz", hi=1e7)
     p = load(params)
-    rec = _read_recording(recording, map_file, channel, rate)
-    blows, summary = run(rec, p["piston_mass_kg"], Settings(bandwidth=bandwidth, stroke_signal_position=p["stroke_signal_position_m"]))
+    rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
+    blows, summary = run(rec, p["piston_mass_kg"], Settings(bandwidth=bandwidth, stroke_signal_position=p["stroke_signal_position_m"],
+                                                            max_stroke=p["max_stroke_m"]))
+    _warn(summary["warnings"])
     if out is not None:
         with _writing("--out", out):
             out.mkdir(parents=True, exist_ok=True)
@@ -563,16 +576,20 @@ def compare_rig(
     channel: Channels = [],
     rate: RecordingRate = None,
     anti_alias: AntiAlias = None,
+    allow_gaps: AllowGaps = False,
     out: Optional[Path] = typer.Option(None, "--out", help="Write the overlay plot (PNG) and the table (CSV) here."),
     json_out: JsonOutput = False,
 ) -> None:
     """Model against recording: metric differences beside the rig's spread, curves overlaid on the impacts."""
+    from .design.inputs import checked
     from .params import load
     from .rig.compare import compare, plot_overlays
 
+    anti_alias = checked("--anti-alias", anti_alias, "Hz", hi=1e7)
     p = load(params)
-    rec = _read_recording(recording, map_file, channel, rate)
+    rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     table, rig, model, model_rec = compare(rec, p, anti_alias=anti_alias)
+    _warn(rig["warnings"])
     if json_out:
         typer.echo(table.to_json(orient="records"))
     else:
@@ -599,21 +616,31 @@ def calibrate(
     rate: RecordingRate = None,
     anti_alias: AntiAlias = None,
     traces: bool = typer.Option(False, "--traces", help="Fit the mean cycles of displacement and pressures too."),
-    max_evaluations: int = typer.Option(60, "--max-evaluations"),
-    out: Optional[Path] = typer.Option(None, "--out", help="Write the calibrated parameter set (TOML) here."),
+    max_evaluations: int = typer.Option(60, "--max-evaluations", help="Model runs at most."),
+    allow_gaps: AllowGaps = False,
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the calibrated parameter set (TOML) here (only when the fit succeeded)."),
     json_out: JsonOutput = False,
 ) -> None:
     """Fit uncertain parameters to a recording (least squares); report values, uncertainty, residuals."""
     from .design.export import write_toml
+    from .design.inputs import checked
     from .params import load
     from .rig.calibrate import Free, calibrate as run
 
+    anti_alias = checked("--anti-alias", anti_alias, "Hz", hi=1e7)
+    if max_evaluations < 1:
+        raise ParameterError("--max-evaluations", max_evaluations, "must be at least 1")
     p = load(params)
-    rec = _read_recording(recording, map_file, channel, rate)
+    rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     fit = run(rec, p, [Free.parse(f, p) for f in free], traces, max_evaluations, anti_alias)
     result = {"values": fit.values, "uncertainty": fit.uncertainty, "residuals_before": fit.residuals_before,
               "residuals_after": fit.residuals_after, "cost_before": fit.cost_before, "cost_after": fit.cost_after,
-              "evaluations": fit.evaluations}
+              "evaluations": fit.evaluations, "failed_runs": fit.failed_runs, "problems": list(fit.problems)}
+    if not fit.ok:
+        if json_out:
+            typer.echo(json.dumps(result, default=float))
+        raise ParameterError("calibrate", str(recording), "the fit cannot be trusted: " + "; ".join(fit.problems)
+                             + ("; no parameter set written" if out is not None else ""))
     if out is not None:
         with _writing("--out", out):
             write_toml(fit.params, out, f"{p.title} (calibrated to {recording})")
@@ -663,138 +690,192 @@ def _load_with(params_name: str, set_: List[str]):
 def design(
     params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
     set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes (as for simulate)."),
-    pressure: Optional[float] = typer.Option(None, "--pressure", help="Supply pressure [MPa]; default: where the ideal consumption meets the pump flow."),
-    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure [MPa]; default: the LP pre-charge."),
-    switching_time: Optional[float] = typer.Option(None, "--switching-time", help="Valve reversal time [ms]: signal to the forces reversing (default 1.25, half the paper's 2.5 ms signal-to-arrival: the ports cross at mid-travel)."),
+    pressure: Optional[float] = typer.Option(None, "--pressure", help="Supply pressure (MPa); default: where the ideal consumption meets the pump flow."),
+    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure (MPa); default: the LP pre-charge."),
+    switching_time: Optional[float] = typer.Option(None, "--switching-time", help="Valve reversal time (ms): signal to the forces reversing (default 1.25, half the paper's 2.5 ms signal-to-arrival: the ports cross at mid-travel)."),
     k_v: Optional[float] = typer.Option(None, "--kv", help="Valve switching coefficient k_v = t_v / T instead of --switching-time (0.12-0.18)."),
-    friction: Optional[float] = typer.Option(None, "--friction", help="Constant friction [N]; default: estimated from the fits, seals and clamping."),
+    friction: Optional[float] = typer.Option(None, "--friction", help="Constant friction (N); default: estimated from the fits, seals and clamping."),
+    simulate_check: bool = typer.Option(True, "--simulate/--no-simulate", help="Run the simulator on the same set and show its blow beside the linear one."),
     json_out: JsonOutput = False,
 ) -> None:
-    """The classical three-stage (constant-pressure) design calculation of a drill."""
+    """The classical three-stage (constant-pressure) design calculation of a drill, beside the simulator's run."""
     from .design import calculator as calc
+    from .design import sizing
+    from .design.inputs import checked
 
+    ps_in = checked("--pressure", pressure, "MPa", hi=100, factor=1e6)
+    p0_in = checked("--return-pressure", return_pressure, "MPa", positive=False, lo=0, hi=50, factor=1e6)
+    t_v_in = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
+    k_v = checked("--kv", k_v, "", positive=False, lo=0, hi=0.49)
+    friction = checked("--friction", friction, "N", positive=False, lo=0)
     p = _load_with(params, set_)
     if switching_time is not None and k_v is not None:
         raise ParameterError("--kv", k_v, "give --switching-time or --kv, not both")
-    t_v = None if k_v is not None else (switching_time * 1e-3 if switching_time is not None else calc.DEFAULT_REVERSAL)
+    t_v = None if k_v is not None else (t_v_in if t_v_in is not None else calc.DEFAULT_REVERSAL)
     m = calc.Machine.of(p)
-    p0 = (return_pressure * 1e6) if return_pressure is not None else p["lp_precharge_Pa"]
+    p0 = p0_in if p0_in is not None else p["lp_precharge_Pa"]
     fr_of = (lambda ps_: friction) if friction is not None else (lambda ps_: calc.estimated_friction(p, ps_, p0, 4.0))
-    ps = pressure * 1e6 if pressure is not None else calc.matching_pressure(m, p0, t_v or calc.DEFAULT_REVERSAL, fr_of)
+    ps = ps_in if ps_in is not None else calc.matching_pressure(m, p0, t_v or calc.DEFAULT_REVERSAL, fr_of)
+    if ps <= p0:
+        raise ParameterError("--pressure", f"{ps / 1e6:g} MPa", f"must exceed the return pressure ({p0 / 1e6:g} MPa)")
     fr = fr_of(ps)
     d = calc.forward(m, ps, p0, t_v, k_v=k_v, friction=fr)
     out = d.metrics()
     out["matched_to_pump_flow"] = pressure is None
+    out["relief_pressure_MPa"] = p["relief_pressure_Pa"] / 1e6
+    rows, warnings = sizing.against_simulator(d, p) if simulate_check else ([], [])
+    if not simulate_check and d.supply_pressure > p["relief_pressure_Pa"]:
+        warnings = [f"the operating point {d.supply_pressure / 1e6:.2f} MPa exceeds the relief setting {p['relief_pressure_Pa'] / 1e6:.2f} MPa"]
     if json_out:
-        typer.echo(json.dumps(out))
-        return
-    typer.echo(f"{p.name}: three-stage design at {ps / 1e6:.2f} MPa supply"
-               + (" (where the ideal consumption meets the pump flow)" if pressure is None else ""))
-    for k, v in out.items():
-        if isinstance(v, float):
-            typer.echo(f"  {k:<30} {v:12.4g}")
+        typer.echo(json.dumps({**out, "simulated": {r["metric"]: r["simulated"] for r in rows} if rows else None,
+                               "warnings": warnings}))
+    else:
+        typer.echo(f"{p.name}: three-stage design at {ps / 1e6:.2f} MPa supply"
+                   + (" (where the ideal consumption meets the pump flow)" if pressure is None else "")
+                   + f"; relief set at {p['relief_pressure_Pa'] / 1e6:.2f} MPa")
+        sim = {r["metric"]: r for r in rows}
+        for k, v in out.items():
+            if isinstance(v, float):
+                extra = ""
+                if k in sim and sim[k]["simulated"] is not None:
+                    extra = f"   simulated {sim[k]['simulated']:12.4g}  ({sim[k]['relative']:+.1%})"
+                typer.echo(f"  {k:<30} {v:12.4g}{extra}")
+    for w in warnings:
+        typer.echo(f"warning: {w}", err=True)
 
 
 @app.command()
 def size(
-    energy: Optional[float] = typer.Option(None, "--energy", help="Target impact energy [J]."),
-    velocity: Optional[float] = typer.Option(None, "--velocity", help="Target impact velocity [m/s] (instead of --energy)."),
-    frequency: float = typer.Option(..., "--frequency", help="Target blow frequency [Hz]."),
+    energy: Optional[float] = typer.Option(None, "--energy", help="Target impact energy (J)."),
+    velocity: Optional[float] = typer.Option(None, "--velocity", help="Target impact velocity (m/s), instead of --energy."),
+    frequency: float = typer.Option(..., "--frequency", help="Target blow frequency (Hz)."),
     base: str = typer.Option("reference", "--base", help="Parameter set giving piston mass, rods, pump flow, S_max."),
     set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes of the base (e.g. Q=160)."),
-    max_pressure: float = typer.Option(20.0, "--max-pressure", help="Pressure limit [MPa]."),
-    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure [MPa]; default: the LP pre-charge."),
-    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time [ms] (signal to the forces reversing)."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Write each proposal as a TOML parameter set here."),
+    max_pressure: Optional[float] = typer.Option(None, "--max-pressure", help="Pressure limit (MPa): the relief setting of the designs; default: the base set's relief setting."),
+    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure (MPa); default: the LP pre-charge."),
+    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time (ms), signal to the forces reversing."),
+    tolerance: float = typer.Option(5.0, "--tolerance", help="How close (%) the simulated energy and frequency must come to the targets."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write each reachable design as a TOML parameter set here."),
     json_out: JsonOutput = False,
 ) -> None:
-    """Inverse sizing: areas, stroke and signal positions for a target blow and frequency."""
-    from .design import calculator as calc
+    """Inverse sizing: areas, S_R and stroke signal for a target blow, each design checked (and corrected) by the simulator."""
+    from .design import sizing
     from .design.export import write_toml
+    from .design.inputs import checked
 
+    energy = checked("--energy", energy, "J")
+    velocity = checked("--velocity", velocity, "m/s", hi=30)
+    frequency = checked("--frequency", frequency, "Hz", hi=500)
+    max_p = checked("--max-pressure", max_pressure, "MPa", hi=100, factor=1e6)
+    p_ret = checked("--return-pressure", return_pressure, "MPa", hi=50, factor=1e6)
+    t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
+    tol = checked("--tolerance", tolerance, "%", hi=50, factor=1e-2)
     p = _load_with(base, set_)
-    proposals = calc.size(p, frequency, energy=energy, velocity=velocity, max_pressure=max_pressure * 1e6,
-                          return_pressure=None if return_pressure is None else return_pressure * 1e6,
-                          switching_time=switching_time * 1e-3)
+    designs = sizing.size_checked(p, frequency, energy=energy, velocity=velocity, max_pressure=max_p, return_pressure=p_ret,
+                                  switching_time=t_v, tolerance=tol)
+    e_t = sizing.target_energy(p, frequency, energy, velocity)
     rows = []
-    for i, q in enumerate(proposals):
-        row = {"design": i, "area_ratio": q.area_ratio, "front_area_cm2": q.area_front * 1e4, "rear_area_cm2": q.area_rear * 1e4,
-               "d1_mm": q.front_collar_diameter * 1e3, "d3_mm": q.rear_collar_diameter * 1e3,
-               "supply_pressure_MPa": q.supply_pressure / 1e6, "S_R_mm": q.return_signal * 1e3,
-               "stroke_mm": q.design.stroke * 1e3, "stroke_signal_mm": q.params["stroke_signal_position_m"] * 1e3,
-               "ideal_flow_L_min": q.design.ideal_flow * 6e4, "flow_balanced": q.flow_balanced}
-        if out is not None:
+    for i, c in enumerate(designs):
+        q, s = c.proposal, c.simulated
+        row = {"design": i, "label": c.label, "reachable": c.reachable, "reason": c.reason, "simulated_runs": c.runs,
+               "energy_target_J": e_t, "energy_linear_J": q.design.energy if q else None, "energy_simulated_J": s.energy if s else None,
+               "frequency_target_Hz": frequency, "frequency_linear_Hz": q.design.frequency if q else None,
+               "frequency_simulated_Hz": s.frequency if s else None,
+               "supply_pressure_linear_MPa": q.supply_pressure / 1e6 if q else None,
+               "supply_pressure_simulated_MPa": s.supply_pressure / 1e6 if s else None}
+        if q is not None:
+            row.update({"area_ratio": q.area_ratio, "front_area_cm2": q.area_front * 1e4, "rear_area_cm2": q.area_rear * 1e4,
+                        "d1_mm": q.front_collar_diameter * 1e3, "d3_mm": q.rear_collar_diameter * 1e3, "S_R_mm": q.return_signal * 1e3,
+                        "stroke_signal_mm": q.params["stroke_signal_position_m"] * 1e3, "stroke_linear_mm": q.design.stroke * 1e3,
+                        "stroke_simulated_mm": s.stroke * 1e3 if s else None, "ideal_flow_L_min": q.design.ideal_flow * 6e4,
+                        "relief_MPa": q.params["relief_pressure_Pa"] / 1e6})
+        if out is not None and c.reachable:
             with _writing("--out", out):
                 out.mkdir(parents=True, exist_ok=True)
                 path = out / f"design_{i}.toml"
-                write_toml(q.params, path, f"sized by rockdrill size: {q.design.energy:.1f} J at {q.design.frequency:.2f} Hz, design {i}")
+                write_toml(q.params, path, f"sized by rockdrill size: {s.energy:.1f} J at {s.frequency:.2f} Hz simulated, design {i}")
             row["file"] = str(path)
         rows.append(row)
     if json_out:
         typer.echo(json.dumps(rows))
-        return
-    keys = [k for k in rows[0] if k != "file"]
-    typer.echo("  ".join(f"{k:>12}" for k in keys))
-    for r in rows:
-        typer.echo("  ".join(f"{r[k]:>12.4g}" if isinstance(r[k], float) else f"{str(r[k]):>12}" for k in keys))
+    else:
+        typer.echo(f"targets {e_t:.1f} J at {frequency:g} Hz; each design simulated and corrected until within {tol:.0%} "
+                   "(linear: the linear theory at its own operating point; sim: the simulator):")
+        head = ["#", "A_r/A_f", "d1 mm", "d3 mm", "S_R mm", "p lin MPa", "p sim MPa", "E target", "E linear", "E sim",
+                "f target", "f linear", "f sim", "runs", "verdict"]
+        typer.echo("  ".join(f"{h:>9}" for h in head))
+
+        def num(v, fmt="{:.1f}"):
+            return fmt.format(v) if v is not None else "-"
+
+        for r in rows:
+            cells = [str(r["design"]), num(r.get("area_ratio"), "{:g}"), num(r.get("d1_mm")), num(r.get("d3_mm")), num(r.get("S_R_mm")), num(r["supply_pressure_linear_MPa"], "{:.2f}"),
+                     num(r["supply_pressure_simulated_MPa"], "{:.2f}"), num(r["energy_target_J"]), num(r["energy_linear_J"]),
+                     num(r["energy_simulated_J"]), num(r["frequency_target_Hz"], "{:.2f}"), num(r["frequency_linear_Hz"], "{:.2f}"),
+                     num(r["frequency_simulated_Hz"], "{:.2f}"), str(r["simulated_runs"]), "ok" if r["reachable"] else "NOT reached"]
+            typer.echo("  ".join(f"{c:>9}" for c in cells))
+        for r in rows:
+            if not r["reachable"]:
+                typer.echo(f"  design {r['design']} ({r['label']}) not reachable: {r['reason']}")
+        if out is not None:
+            written = [r["file"] for r in rows if "file" in r]
+            typer.echo(f"wrote {len(written)} reachable design(s) to {out}" + ("" if written else " (none)"))
+    if not any(c.reachable for c in designs):
+        raise ParameterError("targets", f"{e_t:.4g} J at {frequency:g} Hz", "no design reaches them in the simulator: "
+                             + "; ".join(f"{c.label}: {c.reason}" for c in designs))
 
 
 @app.command()
 def accumulator(
     params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
     set_: List[str] = typer.Option([], "--set"),
-    pressure: float = typer.Option(18.0, "--pressure", help="Operating (line) pressure [MPa]."),
-    flow_amplitude: float = typer.Option(150.0, "--flow-amplitude", help="Line flow amplitude for the linearised turbulent loss [L/min]."),
-    ripple: float = typer.Option(1.0, "--ripple", help="Allowed peak-to-peak supply pressure ripple [MPa]."),
-    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time of the design cycle [ms]."),
+    pressure: float = typer.Option(18.0, "--pressure", help="Operating (line) pressure (MPa)."),
+    flow_amplitude: float = typer.Option(150.0, "--flow-amplitude", help="Line flow amplitude for the linearised turbulent loss (L/min)."),
+    ripple: float = typer.Option(1.0, "--ripple", help="Allowed peak-to-peak supply pressure ripple (MPa)."),
+    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time of the design cycle (ms)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write Bode plots (PNG) here."),
     json_out: JsonOutput = False,
 ) -> None:
-    """The HP accumulator: natural frequency and damping, Bode plots, volume for a ripple limit."""
+    """The HP accumulator: natural frequency and damping, Bode plots, and whether the installed volume meets a ripple limit."""
     from .design import accumulator as acc
     from .design import calculator as calc
+    from .design.inputs import checked
 
+    ps = checked("--pressure", pressure, "MPa", hi=100, factor=1e6)
+    q_amp = checked("--flow-amplitude", flow_amplitude, "L/min", positive=False, lo=0, hi=1e4, factor=1 / 6e4)
+    dp = checked("--ripple", ripple, "MPa", hi=100, factor=1e6)
+    t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
     p = _load_with(params, set_)
-    dyn = acc.dynamics(p, pressure * 1e6, flow_amplitude / 6e4)
+    dyn = acc.dynamics(p, ps, q_amp)
     m = calc.Machine.of(p)
-    d = calc.forward(m, pressure * 1e6, p["lp_precharge_Pa"], switching_time * 1e-3,
-                     friction=calc.estimated_friction(p, pressure * 1e6, p["lp_precharge_Pa"], 4.0), check_stroke=False)
+    d = calc.forward(m, ps, p["lp_precharge_Pa"], t_v, friction=calc.estimated_friction(p, ps, p["lp_precharge_Pa"], 4.0),
+                     check_stroke=False)
     excursion = acc.cycle_excursion(d, m.pump_flow)
-    need = acc.required_volume(p, pressure * 1e6, excursion, ripple * 1e6)
+    need = acc.required_volume(p, ps, excursion, dp)
+    installed = p["hp_volume_m3"]
+    with_installed = acc.ripple_with(p, ps, excursion)
+    meets = need <= installed
     res = {"pressure_MPa": pressure, "gas_volume_mL": dyn.gas_volume * 1e6, "natural_frequency_Hz": dyn.natural_frequency_Hz,
            "damping_ratio": dyn.damping_ratio, "supply_resonance_Hz": float(dyn.supply_resonance_Hz),
            "supply_damping_ratio": float(dyn.supply_damping_ratio), "inertance_kg_m4": dyn.inertance,
            "stored_excursion_mL": excursion * 1e6, "required_volume_mL": need * 1e6,
-           "installed_volume_mL": p["hp_volume_m3"] * 1e6, "ripple_MPa": ripple}
+           "installed_volume_mL": installed * 1e6, "ripple_MPa": ripple, "ripple_with_installed_MPa": with_installed / 1e6,
+           "installed_meets_ripple_limit": meets}
+    verdict = (f"the installed {installed * 1e6:.0f} mL meets the {ripple:g} MPa ripple limit "
+               f"(needs {need * 1e6:.0f} mL; gives {with_installed / 1e6:.2f} MPa)" if meets else
+               f"the installed {installed * 1e6:.0f} mL does NOT meet the {ripple:g} MPa ripple limit: it needs {need * 1e6:.0f} mL "
+               f"(pre-charge volume at {p['hp_precharge_Pa'] / 1e6:g} MPa); the installed one gives {with_installed / 1e6:.2f} MPa peak to peak")
+    res["verdict"] = verdict
     if json_out:
         typer.echo(json.dumps(res))
     else:
         for k, v in res.items():
-            typer.echo(f"  {k:<24} {v:12.4g}")
+            if isinstance(v, float):
+                typer.echo(f"  {k:<26} {v:12.4g}")
+        typer.echo(verdict)
     if out is not None:
-        _bode(dyn, out)
-
-
-def _bode(dyn, directory: Path) -> None:
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    f = np.logspace(0, 4, 400)
-    with _writing("--out", directory):
-        directory.mkdir(parents=True, exist_ok=True)
-        for name, h, label in (("bode_gas_pressure", dyn.gas_response(f), "p_gas / p_line"),
-                               ("bode_supply_impedance", dyn.supply_impedance(f) * 1e6 / 6e4, "p_supply / Q [MPa per L/min]")):
-            fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
-            a1.loglog(f, np.abs(h))
-            a1.set_ylabel(f"|{label}|")
-            a2.semilogx(f, np.degrees(np.angle(h)))
-            a2.set_ylabel("phase [deg]")
-            a2.set_xlabel("frequency [Hz]")
-            for a in (a1, a2):
-                a.grid(True, which="both", alpha=0.3)
-            fig.tight_layout()
-            fig.savefig(directory / f"{name}.png", dpi=100)
-            plt.close(fig)
+        with _writing("--out", out):
+            acc.plot_bode(dyn, out)
 
 
 @app.command(name="linear-vs-nonlinear")

@@ -45,8 +45,44 @@ class AccumulatorDynamics:
         return self.inertance * s + self.resistance + 1 / (self.compliance * s)
 
     def supply_impedance(self, f_hz):
+        """p_s / Q in Pa per m^3/s (SI)."""
         s = 2j * np.pi * np.asarray(f_hz)
         return 1 / (self.supply_compliance * s + 1 / self.branch_impedance(f_hz))
+
+    def bode_curves(self, f_hz) -> dict:
+        """What the Bode plots show, in their display units: name -> (axis label, complex response)."""
+        return {"bode_gas_pressure": ("p_gas / p_line", self.gas_response(f_hz)),
+                "bode_supply_impedance": ("p_supply / Q [MPa per L/min]", self.supply_impedance(f_hz) * PA_S_M3_TO_MPA_MIN_L)}
+
+
+# 1 Pa per (m^3/s) in MPa per (L/min): a flow of 1 L/min is 1/60000 m^3/s and gives Z/60000 Pa
+PA_S_M3_TO_MPA_MIN_L = 1e-6 / 6e4
+
+
+def plot_bode(dyn: AccumulatorDynamics, directory, f_hz=None) -> list:
+    """One PNG per response (magnitude and phase); the paths written."""
+    from pathlib import Path
+
+    import matplotlib.pyplot as plt
+
+    f = np.logspace(0, 4, 400) if f_hz is None else np.asarray(f_hz)
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, (label, h) in dyn.bode_curves(f).items():
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
+        a1.loglog(f, np.abs(h))
+        a1.set_ylabel(f"|{label}|")
+        a2.semilogx(f, np.degrees(np.angle(h)))
+        a2.set_ylabel("phase [deg]")
+        a2.set_xlabel("frequency [Hz]")
+        for a in (a1, a2):
+            a.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(directory / f"{name}.png", dpi=100)
+        plt.close(fig)
+        paths.append(directory / f"{name}.png")
+    return paths
 
 
 def dynamics(p: ParameterSet, pressure: float, flow_amplitude: float = 0.0, node_volume: float | None = None,
@@ -84,6 +120,15 @@ def required_volume(p: ParameterSet, pressure: float, stored_excursion: float, r
     kappa, p0 = p["gas_polytropic_exponent"], p["hp_precharge_Pa"]
     vg = kappa * pressure * stored_excursion / ripple
     return vg * (pressure / p0) ** (1 / kappa)
+
+
+def ripple_with(p: ParameterSet, pressure: float, stored_excursion: float, nominal_volume: float | None = None) -> float:
+    """Peak-to-peak pressure ripple (Pa) at `pressure` for a stored-oil excursion, with the
+    installed nominal gas volume (or `nominal_volume`): the inverse of `required_volume`."""
+    kappa, p0 = p["gas_polytropic_exponent"], p["hp_precharge_Pa"]
+    v0 = p["hp_volume_m3"] if nominal_volume is None else nominal_volume
+    vg = v0 * (p0 / pressure) ** (1 / kappa)
+    return kappa * pressure * stored_excursion / vg
 
 
 def cycle_excursion(d, pump_flow: float, n: int = 400) -> float:

@@ -264,82 +264,108 @@ def _machine_with(m: Machine, base: ParameterSet, a_f: float, a_r: float, x_sig:
     return Machine(m.mass, a_f, a_r, a_m, x_sig, m.max_stroke, m.pump_flow, m.rebound, m.contact_time), d1, d3
 
 
-def size(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
-         max_pressure: float = 20e6, return_pressure: float | None = None, switching_time: float = DEFAULT_REVERSAL,
-         ratios=(0.9, 1.0, 1.1, 1.2, 1.35, 1.5)) -> list[Proposal]:
-    """Designs that deliver the target blow (energy or velocity) at `frequency` with the base
-    set's piston mass, rods, pump flow and switching time. For each rear/front area ratio two
-    designs when both are feasible: the one whose ideal consumption equals the pump flow (the
-    lowest pressure), and the one at `max_pressure` (smaller areas; the relief valve passes the
-    surplus). Feasible: pressure at most `max_pressure`, stroke within S_max, consumption at most
-    the pump flow, a buildable geometry."""
+def _linear_design(base: ParameterSet, m0: Machine, r: float, fix_p: float | None, v_t: float, frequency: float,
+                   p0: float, switching_time: float, max_pressure: float) -> "Proposal | str":
+    """One design of area ratio `r` for impact velocity `v_t` at `frequency` by the linear theory:
+    at the pressure where the ideal consumption equals the pump flow (`fix_p` None) or at
+    `fix_p`. The Proposal, or why there is none (a sentence)."""
     from scipy.optimize import least_squares
 
+    alpha, T = 0.4, 1 / frequency - m0.contact_time  # initial guess from physics-notes §6.4
+    s_guess = 0.5 * alpha * v_t * T
+    p_guess = fix_p or 12e6
+    lo, hi = [1e-6, 1e6, 1e-4], [0.05, 200e6, m0.max_stroke]
+    x0 = [m0.mass * v_t / (alpha * T) / (p_guess * r), p_guess, (1 - 2 * alpha) / (1 - alpha) ** 2 * s_guess * 0.8]
+    x0 = [min(max(x, a * 1.001), b * 0.999) for x, a, b in zip(x0, lo, hi)]  # a start outside the bounds is an error
+
+    def residual(z):
+        a_f, x_sig = z[0], z[-1]
+        p = fix_p if fix_p is not None else z[1]
+        mm, _, _ = _machine_with(m0, base, a_f, r * a_f, x_sig)
+        try:
+            d = forward(mm, p, p0, switching_time, check_stroke=False)
+        except ParameterError:
+            return [1e3] * len(z)
+        out = [d.impact_velocity / v_t - 1, d.frequency / frequency - 1]
+        return out + ([d.ideal_flow / m0.pump_flow - 1] if fix_p is None else [])
+
+    if fix_p is None:
+        sol = least_squares(residual, x0, bounds=(lo, hi), x_scale=[1e-4, 1e7, 0.01])
+        a_f, p, x_sig = sol.x
+    else:
+        sol = least_squares(residual, [x0[0], x0[2]], bounds=([lo[0], lo[2]], [hi[0], hi[2]]), x_scale=[1e-4, 0.01])
+        (a_f, x_sig), p = sol.x, fix_p
+    if not sol.cost < 1e-16:
+        return "no solution of the linear theory"
+    if p > max_pressure * (1 + 1e-9):
+        return f"needs {p / 1e6:.1f} MPa"
+    return proposal_at(base, m0, r, a_f, x_sig, p, p0, switching_time, max_pressure, fix_p is None)
+
+
+def proposal_at(base: ParameterSet, m0: Machine, r: float, a_f: float, x_sig: float, p: float, p0: float,
+                switching_time: float, max_pressure: float, flow_balanced: bool) -> "Proposal | str":
+    """The design of front area `a_f`, area ratio `r` and return signal `x_sig`, by the linear
+    theory at supply pressure `p`, as a parameter set (collars from the rods and areas, the
+    stroke signal where the valve resets at impact, the relief at `max_pressure`); or why it is
+    not feasible."""
+    mm, d1, d3 = _machine_with(m0, base, a_f, r * a_f, x_sig)
+    try:
+        d = forward(mm, p, p0, switching_time, check_stroke=False)
+    except ParameterError as e:
+        return f"the linear theory cannot drive it ({e.rule})"
+    if d.stroke > m0.max_stroke:
+        return f"stroke {d.stroke * 1e3:.1f} mm beyond S_max"
+    if d.ideal_flow > m0.pump_flow * (1 + 1e-6):
+        return f"needs {d.ideal_flow * 6e4:.0f} L/min, more than the pump's {m0.pump_flow * 6e4:.0f}"
+    changes = {"front_collar_diameter_m": d1, "rear_collar_diameter_m": d3, "return_signal_position_m": x_sig}
+    if 0 < d.impact_signal_distance < x_sig - base["signal_hole_diameter_m"] - base["signal_overlap_m"]:
+        changes["stroke_signal_position_m"] = d.impact_signal_distance
+    if base["relief_pressure_Pa"] != max_pressure:
+        changes["relief_pressure_Pa"] = max_pressure  # the pressure limit is the relief valve's setting
+    try:
+        params = base.replace(changes)
+    except ParameterError as e:
+        return f"the geometry is not buildable ({e})"
+    return Proposal(r, a_f, r * a_f, d1, d3, p, x_sig, d, flow_balanced, params)
+
+
+def target_velocity(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None) -> float:
+    """The target impact velocity, after checking the targets."""
     m0 = Machine.of(base)
     if (energy is None) == (velocity is None):
         raise ParameterError("target", energy if velocity is None else velocity, "give the impact energy or the impact velocity")
-    v_t = velocity if velocity is not None else math.sqrt(2 * energy / m0.mass) if energy > 0 else -1.0
-    if not (v_t > 0 and frequency > 0):
-        raise ParameterError("target", (energy or velocity, frequency), "impact energy (or velocity) and frequency must be positive")
+    for name, value in (("energy", energy), ("velocity", velocity), ("frequency", frequency)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ParameterError(name, value, "must be a positive finite number")
     if 1 / frequency <= m0.contact_time:
         raise ParameterError("frequency", frequency, f"leaves no time for a stroke: the blow alone lasts {m0.contact_time * 1e3:.2f} ms")
+    return velocity if velocity is not None else math.sqrt(2 * energy / m0.mass)
+
+
+def size(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
+         max_pressure: float = 20e6, return_pressure: float | None = None, switching_time: float = DEFAULT_REVERSAL,
+         ratios=(0.9, 1.0, 1.1, 1.2, 1.35, 1.5)) -> list[Proposal]:
+    """Designs that deliver the target blow (energy or velocity) at `frequency` by the linear
+    theory, with the base set's piston mass, rods, pump flow and switching time. For each
+    rear/front area ratio two designs when both are feasible: the one whose ideal consumption
+    equals the pump flow (the lowest pressure), and the one at `max_pressure` (smaller areas; the
+    relief valve, set there, passes the surplus). Feasible: pressure at most `max_pressure`,
+    stroke within S_max, consumption at most the pump flow, a buildable geometry. Not checked
+    against the simulator: `sizing.size_checked` does that."""
+    m0 = Machine.of(base)
+    v_t = target_velocity(base, frequency, energy, velocity)
     p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
     proposals, reasons = [], []
-
-    def solve(r, fix_p):
-        alpha, T = 0.4, 1 / frequency - m0.contact_time  # initial guess from physics-notes §6.4
-        s_guess = 0.5 * alpha * v_t * T
-        p_guess = fix_p or 12e6
-        x0 = [max(m0.mass * v_t / (alpha * T) / (p_guess * r), 1e-5), p_guess, max((1 - 2 * alpha) / (1 - alpha) ** 2 * s_guess * 0.8, 1e-3)]
-
-        def residual(z):
-            a_f, x_sig = z[0], z[-1]
-            p = fix_p if fix_p is not None else z[1]
-            mm, _, _ = _machine_with(m0, base, a_f, r * a_f, x_sig)
-            try:
-                d = forward(mm, p, p0, switching_time, check_stroke=False)
-            except ParameterError:
-                return [1e3] * len(z)
-            out = [d.impact_velocity / v_t - 1, d.frequency / frequency - 1]
-            return out + ([d.ideal_flow / m0.pump_flow - 1] if fix_p is None else [])
-
-        if fix_p is None:
-            sol = least_squares(residual, x0, bounds=([1e-6, 1e6, 1e-4], [0.05, 200e6, m0.max_stroke]), x_scale=[1e-4, 1e7, 0.01])
-            z = list(sol.x)
-        else:
-            sol = least_squares(residual, [x0[0], x0[2]], bounds=([1e-6, 1e-4], [0.05, m0.max_stroke]), x_scale=[1e-4, 0.01])
-            z = [sol.x[0], fix_p, sol.x[1]]
-        return (z, sol.cost < 1e-16)
-
     for r in ratios:
         for fix_p in (None, max_pressure):
-            (a_f, p, x_sig), ok = solve(r, fix_p)
             label = f"A_r/A_f = {r:g}" + (" at the pressure limit" if fix_p else " with the pump flow used")
-            if not ok:
-                reasons.append(f"{label}: no solution")
+            q = _linear_design(base, m0, r, fix_p, v_t, frequency, p0, switching_time, max_pressure)
+            if isinstance(q, str):
+                reasons.append(f"{label}: {q}")
                 continue
-            if p > max_pressure * (1 + 1e-9):
-                reasons.append(f"{label}: needs {p / 1e6:.1f} MPa")
-                continue
-            mm, d1, d3 = _machine_with(m0, base, a_f, r * a_f, x_sig)
-            d = forward(mm, p, p0, switching_time, check_stroke=False)
-            if d.stroke > m0.max_stroke:
-                reasons.append(f"{label}: stroke {d.stroke * 1e3:.1f} mm beyond S_max")
-                continue
-            if d.ideal_flow > m0.pump_flow * (1 + 1e-6):
-                reasons.append(f"{label}: needs {d.ideal_flow * 6e4:.0f} L/min, more than the pump's {m0.pump_flow * 6e4:.0f}")
-                continue
-            changes = {"front_collar_diameter_m": d1, "rear_collar_diameter_m": d3, "return_signal_position_m": x_sig}
-            if 0 < d.impact_signal_distance < x_sig - base["signal_hole_diameter_m"] - base["signal_overlap_m"]:
-                changes["stroke_signal_position_m"] = d.impact_signal_distance
-            try:
-                params = base.replace(changes)
-            except ParameterError as e:
-                reasons.append(f"{label}: the geometry is not buildable ({e})")
-                continue
-            if any(abs(q.supply_pressure - p) < 1e3 and q.area_ratio == r for q in proposals):
+            if any(abs(o.supply_pressure - q.supply_pressure) < 1e3 and o.area_ratio == r for o in proposals):
                 continue  # the flow-balanced design sits at the limit already
-            proposals.append(Proposal(r, a_f, r * a_f, d1, d3, p, x_sig, d, fix_p is None, params))
+            proposals.append(q)
     if not proposals:
         raise ParameterError("targets", f"{v_t:.3g} m/s at {frequency:g} Hz", "no feasible design: " + "; ".join(reasons))
     return proposals

@@ -4,9 +4,12 @@ supply, ideal valve) along which the full model converges to the three-stage mod
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _core
+from ..errors import ParameterError
 from ..params import ParameterSet
 from . import calculator, three_stage
 
@@ -89,13 +92,20 @@ def side_by_side(params: ParameterSet, duration: float = 3.0):
 
     from ..simulation import simulate
 
+    if not (math.isfinite(duration) and duration > 0):
+        raise ParameterError("duration", f"{duration:g} s", "must be a positive number of seconds")
     r = simulate(params, duration=duration, output_interval=5e-5)
     m = r.metrics()
+    if m.get("impact_velocity_m_s") is None or m["blows"] < 5:
+        raise ParameterError("duration", f"{duration:g} s", f"too short: the run holds {m['blows']} blows in {m['simulated_s']:.3g} s; "
+                             "the comparison needs a few settled ones (about 1 s at least, 3 s by default)")
     s = r.series
     window = s.time >= (r.audit.start_s if r.audit else 0.0)
     p_s = m["mean_supply_pressure_MPa"] * 1e6
     p_t = float(s.return_pressure[window].mean())
     t_v = reversal_delay(r)
+    if not math.isfinite(t_v):
+        raise ParameterError("duration", f"{duration:g} s", "too short to measure the valve's reversal delay over settled blows")
     friction = calculator.estimated_friction(params, p_s, p_t, 0.5 * m["impact_velocity_m_s"])
     machine = calculator.Machine.of(params)
     lin = calculator.forward(machine, p_s, p_t, t_v, friction=friction, check_stroke=False)
