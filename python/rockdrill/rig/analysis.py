@@ -43,6 +43,17 @@ class Settings:
     guard: float = 0.1e-3  # left out before the contact (filter smear of the corner)
     stroke_signal_position: float | None = None  # m; for the impact-stroke switching time
     anti_alias: float | None = None  # Hz; the rig front end's filter, emulated on the model's curves
+    max_stroke: float | None = None  # m; S_max of the drill, for the plausibility check of the stroke
+
+
+# Plausibility (refused: the numbers say a unit, sign or time base is wrong, not the drill)
+MAX_IMPACT_VELOCITY = 30.0  # m/s: hydraulic drills hit at 5-20 m/s; 30 m/s is far beyond any
+MIN_IMPACT_VELOCITY = 0.5  # m/s: below it the "blows" are noise or a time base read in the wrong unit
+STROKE_MARGIN = 1.2  # stroke beyond 1.2 S_max: the displacement's unit or zero is wrong
+FREQUENCY_RANGE = (1.0, 500.0)  # Hz: percussion runs at 20-150 Hz
+MIN_RATE = 2_000.0  # Hz: the impact fit needs 4 samples within the ~2 ms before contact
+SWITCHING_RATE = 10_000.0  # Hz: below it a 1-3 ms valve switching time spans fewer than 10-30 samples
+MIN_SAMPLES = 100
 
 
 def lowpass(x: np.ndarray, fs: float, cutoff: float) -> np.ndarray:
@@ -84,19 +95,44 @@ def impacts(rec: Recording, s: Settings = Settings()) -> list[dict]:
     """Every primary impact: time, velocity and rebound velocity (fits), index of contact."""
     t, x = rec.time, rec["piston_position"]
     fs = rec.rate
+    if len(t) < MIN_SAMPLES:
+        raise ParameterError("recording", rec.source, f"has {len(t)} samples: at least {MIN_SAMPLES} are needed for a blow analysis")
+    if fs < MIN_RATE:
+        raise ParameterError("recording", rec.source, f"is sampled at {fs:.4g} Hz (time read in {rec.meta.get('time_unit', 's')}): "
+                             f"the impact fit needs at least {MIN_RATE:.0f} Hz (4 samples within the ~2 ms before contact); "
+                             "if the time is in another unit, is the time unit right ([time] unit in the map, or the header)?")
     xf = lowpass(x, fs, s.bandwidth)
     stroke = float(np.percentile(xf, 99.5))
     if stroke < 10 * CONTACT_BAND:
         raise ParameterError("recording", rec.source, f"the piston hardly moves (stroke about {stroke * 1e3:.2f} mm): no blows to analyse")
+    # the piston is fastest just before it hits, at the low end of its travel, and lingers at the
+    # high end, where it turns; a displacement counted the other way shows both the other way round
+    speed = np.abs(np.gradient(xf, t))
+    fastest = speed >= np.percentile(speed, 99.5)
+    lingers_low = np.mean(xf < 0.1 * stroke) > np.mean(xf > 0.9 * stroke)
+    if np.median(xf[fastest]) > 0.5 * stroke and lingers_low:
+        raise ParameterError("recording", rec.source, f"the piston is fastest at the high end of its travel "
+                             f"({np.median(xf[fastest]) * 1e3:.1f} of {stroke * 1e3:.1f} mm), where it should turn: "
+                             "is the displacement's sign flipped (sign = -1 in the map)?")
+    if float(np.min(xf)) > 0.1 * stroke:
+        raise ParameterError("recording", rec.source, f"the piston never comes near its impact level (lowest {np.min(xf) * 1e3:.2f} mm "
+                             "above it): is the map's zero right (zero = \"impact\" finds it)?")
     n_fit = max(4, int(round(s.fit_window * fs)))
     n_rebound = max(3, int(round(s.rebound_window * fs)))
     n_guard = int(round(s.guard * fs))
     out = []
+    ups = _crossings(xf, 0.5 * stroke, up=True)
     for i in _crossings(xf, 0.5 * stroke, up=False):
-        near = np.nonzero(x[i:] <= CONTACT_BAND)[0]
-        if not len(near):
-            continue
-        j = i + near[0]  # first raw sample in the contact band
+        later = ups[ups > i]
+        seg = x[i: later[0] if len(later) else len(x)]  # this descent only, up to the next return
+        near = np.nonzero(seg <= CONTACT_BAND)[0]
+        if len(near):
+            j = i + near[0]  # first raw sample in the contact band
+        else:  # coarse sampling: the contact falls between samples; take the lowest one
+            k = int(np.argmin(seg))
+            if seg[k] > 0.1 * stroke:
+                continue
+            j = i + k
         end = j - n_guard
         start = end - n_fit
         if start <= i - 1:
@@ -104,14 +140,18 @@ def impacts(rec: Recording, s: Settings = Settings()) -> list[dict]:
         if end - start < 4:
             continue
         t_i, slope = _fit_slope_at_zero(t[start:end], x[start:end], after=False)
+        if not (math.isfinite(t_i) and math.isfinite(slope)):
+            continue
         # rebound: the first samples after the piston leaves the contact band
         left = np.nonzero(x[j:] > CONTACT_BAND)[0]
         v_b = math.nan
         if len(left):
             k = j + left[0]
-            seg = slice(k, min(k + n_rebound, len(x)))
-            if seg.stop - seg.start >= 3 and xf[seg].max() < 0.5 * stroke:
-                v_b = float(np.polyfit(t[seg], x[seg], 1)[0])
+            rb = slice(k, min(k + n_rebound, len(x)))
+            if rb.stop - rb.start >= 3 and xf[rb].max() < 0.5 * stroke:
+                v_b = float(np.polyfit(t[rb], x[rb], 1)[0])
+        if out and t_i - out[-1]["time"] < 1e-3:
+            continue  # the same contact seen twice
         out.append({"time": t_i, "velocity": -slope, "rebound_velocity": v_b, "contact_index": j})
     return out
 
@@ -123,9 +163,20 @@ def analyze(rec: Recording, mass: float, s: Settings = Settings()):
     from ..simulation import layout
 
     BLOW_FIELDS = [tuple(f) for f in layout()["blow_fields"]]
-    imps = impacts(rec, s)
-    if len(imps) < 3:
-        raise ParameterError("recording", rec.source, f"holds {len(imps)} blows: at least 3 are needed for a cycle analysis")
+    warnings = list(rec.meta.get("warnings", []))
+    if s.bandwidth >= 0.45 * rec.rate:
+        warnings.append(f"the bandwidth {s.bandwidth:g} Hz is not below the Nyquist frequency of {rec.rate:.0f} Hz sampling "
+                        f"({rec.rate / 2:.0f} Hz): the low-pass is left out and anything above {rec.rate / 2:.0f} Hz in the signals is aliased")
+    if rec.rate < SWITCHING_RATE:
+        warnings.append(f"at {rec.rate:.0f} Hz sampling a valve switching time of 1-3 ms spans only {rec.rate * 1e-3:.0f}-"
+                        f"{rec.rate * 3e-3:.0f} samples, and pressure peaks are cut: switching times and peaks are coarse "
+                        f"(at least {SWITCHING_RATE:.0f} Hz resolves them)")
+    try:
+        imps = impacts(rec, s)
+        if len(imps) < 3:
+            raise ParameterError("recording", rec.source, f"holds {len(imps)} blows: at least 3 are needed for a cycle analysis")
+    except ParameterError as e:  # what was already doubtful may be why
+        raise ParameterError(e.name, e.value, e.rule + ("; note: " + "; ".join(warnings) if warnings else "")) from None
     t, x = rec.time, rec["piston_position"]
     fs = rec.rate
     xf = lowpass(x, fs, s.bandwidth)
@@ -159,7 +210,37 @@ def analyze(rec: Recording, mass: float, s: Settings = Settings()):
         rows.append(row)
     blows = pd.DataFrame(rows, columns=[f for f, _ in BLOW_FIELDS])
     blows.attrs["units"] = dict(BLOW_FIELDS)
-    return blows, summarise(blows, rec)
+    summary = summarise(blows, rec)
+    plausible(rec, blows, summary, s, xf)
+    summary["warnings"] = warnings
+    return blows, summary
+
+
+def plausible(rec: Recording, blows, summary: dict, s: Settings, xf: np.ndarray) -> None:
+    """Refuses results that say a unit, sign or time base is wrong, with the likely cause."""
+    v, f, stroke = summary["impact_velocity_m_s"], summary["frequency_Hz"], summary["stroke_mm"]
+    unit = rec.meta.get("time_unit", "s")
+    if v is None or not math.isfinite(v):
+        raise ParameterError("recording", rec.source, "gives no impact velocity: no blow could be fitted")
+    if v > MAX_IMPACT_VELOCITY:
+        raise ParameterError("recording", rec.source, f"gives an impact velocity of {v:.4g} m/s, above {MAX_IMPACT_VELOCITY:g} m/s: "
+                             "is the piston displacement's unit right (the map's `unit`, else the file's)?")
+    if not FREQUENCY_RANGE[0] <= f <= FREQUENCY_RANGE[1]:
+        raise ParameterError("recording", rec.source, f"gives a blow frequency of {f:.4g} Hz, outside {FREQUENCY_RANGE[0]:g}-"
+                             f"{FREQUENCY_RANGE[1]:g} Hz: is the time unit right (read as {unit})?")
+    if v < MIN_IMPACT_VELOCITY:
+        raise ParameterError("recording", rec.source, f"gives an impact velocity of {v:.3g} m/s, below {MIN_IMPACT_VELOCITY:g} m/s: "
+                             f"is the time unit (read as {unit}) or the displacement's unit right?")
+    # the piston hits at the low end of its travel at its highest forward speed; a displacement
+    # counted the other way shows a smooth turn-around there instead
+    vel = np.gradient(xf, rec.time)
+    fastest = float(np.percentile(-vel, 99.5))
+    if fastest > 0 and v < 0.3 * fastest:
+        raise ParameterError("recording", rec.source, f"the piston meets its low end at {v:.3g} m/s though it moves forward at up to "
+                             f"{fastest:.3g} m/s: it turns there rather than hits; is the displacement's sign flipped (sign = -1 in the map)?")
+    if s.max_stroke is not None and stroke is not None and stroke * 1e-3 > STROKE_MARGIN * s.max_stroke:
+        raise ParameterError("recording", rec.source, f"gives a stroke of {stroke:.4g} mm, beyond S_max = {s.max_stroke * 1e3:.4g} mm "
+                             f"by more than {STROKE_MARGIN - 1:.0%}: is the displacement's unit or zero right?")
 
 
 def _pulse_width(tc: np.ndarray, y_all, cyc) -> float:

@@ -19,6 +19,7 @@ from .recording import Recording
 METRICS = ("impact_velocity_m_s", "frequency_Hz", "stroke_mm", "peak_front_pressure_MPa", "peak_rear_pressure_MPa",
            "peak_signal_pressure_MPa")
 FLOOR = 0.005  # residual scale never below 0.5 % of the value: the spread of a clean rig can be tiny
+FAILED = 1e3  # the residual of a model run that failed
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,12 @@ class Fit:
     cost_after: float
     params: ParameterSet
     evaluations: int
+    failed_runs: int = 0  # model runs that failed (simulator or analysis)
+    problems: tuple[str, ...] = ()  # why the fit cannot be trusted; empty when it can
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
 
 
 def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool = False, max_evaluations: int = 60,
@@ -71,19 +78,21 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
     x0 = np.array([f.start for f in free])
     span = np.array([f.hi - f.lo for f in free])
     evaluations = 0
+    failures = 0
 
     def params_at(z):
         return base.replace({f.name: float(v) for f, v in zip(free, z)})
 
     def residuals(z):
-        nonlocal evaluations
+        nonlocal evaluations, failures
         evaluations += 1
         try:
             p = params_at(z)
             mrec = model_recording(p, rec.rate, anti_alias=anti_alias)
             _, model = analyze(mrec, p["piston_mass_kg"], s)
         except (ParameterError, SimulationError):
-            return np.full(len(metrics) + 40 * len(rig_cycles), 1e3)
+            failures += 1
+            return np.full(len(metrics) + 40 * len(rig_cycles), FAILED)
         r = [((model[m] if model.get(m) is not None else 0.0) - rig[m]) / scales[m] for m in metrics]
         for c, (g, mean, sd) in rig_cycles.items():
             mc = mean_cycle(mrec, c)
@@ -105,17 +114,30 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
     J = sol.jac
     try:
         cov = np.linalg.inv(J.T @ J)
-        sigma = np.sqrt(np.clip(np.diag(cov), 0, None))
+        sigma = np.sqrt(np.diag(cov))
     except np.linalg.LinAlgError:
         sigma = np.full(len(free), np.nan)
     fitted = {f.name: float(v) for f, v in zip(free, sol.x)}
     r1 = sol.fun
+    problems = []
+    if np.any(r1 >= FAILED):
+        problems.append(f"the model failed at the fitted values ({failures} of {evaluations} model runs failed)")
+    elif failures == evaluations:
+        problems.append(f"every model run failed ({failures})")
+    if not sol.success and sol.status <= 0:
+        problems.append(f"the least-squares fit did not converge ({sol.message})")
+    for f, sd in zip(free, sigma):
+        if not np.isfinite(sd) or sd <= 0:
+            problems.append(f"the uncertainty of {f.name} is undefined (the recording does not determine it)")
+        elif sd > f.hi - f.lo:
+            problems.append(f"the uncertainty of {f.name} (+- {sd:.3g}) exceeds its whole range {f.lo:.4g}..{f.hi:.4g}: the recording does not determine it")
+    cost0, cost1 = 0.5 * float(r0 @ r0), 0.5 * float(r1 @ r1)
     note = (f"calibrated to {rec.source}{' (generated)' if rec.label == 'generated' else ''}: least squares on "
-            f"{', '.join(metrics)}{' and traces' if traces else ''}; cost {0.5 * float(r0 @ r0):.4g} -> {0.5 * float(r1 @ r1):.4g}")
+            f"{', '.join(metrics)}{' and traces' if traces else ''}; cost {cost0:.4g} -> {cost1:.4g}")
     entries = dict(base.entries)
     for f, v, sd in zip(free, sol.x, sigma):
         entries[f.name] = Entry(float(v), "calibrated", f"{note}; +- {sd:.3g} (1 sigma)", repr(float(v)))
     calibrated = ParameterSet(f"{base.name}+calibrated", entries, base.title, base.description, base.source)
     return Fit(fitted, {f.name: float(sd) for f, sd in zip(free, sigma)},
                dict(zip(metrics, r0[: len(metrics)].tolist())), dict(zip(metrics, r1[: len(metrics)].tolist())),
-               0.5 * float(r0 @ r0), 0.5 * float(r1 @ r1), calibrated, evaluations)
+               cost0, cost1, calibrated, evaluations, failures, tuple(problems))

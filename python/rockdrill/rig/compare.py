@@ -31,7 +31,7 @@ def model_recording(params: ParameterSet, rate: float, duration: float = 0.6, se
 
 
 def settings_for(params: ParameterSet, anti_alias: float | None = None) -> Settings:
-    return Settings(stroke_signal_position=params["stroke_signal_position_m"], anti_alias=anti_alias)
+    return Settings(stroke_signal_position=params["stroke_signal_position_m"], anti_alias=anti_alias, max_stroke=params["max_stroke_m"])
 
 
 def compare(rec: Recording, params: ParameterSet, duration: float = 0.6, anti_alias: float | None = None):

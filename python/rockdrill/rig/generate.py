@@ -107,6 +107,8 @@ def write(rec: Recording, path: str | Path) -> Path:
         import pyuff
 
         p.unlink(missing_ok=True)  # pyuff appends ("add" mode)
+        # a UFF function holds no missing values (pyuff writes NaN as 0): the recorder fills them
+        data = {n: np.interp(rec.time, rec.time[np.isfinite(v)], v[np.isfinite(v)]) for n, v in data.items()}
         uff = pyuff.UFF(str(p))
         dt = float(np.median(np.diff(rec.time)))
         for k, (n, v) in enumerate(data.items()):

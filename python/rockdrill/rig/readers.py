@@ -1,12 +1,26 @@
-"""Readers for what rigs write, through the well-kept libraries: CSV (pandas, `name [unit]`
-headers), MATLAB .mat v5 (scipy.io) and v7.3 (pymatreader, HDF5), NI TDMS (npTDMS), Universal
-File dataset 58/58b (pyuff; the LMS Testlab export) and ASAM MDF4 (asammdf). Every reader returns
-raw channels (values, unit if the file states one) and a time base; `read` maps, converts and
-checks them. Anything unreadable ends in one ParameterError naming the file and the problem."""
+"""Readers for what rigs write, through the well-kept libraries: CSV (pandas; the header's units
+in any of the usual conventions, delimiter and decimal comma detected), MATLAB .mat v4/v5
+(scipy.io) and v7.3 (pymatreader, HDF5) with structs and matrices, NI TDMS (npTDMS; groups,
+either byte order), Universal File dataset 58/58b (pyuff; the LMS Testlab export) and ASAM MDF4
+(asammdf; conversions applied or refused). Every reader returns a `Raw`: source channels
+(values, unit if the file states one), the time base the format gives if any, and the source
+channels it could not use with the reason; `read` picks the time, maps, converts and checks.
+Anything unreadable ends in one ParameterError naming the file and the problem.
+
+Source names in a channel map:
+- CSV: the column name without its unit (`Time (s)` -> `Time`);
+- MAT: the variable, `struct.field` (nested: `rig.p.front`) and `matrix[:, k]` / `matrix[k, :]`
+  for the columns and rows of a 2-D matrix (k from 0);
+- TDMS: `group/channel`, or the plain channel name when no other group has one of that name;
+- UFF: the function's id string (record 1, id1) exactly, whatever characters it holds;
+- MDF: the channel name."""
 
 from __future__ import annotations
 
+import csv
+import io
 import re
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -14,118 +28,336 @@ import numpy as np
 from ..errors import ParameterError
 from .recording import ChannelMap, Recording, assemble
 
-FORMATS = {".csv": "csv", ".mat": "mat", ".tdms": "tdms", ".uff": "uff", ".unv": "uff", ".mf4": "mdf", ".mdf": "mdf"}
-_HEADER = re.compile(r"^\s*(.*?)\s*\[(.*)\]\s*$")
+FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".tdms": "tdms", ".uff": "uff", ".unv": "uff", ".mf4": "mdf",
+           ".mdf": "mdf"}
+TIME_NAMES = ("time", "t", "zeit", "temps")  # taken as the time channel, any case, when the map names none present
 
 
-def read(path: str | Path, cmap: ChannelMap | None = None) -> Recording:
+@dataclass
+class Raw:
+    channels: dict[str, tuple[np.ndarray, str | None]]
+    times: dict[str, tuple[np.ndarray, str]] = field(default_factory=dict)  # per channel, where the format gives one
+    label: str = ""
+    skipped: dict[str, str] = field(default_factory=dict)  # source name -> why it cannot be used
+
+
+def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = False) -> Recording:
     p = Path(path)
     if not p.exists():
         raise ParameterError("file", str(p), "does not exist")
+    if p.is_dir():
+        raise ParameterError("file", str(p), "is a directory, not a recording")
     fmt = FORMATS.get(p.suffix.lower())
     if fmt is None:
         raise ParameterError("file", str(p), f"has an unknown format '{p.suffix}': one of {', '.join(sorted(FORMATS))}")
     cmap = cmap or ChannelMap.default()
     try:
-        time, raw, label = _READERS[fmt](p, cmap)
-        if not raw:
-            raise ParameterError("file", str(p), f"holds no channels: empty, truncated or not a {fmt.upper()} file")
+        raw = _READERS[fmt](p)
+        if not raw.channels:
+            skipped = f" ({_listing(raw.skipped)})" if raw.skipped else ""
+            raise ParameterError("file", str(p), f"holds no numeric channels{skipped}: empty, truncated or not a {fmt.upper()} file")
+        time, time_unit = _time(raw, cmap, str(p))
     except ParameterError:
         raise
     except Exception as e:  # noqa: BLE001 - each library fails its own way on a bad file
         raise ParameterError("file", str(p), f"cannot be read as {fmt.upper()}: {type(e).__name__}: {e}") from None
-    return assemble(str(p), fmt, time, raw, cmap, label)
+    return assemble(str(p), fmt, time, raw.channels, cmap, raw.label, time_unit=time_unit, skipped=raw.skipped,
+                    allow_gaps=allow_gaps)
 
 
-def _time_from(raw: dict, cmap: ChannelMap, source: str):
-    if cmap.time_channel is None or not raw:
-        return None
-    if cmap.time_channel not in raw:
-        if cmap.rate:
-            return None
-        raise ParameterError("file", source, f"has no time channel '{cmap.time_channel}' (give [time] channel or rate in the map)")
-    return raw.pop(cmap.time_channel)[0]
+def _listing(skipped: dict[str, str]) -> str:
+    return "; ".join(f"'{k}' {v}" for k, v in list(skipped.items())[:6])
 
 
-def _csv(p: Path, cmap: ChannelMap):
+def _time(raw: Raw, cmap: ChannelMap, source: str):
+    """(time values or None, the unit they are in): the map's time channel, else a channel named
+    like time, else the time base the format gives the piston channel, else the map's rate."""
+    if cmap.rate:
+        return None, "s"
+    name = cmap.time_channel
+    if name is not None and name not in raw.channels and name == "time":
+        found = [k for k in raw.channels if k.strip().lower() in TIME_NAMES]
+        name = found[0] if len(found) == 1 else name
+    if name is not None and name in raw.channels:
+        values, unit = raw.channels.pop(name)
+        return values, unit or "s"
+    piston = cmap.channels["piston_position"].source
+    if piston in raw.times:
+        return raw.times[piston]
+    if raw.times and len({len(t) for t, _ in raw.times.values()}) == 1:
+        return next(iter(raw.times.values()))
+    if name is not None and name in raw.skipped:
+        raise ParameterError("file", source, f"time channel '{name}' {raw.skipped[name]}")
+    raise ParameterError("file", source, f"has no time channel '{cmap.time_channel}' and gives no time base; its channels: "
+                         f"{_names(raw.channels)} (name the time channel in the map's [time] channel, or give its rate)")
+
+
+def _names(chans) -> str:
+    names = list(chans)
+    return ", ".join(f"'{n}'" for n in names[:12]) + (f" ... ({len(names)} in all)" if len(names) > 12 else "")
+
+
+# --- CSV ---------------------------------------------------------------------------------------
+
+_UNIT_FORMS = (re.compile(r"^(.*?)\s*\[([^\]]*)\]$"), re.compile(r"^(.*?)\s*\(([^)]*)\)$"))
+_SLASH = re.compile(r"^(.+?)\s*/\s*([^/\s][^/]*)$")
+_NUMBER = re.compile(r"^\s*[-+]?(\d+([.,]\d*)?|[.,]\d+)([eE][-+]?\d+)?\s*$|^\s*[-+]?(nan|inf)\s*$", re.I)
+_COMMA_DECIMAL = re.compile(r"^\s*[-+]?\d*,\d+([eE][-+]?\d+)?\s*$")
+_DOT_DECIMAL = re.compile(r"^\s*[-+]?\d*\.\d+([eE][-+]?\d+)?\s*$")
+
+
+def _is_unit(text: str) -> bool:
+    from ..units import registry
+
+    try:
+        registry().parse_units(text)
+        return True
+    except Exception:  # noqa: BLE001 - pint raises several kinds for a non-unit
+        return False
+
+
+def split_header(header: str) -> tuple[str, str | None]:
+    """`name [unit]`, `name (unit)` or `name/unit` -> (name, unit); a plain name -> (name, None).
+    `name/unit` only when the part after the slash is a unit (so `P front/rear` stays a name)."""
+    h = header.strip()
+    for form in _UNIT_FORMS:
+        m = form.match(h)
+        if m and m.group(1):
+            return m.group(1).strip(), _unit_or_none(m.group(2))
+    m = _SLASH.match(h)
+    if m and _is_unit(m.group(2).strip()):
+        return m.group(1).strip(), _unit_or_none(m.group(2))
+    return h, None
+
+
+def _unit_or_none(u: str | None) -> str | None:
+    u = (u or "").strip()
+    return None if u in ("", "-", "1") else u
+
+
+def _decode(p: Path) -> str:
+    data = p.read_bytes()
+    for enc in ("utf-8-sig", "cp1252", "latin-1"):
+        try:
+            return data.decode(enc)
+        except UnicodeDecodeError:
+            continue
+    raise ParameterError("file", str(p), "is not text")
+
+
+def _delimiter(lines: list[str]) -> str:
+    """The delimiter that splits the header and the first data lines into the same number (>= 2)
+    of fields: tab, semicolon, comma or bar, in that order of preference."""
+    for d in ("\t", ";", ",", "|"):
+        counts = {len(row) for row in csv.reader(lines, delimiter=d)}
+        if len(counts) == 1 and counts.pop() >= 2:
+            return d
+    return ","
+
+
+def _csv(p: Path) -> Raw:
     import pandas as pd
 
-    df = pd.read_csv(p)
-    raw = {}
-    for col in df.columns:
-        m = _HEADER.match(str(col))
-        name, unit = (m.group(1), m.group(2).strip()) if m else (str(col).strip(), None)
-        raw[name] = (pd.to_numeric(df[col], errors="coerce").to_numpy(), None if unit in (None, "-", "") else unit)
-    label = "generated" if "generated" in p.name else ""
-    return _time_from(raw, cmap, str(p)), raw, label
+    text = _decode(p)
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    if len(lines) < 2:
+        raise ParameterError("file", str(p), "holds no data rows (a header at most)")
+    d = _delimiter(lines[:40])
+    head = list(csv.reader(lines[:3], delimiter=d))
+    header = [h.strip() for h in head[0]]
+    units_row = len(head) > 2 and not any(_NUMBER.match(c) for c in head[1] if c.strip()) and any(
+        _NUMBER.match(c) for c in head[2] if c.strip())
+    sample = [c for row in csv.reader(lines[2 if units_row else 1:60], delimiter=d) for c in row]
+    decimal = "," if d != "," and any(_COMMA_DECIMAL.match(c) for c in sample) and not any(_DOT_DECIMAL.match(c) for c in sample) else "."
+    df = pd.read_csv(io.StringIO(text), sep=d, decimal=decimal, header=0, skiprows=[1] if units_row else None, dtype=str,
+                     skipinitialspace=True, keep_default_na=False)
+    raw = Raw({}, label="generated" if "generated" in p.name else "")
+    for k, col in enumerate(df.columns):
+        name, unit = split_header(header[k] if k < len(header) else str(col))
+        if units_row and k < len(head[1]) and _unit_or_none(head[1][k]) is not None:
+            unit = _unit_or_none(head[1][k].strip("[]() "))
+        cells = df[col].str.strip()
+        if decimal == ",":
+            cells = cells.str.replace(",", ".", regex=False)
+        values = pd.to_numeric(cells.replace("", "nan"), errors="coerce").to_numpy(dtype=float)
+        if not np.isfinite(values).any():
+            raw.skipped[name] = "holds no numbers"
+            continue
+        if name in raw.channels:
+            raw.skipped[name] = "names more than one column"
+            del raw.channels[name]
+            continue
+        raw.channels[name] = (values, unit)
+    return raw
 
 
-def _mat(p: Path, cmap: ChannelMap):
-    try:
-        from scipy.io import loadmat
+# --- MAT ---------------------------------------------------------------------------------------
 
-        data = loadmat(p, squeeze_me=True, simplify_cells=True)
-    except NotImplementedError:  # v7.3 is HDF5
+
+def _mat(p: Path) -> Raw:
+    head = p.read_bytes()[:128]
+    if b"MATLAB 7.3" in head or head[:8] == b"\x89HDF\r\n\x1a\n" or head[512:520] == b"\x89HDF\r\n\x1a\n":
         from pymatreader import read_mat
 
         data = read_mat(str(p))
+    else:
+        from scipy.io import loadmat
+
+        try:
+            data = loadmat(p, squeeze_me=True, simplify_cells=True)
+        except NotImplementedError:  # a v7.3 file without the usual header text
+            from pymatreader import read_mat
+
+            data = read_mat(str(p))
     units = data.get("units") if isinstance(data.get("units"), dict) else {}
-    raw = {k: (np.asarray(v, dtype=float), units.get(k)) for k, v in data.items()
-           if not k.startswith("__") and k not in ("units", "label") and np.ndim(v) == 1 and np.size(v) > 1}
-    label = str(data.get("label", ""))
-    return _time_from(raw, cmap, str(p)), raw, label
+    raw = Raw({}, label=str(data.get("label", "")) if isinstance(data.get("label", ""), str) else "")
+    for k, v in data.items():
+        if k.startswith("__") or k in ("units", "label"):
+            continue
+        _flatten(k, v, raw, units)
+    return raw
 
 
-def _tdms(p: Path, cmap: ChannelMap):
+def _flatten(name: str, v, raw: Raw, units: dict) -> None:
+    """Variables, struct fields (`a.b`) and matrix columns and rows (`m[:, k]`, `m[k, :]`)."""
+    if isinstance(v, dict):
+        for k, sub in v.items():
+            _flatten(f"{name}.{k}", sub, raw, units)
+        return
+    if isinstance(v, (list, tuple)):
+        raw.skipped[name] = "is a cell or struct array (give its elements as variables or struct fields)"
+        return
+    a = np.asarray(v)
+    if a.dtype.kind not in "iufb":
+        if a.size > 1:
+            raw.skipped[name] = f"holds {a.dtype} values, not numbers"
+        return
+    a = np.squeeze(a)
+    unit = _unit_or_none(units.get(name)) if isinstance(units.get(name), str) else None
+    if a.ndim == 1 and a.size > 1:
+        raw.channels[name] = (a.astype(float), unit)
+    elif a.ndim == 2:
+        for k in range(a.shape[1]):
+            raw.channels[f"{name}[:, {k}]"] = (a[:, k].astype(float), unit)
+        for k in range(a.shape[0]):
+            raw.channels[f"{name}[{k}, :]"] = (a[k, :].astype(float), unit)
+    elif a.ndim > 2:
+        raw.skipped[name] = f"has {a.ndim} dimensions"
+
+
+# --- TDMS --------------------------------------------------------------------------------------
+
+
+def _tdms(p: Path) -> Raw:
     from nptdms import TdmsFile
 
     f = TdmsFile.read(p)
-    raw, time = {}, None
+    raw = Raw({}, label=str(f.properties.get("label", "")))
+    plain: dict[str, list[str]] = {}
     for group in f.groups():
         for ch in group.channels():
-            raw[ch.name] = (ch[:], ch.properties.get("unit_string"))
-            if time is None and "wf_increment" in ch.properties and cmap.time_channel not in [c.name for c in group.channels()]:
-                time = ch.properties.get("wf_start_offset", 0.0) + np.arange(len(ch)) * ch.properties["wf_increment"]
-    label = str(f.properties.get("label", ""))
-    t = _time_from(raw, cmap, str(p)) if cmap.time_channel in raw or time is None else time
-    return t, raw, label
+            full = f"{group.name}/{ch.name}"
+            data = ch[:]
+            kind = np.asarray(data).dtype.kind
+            if kind == "M":  # a timestamp channel: seconds from its first sample
+                data = (np.asarray(data) - np.asarray(data)[0]) / np.timedelta64(1, "s")
+                kind = "f"
+            if kind not in "iufb":
+                raw.skipped[full] = f"holds {np.asarray(data).dtype} values, not numbers"
+                continue
+            unit = _unit_or_none(ch.properties.get("unit_string"))
+            raw.channels[full] = (np.asarray(data, dtype=float), unit)
+            plain.setdefault(ch.name, []).append(full)
+            if "wf_increment" in ch.properties:
+                raw.times[full] = (ch.properties.get("wf_start_offset", 0.0) + np.arange(len(data)) * ch.properties["wf_increment"], "s")
+    for name, fulls in plain.items():
+        if len(fulls) == 1:
+            raw.channels[name] = raw.channels[fulls[0]]
+            if fulls[0] in raw.times:
+                raw.times[name] = raw.times[fulls[0]]
+        else:
+            raw.skipped[name] = f"is in several groups ({', '.join(fulls)}): name one as GROUP/CHANNEL"
+    return raw
 
 
-def _uff(p: Path, cmap: ChannelMap):
+# --- UFF ---------------------------------------------------------------------------------------
+
+
+def _uff(p: Path) -> Raw:
     import pyuff
 
-    sets = pyuff.UFF(str(p)).read_sets()
+    tail = p.read_bytes()[-200:].rstrip()
+    if not tail.endswith(b"-1") or tail[-6:].strip() != b"-1":
+        raise ParameterError("file", str(p), "does not end with a dataset delimiter ('    -1'): truncated")
+    u = pyuff.UFF(str(p))
+    sets = u.read_sets() if u.get_n_sets() else []
     sets = sets if isinstance(sets, list) else [sets]
-    raw, time = {}, None
+    raw = Raw({})
     for s in sets:
         if s.get("type") != 58:
             continue
-        name = s.get("id1", "").strip() or f"channel {len(raw) + 1}"
-        unit = s.get("ordinate_axis_units_lab", "").strip() or None
-        raw[name] = (np.asarray(s["data"], dtype=float), unit)
-        if time is None:
-            time = np.asarray(s["x"], dtype=float)
-    if not raw:
+        name = str(s.get("id1", "")).strip() or f"channel {len(raw.channels) + 1}"
+        data = np.asarray(s["data"])
+        if "num_pts" in s and len(data) != int(s["num_pts"]):
+            raise ParameterError("file", str(p), f"function '{name}' declares {s['num_pts']} values but holds {len(data)}: truncated")
+        if np.iscomplexobj(data):
+            raw.skipped[name] = "holds complex values (a spectrum, not a time history)"
+            continue
+        if name in raw.channels:
+            raw.skipped[name] = "names more than one function"
+            del raw.channels[name]
+            continue
+        raw.channels[name] = (data.astype(float), _unit_or_none(str(s.get("ordinate_axis_units_lab", ""))))
+        raw.times[name] = (np.asarray(s["x"], dtype=float), _unit_or_none(str(s.get("abscissa_axis_units_lab", ""))) or "s")
+        if "generated" in str(s.get("id2", "")):
+            raw.label = "generated"
+    if not raw.channels and not raw.skipped:
         raise ParameterError("file", str(p), "has no dataset 58 (function data)")
-    label = "generated" if any("generated" in str(s.get("id2", "")) for s in sets) else ""
-    return (time if cmap.time_channel not in raw else raw.pop(cmap.time_channel)[0]), raw, label
+    return raw
 
 
-def _mdf(p: Path, cmap: ChannelMap):
+# --- MDF ---------------------------------------------------------------------------------------
+
+# asammdf leaves the values unconverted (with a log message) when it cannot evaluate a formula
+_FORMULA_CONVERSIONS = (2, 3)  # rational, algebraic
+
+
+def _mdf(p: Path) -> Raw:
     from asammdf import MDF
 
+    raw = Raw({})
     with MDF(str(p)) as mdf:
-        raw, time = {}, None
-        for group_index, group in enumerate(mdf.groups):
-            for ch_index, ch in enumerate(group.channels):
-                if ch.name in ("t", "time") and ch_index == 0:
+        names: dict[str, int] = {}
+        for group in mdf.groups:
+            for ch in group.channels:
+                names[ch.name] = names.get(ch.name, 0) + 1
+        for gi, group in enumerate(mdf.groups):
+            master = mdf.masters_db.get(gi)
+            for ci, ch in enumerate(group.channels):
+                if ci == master:
                     continue
-                sig = mdf.get(ch.name, group=group_index, index=ch_index)
-                raw[sig.name] = (np.asarray(sig.samples, dtype=float), sig.unit or None)
-                if time is None:
-                    time = np.asarray(sig.timestamps, dtype=float)
-        label = "generated" if "generated" in (mdf.header.comment or "") else ""
-    return (time if cmap.time_channel not in raw else raw.pop(cmap.time_channel)[0]), raw, label
+                name = ch.name
+                if names[name] > 1:
+                    raw.skipped[name] = "is in several channel groups"
+                    continue
+                sig = mdf.get(name, group=gi, index=ci)
+                conv = mdf.get(name, group=gi, index=ci, raw=True)
+                values = np.asarray(sig.samples)
+                if values.dtype.kind not in "iufb":
+                    why = "has a value-to-text conversion" if conv.conversion is not None else "is not numeric"
+                    raw.skipped[name] = f"{why} ({values.dtype} values)"
+                    continue
+                c = conv.conversion
+                if c is not None and c.conversion_type in _FORMULA_CONVERSIONS:
+                    formula = str(getattr(c, "formula", "") or "").strip()
+                    unchanged = values.dtype == np.asarray(conv.samples).dtype and np.array_equal(values, conv.samples)
+                    if unchanged and formula not in ("X", "x", "X1"):
+                        raw.skipped[name] = f"has a conversion formula '{formula}' that asammdf cannot apply (values refused unconverted)"
+                        continue
+                raw.channels[name] = (values.astype(float), sig.unit or None)
+                raw.times[name] = (np.asarray(sig.timestamps, dtype=float), "s")
+        raw.label = "generated" if "generated" in (mdf.header.comment or "") else ""
+    return raw
 
 
 _READERS = {"csv": _csv, "mat": _mat, "tdms": _tdms, "uff": _uff, "mdf": _mdf}
