@@ -667,8 +667,11 @@ def generate_recording(
     mat73: bool = typer.Option(False, "--mat73", help="MATLAB v7.3 (HDF5) instead of v5 for .mat."),
 ) -> None:
     """A synthetic rig recording from the simulator, degraded like a rig's (labelled generated)."""
+    from .design.inputs import checked
     from .rig import generate as g
 
+    duration = checked("--duration", duration, "s", hi=60)
+    rate = checked("--rate", rate, "Hz", lo=100, hi=1e6)
     try:
         p = _load_with(params, set_)
         rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
@@ -862,9 +865,10 @@ def accumulator(
            "installed_volume_mL": installed * 1e6, "ripple_MPa": ripple, "ripple_with_installed_MPa": with_installed / 1e6,
            "installed_meets_ripple_limit": meets}
     verdict = (f"the installed {installed * 1e6:.0f} mL meets the {ripple:g} MPa ripple limit "
-               f"(needs {need * 1e6:.0f} mL; gives {with_installed / 1e6:.2f} MPa)" if meets else
+               f"(needs {need * 1e6:.0f} mL; gives {with_installed / 1e6:.2f} MPa over the linear cycle)" if meets else
                f"the installed {installed * 1e6:.0f} mL does NOT meet the {ripple:g} MPa ripple limit: it needs {need * 1e6:.0f} mL "
-               f"(pre-charge volume at {p['hp_precharge_Pa'] / 1e6:g} MPa); the installed one gives {with_installed / 1e6:.2f} MPa peak to peak")
+               f"(pre-charge volume at {p['hp_precharge_Pa'] / 1e6:g} MPa); the installed one gives {with_installed / 1e6:.2f} MPa peak to peak "
+               "over the linear cycle")
     res["verdict"] = verdict
     if json_out:
         typer.echo(json.dumps(res))
