@@ -232,3 +232,48 @@ def test_truncated_binary_files_are_refused(tmp_path):
         with pytest.raises(ParameterError) as e:
             read(cut)
         assert str(cut) in str(e.value)
+
+
+# --- sample files of the libraries' own test suites (as installed with them) --------------------
+
+def _shipped(module: str, *parts: str):
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.find_spec(module)
+    path = Path(spec.submodule_search_locations[0]).joinpath(*parts) if spec else None
+    if path is None or not path.exists():
+        pytest.skip(f"{module} does not ship {'/'.join(parts)}")
+    return path
+
+
+@pytest.mark.parametrize("name, group, channel, rate", [
+    ("big_endian.tdms", "Measured Data", "Amplitude sweep", 1000.0),  # LabVIEW, big-endian
+    ("raw1.tdms", "Layer Data", "First  Channel", 50_000.0),  # DAQmx raw data with linear scaling
+])
+def test_tdms_written_by_labview(name, group, channel, rate):
+    from nptdms import TdmsFile
+
+    f = _shipped("nptdms", "test", "data", name)
+    expected = TdmsFile.read(f)[group][channel][:]
+    for source in (f"{group}/{channel}", channel):
+        cmap = ChannelMap.from_dict({"channels": {"piston_position": {"source": source, "unit": "mm", "zero": 0.0}}})
+        rec = read(f, cmap)
+        assert rec.rate == pytest.approx(rate, rel=1e-9)
+        assert np.allclose(rec["piston_position"], expected * 1e-3, rtol=1e-12)
+
+
+@pytest.mark.parametrize("version", ["6.1_SOL2", "6.5.1_GLNX86", "7.1_GLNX86", "7.4_GLNX86"])
+def test_mat_structs_and_matrices_written_by_matlab(version):
+    from rockdrill.rig.readers import _mat
+
+    raw = _mat(_shipped("scipy", "io", "matlab", "tests", "data", f"teststruct_{version}.mat"))
+    assert np.allclose(raw.channels["teststruct.doublefield"][0], [np.sqrt(2), np.e, np.pi])
+    assert "complex" in raw.skipped["teststruct.complexfield"]
+    matrix = _mat(_shipped("scipy", "io", "matlab", "tests", "data", f"testmatrix_{version}.mat")).channels
+    m = np.zeros((3, 5))  # as scipy's tests describe it: first row 1..5, first column 1..3
+    m[0], m[:, 0] = np.arange(1, 6), np.arange(1, 4)
+    for k in range(5):
+        assert np.allclose(matrix[f"testmatrix[:, {k}]"][0], m[:, k])
+    for k in range(3):
+        assert np.allclose(matrix[f"testmatrix[{k}, :]"][0], m[k, :])
