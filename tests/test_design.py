@@ -186,8 +186,6 @@ def test_design_cli(tmp_path):
     assert m["stroke_mm"] <= 57 and m["ideal_flow_L_min"] == pytest.approx(140, rel=1e-6) and m["matched_to_pump_flow"]
     m = json.loads(rd_cli("design", "--json", "--pressure", "16", "--friction", "0", "--switching-time", "0").stdout)
     assert m["return_signal_mm"] == pytest.approx(m["switch_position_mm"])
-    rows = json.loads(rd_cli("size", "--energy", "345", "--frequency", "41", "--json", "--out", str(tmp_path)).stdout)
-    assert len(rows) >= 2 and all((tmp_path / f"design_{r['design']}.toml").exists() == r["reachable"] for r in rows)
     a = json.loads(rd_cli("accumulator", "--json", "--pressure", "18", "--ripple", "2").stdout)
     assert a["natural_frequency_Hz"] > 0 and a["required_volume_mL"] > 0
     bad = rd_cli("design", "--set", "S_R=50", code=2)

@@ -46,14 +46,15 @@ def test_every_reachable_sized_design_meets_the_targets_in_the_simulator(sized):
 
 def test_size_cli_writes_only_reachable_designs_and_shows_target_linear_simulated(tmp_path):
     p = rd_cli("size", "--energy", "345", "--frequency", "41", "--out", str(tmp_path))
-    for word in ("E target", "E linear", "E sim", "f target", "f linear", "f sim"):
-        assert word in p.stdout
-    rows = json.loads(rd_cli("size", "--energy", "345", "--frequency", "41", "--json").stdout)
-    written = sorted(f.name for f in tmp_path.glob("design_*.toml"))
-    assert written == sorted(f"design_{r['design']}.toml" for r in rows if r["reachable"])
-    for r in rows:
-        if r["reachable"]:
-            assert abs(r["energy_simulated_J"] / 345 - 1) <= 0.05 and abs(r["frequency_simulated_Hz"] / 41 - 1) <= 0.05
+    lines = p.stdout.splitlines()
+    head = next(ln for ln in lines if "E target" in ln)
+    for word in ("E target", "E linear", "E sim", "f target", "f linear", "f sim", "verdict"):
+        assert word in head
+    ok = sorted(f"design_{ln.split()[0]}.toml" for ln in lines if ln.rstrip().endswith(" ok"))
+    assert ok and sorted(f.name for f in tmp_path.glob("design_*.toml")) == ok
+    for name in ok:  # each written design meets the targets in the simulator
+        m = rd.simulate(rd.load_params(tmp_path / name), duration=1.5, output_interval=None, stop_at_steady=True).metrics()
+        assert abs(m["impact_energy_J"] / 345 - 1) <= 0.05 and abs(m["frequency_Hz"] / 41 - 1) <= 0.05
 
 
 def test_unreachable_targets_are_one_line_errors():
@@ -114,18 +115,14 @@ def test_supply_impedance_in_MPa_per_L_min_against_a_hand_computation(reference)
     assert abs(h_low[0]) == pytest.approx(1 / (2 * math.pi * low * (c + cs)) / 6e10, rel=0.01)
 
 
-def test_accumulator_verdict_on_the_installed_volume(reference):
+def test_accumulator_verdict_on_the_installed_volume_and_bode_plots(reference, tmp_path):
     dv, pressure = 30e-6, 16e6
     need = acc.required_volume(reference, pressure, dv, 1e6)
     assert acc.ripple_with(reference, pressure, dv, need) == pytest.approx(1e6, rel=1e-12)
-    a = json.loads(rd_cli("accumulator", "--json", "--pressure", "18", "--ripple", "1").stdout)
+    a = json.loads(rd_cli("accumulator", "--json", "--pressure", "18", "--ripple", "1", "--out", str(tmp_path)).stdout)
     assert a["installed_meets_ripple_limit"] == (a["required_volume_mL"] <= a["installed_volume_mL"])
     assert (a["ripple_with_installed_MPa"] <= 1.0) == a["installed_meets_ripple_limit"]
     assert ("does NOT meet" in a["verdict"]) != a["installed_meets_ripple_limit"]
-
-
-def test_accumulator_bode_plots_are_written(tmp_path):
-    rd_cli("accumulator", "--pressure", "18", "--out", str(tmp_path))
     assert (tmp_path / "bode_supply_impedance.png").stat().st_size > 0
 
 
