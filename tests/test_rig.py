@@ -139,6 +139,7 @@ def test_calibration_recovers_perturbed_parameters(tmp_path, reference):
     assert fit.cost_after < 0.05 * fit.cost_before
     assert fit.params.entries["discharge_coefficient"].provenance == "calibrated"
     assert all(u > 0 for u in fit.uncertainty.values())
+    assert fit.ok, fit.problems
 
 
 def test_rig_cli(tmp_path, degraded):
