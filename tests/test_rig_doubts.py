@@ -153,3 +153,15 @@ def test_calibration_that_failed_is_not_written(tmp_path, degraded, reference, m
     err = capsys.readouterr().err
     assert e.value.code == 2 and "no parameter set written" in err and not out.exists()
     assert len(err.strip().splitlines()) == 1
+
+
+def test_a_missed_blow_is_reported(tmp_path, degraded, reference):
+    from rockdrill.rig import impacts
+
+    rec = read(_csv(tmp_path / "all.generated.csv", degraded))
+    t4 = impacts(rec)[4]["time"]
+    x = degraded["piston_position"] * 1e3
+    near = np.abs(degraded.time - t4) < 6e-3
+    x[near] = np.interp(degraded.time[near], degraded.time[~near], x[~near]).max()  # the piston stays up: no blow
+    _, s = analyze(read(_csv(tmp_path / "missed.generated.csv", degraded, x_mm=x)), reference["piston_mass_kg"], _settings(reference))
+    assert any("a blow missed" in w for w in s["warnings"])

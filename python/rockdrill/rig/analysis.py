@@ -169,8 +169,9 @@ def analyze(rec: Recording, mass: float, s: Settings = Settings()):
                         f"({rec.rate / 2:.0f} Hz): the low-pass is left out and anything above {rec.rate / 2:.0f} Hz in the signals is aliased")
     if rec.rate < SWITCHING_RATE:
         warnings.append(f"at {rec.rate:.0f} Hz sampling a valve switching time of 1-3 ms spans only {rec.rate * 1e-3:.0f}-"
-                        f"{rec.rate * 3e-3:.0f} samples, and pressure peaks are cut: switching times and peaks are coarse "
-                        f"(at least {SWITCHING_RATE:.0f} Hz resolves them)")
+                        f"{rec.rate * 3e-3:.0f} samples, and pressure peaks are cut: switching times and peaks are coarse, and "
+                        f"the impact velocity reads low (by 4 % at 5 kHz and 9 % at 2 kHz on generated recordings; at least "
+                        f"{SWITCHING_RATE:.0f} Hz resolves them)")
     try:
         imps = impacts(rec, s)
         if len(imps) < 3:
@@ -212,6 +213,12 @@ def analyze(rec: Recording, mass: float, s: Settings = Settings()):
     blows.attrs["units"] = dict(BLOW_FIELDS)
     summary = summarise(blows, rec)
     plausible(rec, blows, summary, s, xf)
+    intervals = blows.interval.to_numpy()
+    long = intervals > 1.5 * np.median(intervals)
+    if long.any():
+        warnings.append(f"{int(long.sum())} of {len(intervals)} blow intervals are longer than 1.5 times the median "
+                        f"({np.median(intervals) * 1e3:.2f} ms), the longest {intervals.max() * 1e3:.2f} ms at "
+                        f"{float(blows.time[np.argmax(intervals)]):.4g} s: a blow missed, or the drill faltered")
     summary["warnings"] = warnings
     return blows, summary
 
