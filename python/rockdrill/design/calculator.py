@@ -257,14 +257,14 @@ class Proposal:
     params: ParameterSet
 
 
-def _machine_with(m: Machine, base: ParameterSet, a_f: float, a_r: float, x_sig: float) -> tuple[Machine, float, float]:
+def machine_with(m: Machine, base: ParameterSet, a_f: float, a_r: float, x_sig: float) -> tuple[Machine, float, float]:
     d1 = math.sqrt(base["front_rod_diameter_m"] ** 2 + a_f / PI4)
     d3 = math.sqrt(base["rear_rod_diameter_m"] ** 2 + a_r / PI4)
     a_m = PI4 * (d1 ** 2 - d3 ** 2)
     return Machine(m.mass, a_f, a_r, a_m, x_sig, m.max_stroke, m.pump_flow, m.rebound, m.contact_time), d1, d3
 
 
-def _linear_design(base: ParameterSet, m0: Machine, r: float, fix_p: float | None, v_t: float, frequency: float,
+def linear_design(base: ParameterSet, m0: Machine, r: float, fix_p: float | None, v_t: float, frequency: float,
                    p0: float, switching_time: float, max_pressure: float) -> "Proposal | str":
     """One design of area ratio `r` for impact velocity `v_t` at `frequency` by the linear theory:
     at the pressure where the ideal consumption equals the pump flow (`fix_p` None) or at
@@ -281,7 +281,7 @@ def _linear_design(base: ParameterSet, m0: Machine, r: float, fix_p: float | Non
     def residual(z):
         a_f, x_sig = z[0], z[-1]
         p = fix_p if fix_p is not None else z[1]
-        mm, _, _ = _machine_with(m0, base, a_f, r * a_f, x_sig)
+        mm, _, _ = machine_with(m0, base, a_f, r * a_f, x_sig)
         try:
             d = forward(mm, p, p0, switching_time, check_stroke=False)
         except ParameterError:
@@ -303,22 +303,27 @@ def _linear_design(base: ParameterSet, m0: Machine, r: float, fix_p: float | Non
 
 
 def proposal_at(base: ParameterSet, m0: Machine, r: float, a_f: float, x_sig: float, p: float, p0: float,
-                switching_time: float, max_pressure: float, flow_balanced: bool) -> "Proposal | str":
+                switching_time: float, max_pressure: float, flow_balanced: bool, linear_limits: bool = True,
+                stroke_signal: float | None = None) -> "Proposal | str":
     """The design of front area `a_f`, area ratio `r` and return signal `x_sig`, by the linear
     theory at supply pressure `p`, as a parameter set (collars from the rods and areas, the
     stroke signal where the valve resets at impact, the relief at `max_pressure`); or why it is
-    not feasible."""
-    mm, d1, d3 = _machine_with(m0, base, a_f, r * a_f, x_sig)
+    not feasible: not buildable, or (with `linear_limits`) a linear stroke beyond S_max or a
+    linear consumption beyond the pump flow. `stroke_signal` keeps the stroke signal where
+    given instead of placing it by the linear theory."""
+    mm, d1, d3 = machine_with(m0, base, a_f, r * a_f, x_sig)
     try:
         d = forward(mm, p, p0, switching_time, check_stroke=False)
     except ParameterError as e:
         return f"the linear theory cannot drive it ({e.rule})"
-    if d.stroke > m0.max_stroke:
+    if linear_limits and d.stroke > m0.max_stroke:
         return f"stroke {d.stroke * 1e3:.1f} mm beyond S_max"
-    if d.ideal_flow > m0.pump_flow * (1 + 1e-6):
+    if linear_limits and d.ideal_flow > m0.pump_flow * (1 + 1e-6):
         return f"needs {d.ideal_flow * 6e4:.0f} L/min, more than the pump's {m0.pump_flow * 6e4:.0f}"
     changes = {"front_collar_diameter_m": d1, "rear_collar_diameter_m": d3, "return_signal_position_m": x_sig}
-    if 0 < d.impact_signal_distance < x_sig - base["signal_hole_diameter_m"] - base["signal_overlap_m"]:
+    if stroke_signal is not None:
+        changes["stroke_signal_position_m"] = stroke_signal
+    elif 0 < d.impact_signal_distance < x_sig - base["signal_hole_diameter_m"] - base["signal_overlap_m"]:
         changes["stroke_signal_position_m"] = d.impact_signal_distance
     if base["relief_pressure_Pa"] != max_pressure:
         changes["relief_pressure_Pa"] = max_pressure  # the pressure limit is the relief valve's setting
@@ -359,7 +364,7 @@ def size(base: ParameterSet, frequency: float, energy: float | None = None, velo
     for r in ratios:
         for fix_p in (None, max_pressure):
             label = f"A_r/A_f = {r:g}" + (" at the pressure limit" if fix_p else " with the pump flow used")
-            q = _linear_design(base, m0, r, fix_p, v_t, frequency, p0, switching_time, max_pressure)
+            q = linear_design(base, m0, r, fix_p, v_t, frequency, p0, switching_time, max_pressure)
             if isinstance(q, str):
                 reasons.append(f"{label}: {q}")
                 continue

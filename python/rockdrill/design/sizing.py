@@ -8,7 +8,8 @@ the pump's flow, or at the relief setting (the pressure limit) when the drill ta
 area ratio the design variables are the front area and the return signal position S_R; the
 correction is a quasi-Newton (Broyden) iteration on (ln A_f, ln S_R) against
 (ln v_sim - ln v_t, ln f_sim - ln f_t), started from the linear design at the pressure limit and
-from the linear theory's Jacobian at the simulated supply pressure. The linear theory
+from the linear theory's Jacobian at the simulated supply pressure; the stroke signal stays where
+the linear design put it. The linear theory
 overestimates the blow of a real valve and circuit (throttling, leakage, friction: about 2.5
 times the energy of the reference drill at its pressure), so the first simulated run is far off
 and the correction does the rest."""
@@ -71,7 +72,7 @@ def simulate_blow(params: ParameterSet, duration: float = RUN) -> Simulated:
 def _linear_point(base, m0, r, a_f, x_sig, p0, t_v, p_max) -> float:
     """The linear theory's operating pressure of a geometry: where its ideal consumption meets
     the pump flow, or the pressure limit when that lies above it."""
-    mm, _, _ = calc._machine_with(m0, base, a_f, r * a_f, x_sig)
+    mm, _, _ = calc.machine_with(m0, base, a_f, r * a_f, x_sig)
     try:
         return min(calc.matching_pressure(mm, p0, t_v, p_max=p_max), p_max)
     except ParameterError:
@@ -81,7 +82,7 @@ def _linear_point(base, m0, r, a_f, x_sig, p0, t_v, p_max) -> float:
 def _linear_jacobian(m0, base, r, u, p, p0, t_v) -> np.ndarray:
     """d(ln v_i, ln f)/d(ln A_f, ln S_R) of the linear theory at pressure p."""
     def g(w):
-        mm, _, _ = calc._machine_with(m0, base, math.exp(w[0]), r * math.exp(w[0]), math.exp(w[1]))
+        mm, _, _ = calc.machine_with(m0, base, math.exp(w[0]), r * math.exp(w[0]), math.exp(w[1]))
         d = calc.forward(mm, p, p0, t_v, check_stroke=False)
         return np.array([math.log(d.impact_velocity), math.log(d.frequency)])
 
@@ -91,9 +92,9 @@ def _linear_jacobian(m0, base, r, u, p, p0, t_v) -> np.ndarray:
 
 def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_energy) -> Checked:
     label = f"A_r/A_f = {r:g}"
-    start = calc._linear_design(base, m0, r, p_max, v_t, f_t, p0, t_v, p_max)
+    start = calc.linear_design(base, m0, r, p_max, v_t, f_t, p0, t_v, p_max)
     if isinstance(start, str):
-        start = calc._linear_design(base, m0, r, None, v_t, f_t, p0, t_v, p_max)
+        start = calc.linear_design(base, m0, r, None, v_t, f_t, p0, t_v, p_max)
     if isinstance(start, str):
         return Checked(label, r, None, None, 0, False, f"the linear theory finds no design: {start}")
     u = np.array([math.log(start.area_front), math.log(start.return_signal)])
@@ -123,23 +124,16 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
             return Checked(label, r, q, sim, run, False, "the correction is singular: energy and frequency cannot be set apart "
                            "by the front area and S_R")
         step *= min(1.0, MAX_STEP / max(abs(step).max(), 1e-300))
-        for _ in range(6):  # halve a step that leaves what can be built
+        for _ in range(6):  # halve a step that leaves what can be built; the simulator judges the rest
             a_f, x_sig = math.exp(u[0] + step[0]), math.exp(u[1] + step[1])
             p_lin = _linear_point(base, m0, r, a_f, x_sig, p0, t_v, p_max)
-            tried = calc.proposal_at(base, m0, r, a_f, x_sig, p_lin, p0, t_v, p_max, p_lin < p_max)
-            if not isinstance(tried, str) or "stroke" in tried or "L/min" in tried:
+            tried = calc.proposal_at(base, m0, r, a_f, x_sig, p_lin, p0, t_v, p_max, p_lin < p_max, linear_limits=False,
+                                     stroke_signal=start.params["stroke_signal_position_m"])
+            if not isinstance(tried, str):
                 break
             step *= 0.5
-        if isinstance(tried, str) and not ("stroke" in tried or "L/min" in tried):
+        if isinstance(tried, str):
             return Checked(label, r, q, sim, run, False, f"the correction leaves what can be built: {tried}")
-        if isinstance(tried, str):  # the linear theory's limits no longer bind: the simulator judges
-            mm, d1, d3 = calc._machine_with(m0, base, a_f, r * a_f, x_sig)
-            d = calc.forward(mm, p_lin, p0, t_v, check_stroke=False)
-            try:
-                params = q.params.replace({"front_collar_diameter_m": d1, "rear_collar_diameter_m": d3, "return_signal_position_m": x_sig})
-            except ParameterError as e:
-                return Checked(label, r, q, sim, run, False, f"the correction leaves what can be built: {e}")
-            tried = calc.Proposal(r, a_f, r * a_f, d1, d3, p_lin, x_sig, d, p_lin < p_max, params)
         q, u, prev = tried, u + step, (step, res)
     what = "energy" if by_energy else "impact velocity"
     why = (f"after {corrections} simulated runs the simulated {what} is {e_err:+.1%} and the frequency {f_err:+.1%} "
@@ -166,10 +160,6 @@ def size_checked(base: ParameterSet, frequency: float, energy: float | None = No
 def target_energy(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None) -> float:
     v = calc.target_velocity(base, frequency, energy, velocity)
     return 0.5 * base["piston_mass_kg"] * v * v if energy is None else energy
-
-
-def relative(a: float | None, b: float) -> float:
-    return math.nan if a is None else a / b - 1
 
 
 # the linear design's metric -> the simulator's metric
