@@ -277,3 +277,12 @@ def test_mat_structs_and_matrices_written_by_matlab(version):
         assert np.allclose(matrix[f"testmatrix[:, {k}]"][0], m[:, k])
     for k in range(3):
         assert np.allclose(matrix[f"testmatrix[{k}, :]"][0], m[k, :])
+
+
+def test_mdf_channels_on_different_rasters_are_refused(tmp_path):
+    from asammdf import Signal
+
+    f = _write_mdf(tmp_path / "rasters.mf4", [[Signal(X_MM, T, name="Laser", unit="mm")],
+                                              [Signal(P_BAR[::2], T[::2], name="P front", unit="bar")]])
+    with pytest.raises(ParameterError, match="time base of its own"):
+        read(f, _map("Laser", "P front", time=None))

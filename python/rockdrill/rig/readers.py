@@ -57,10 +57,12 @@ def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = Fa
             skipped = f" ({_listing(raw.skipped)})" if raw.skipped else ""
             raise ParameterError("file", str(p), f"holds no numeric channels{skipped}: empty, truncated or not a {fmt.upper()} file")
         time, time_unit = _time(raw, cmap, str(p))
+        _one_time_base(raw, cmap, time, str(p))
     except ParameterError:
         raise
     except Exception as e:  # noqa: BLE001 - each library fails its own way on a bad file
-        raise ParameterError("file", str(p), f"cannot be read as {fmt.upper()}: {type(e).__name__}: {e}") from None
+        text = " ".join(str(e).split())  # one line, whatever the library wrote
+        raise ParameterError("file", str(p), f"cannot be read as {fmt.upper()}: {type(e).__name__}: {text}") from None
     return assemble(str(p), fmt, time, raw.channels, cmap, raw.label, time_unit=time_unit, skipped=raw.skipped,
                     allow_gaps=allow_gaps)
 
@@ -90,6 +92,20 @@ def _time(raw: Raw, cmap: ChannelMap, source: str):
         raise ParameterError("file", source, f"time channel '{name}' {raw.skipped[name]}")
     raise ParameterError("file", source, f"has no time channel '{cmap.time_channel}' and gives no time base; its channels: "
                          f"{_names(raw.channels)} (name the time channel in the map's [time] channel, or give its rate)")
+
+
+def _one_time_base(raw: Raw, cmap: ChannelMap, time, source: str) -> None:
+    """Mapped channels with a time base of their own (MDF channel groups, TDMS waveforms, UFF
+    functions) must share the one chosen, else the analysis would pair samples of different
+    instants."""
+    if time is None:
+        return
+    for name, spec in cmap.channels.items():
+        own = raw.times.get(spec.source)
+        if own is not None and len(own[0]) != len(time):
+            raise ParameterError("file", source, f"channel '{spec.source}' (for {name}) has a time base of its own ({len(own[0])} "
+                                 f"samples) unlike the time chosen ({len(time)} samples): record the channels on one raster, "
+                                 "or resample them into one file")
 
 
 def _names(chans) -> str:
