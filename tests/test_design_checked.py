@@ -124,6 +124,11 @@ def test_accumulator_verdict_on_the_installed_volume_and_bode_plots(reference, t
     assert (a["ripple_with_installed_MPa"] <= 1.0) == a["installed_meets_ripple_limit"]
     assert ("does NOT meet" in a["verdict"]) != a["installed_meets_ripple_limit"]
     assert (tmp_path / "bode_supply_impedance.png").stat().st_size > 0
+    # the simulated ripple is the simulator's own: peak minus trough of the supply over the steady blows
+    r = rd.simulate(reference, duration=1.5, output_interval=None, stop_at_steady=True)
+    b = r.blows[r.blows.steady]
+    assert a["simulated_ripple_MPa"] == pytest.approx((b.peak_supply_pressure - b.min_supply_pressure).mean() / 1e6, rel=1e-9)
+    assert a["simulated_meets_ripple_limit"] == (a["simulated_ripple_MPa"] <= 1.0)
 
 
 def test_linear_vs_nonlinear_too_short_is_a_clear_answer():

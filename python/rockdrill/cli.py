@@ -836,6 +836,7 @@ def accumulator(
     flow_amplitude: float = typer.Option(150.0, "--flow-amplitude", help="Line flow amplitude for the linearised turbulent loss (L/min)."),
     ripple: float = typer.Option(1.0, "--ripple", help="Allowed peak-to-peak supply pressure ripple (MPa)."),
     switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time of the design cycle (ms)."),
+    simulate_check: bool = typer.Option(True, "--simulate/--no-simulate", help="Also read the supply ripple from the simulator's run of the set."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write Bode plots (PNG) here."),
     json_out: JsonOutput = False,
 ) -> None:
@@ -869,6 +870,12 @@ def accumulator(
                f"the installed {installed * 1e6:.0f} mL does NOT meet the {ripple:g} MPa ripple limit: it needs {need * 1e6:.0f} mL "
                f"(pre-charge volume at {p['hp_precharge_Pa'] / 1e6:g} MPa); the installed one gives {with_installed / 1e6:.2f} MPa peak to peak "
                "over the linear cycle")
+    if simulate_check:
+        sim_ripple, sim_p = acc.simulated_ripple(p)
+        res.update(simulated_ripple_MPa=sim_ripple / 1e6, simulated_supply_pressure_MPa=sim_p / 1e6,
+                   simulated_meets_ripple_limit=sim_ripple <= dp)
+        verdict += (f"; the simulator, at its own {sim_p / 1e6:.2f} MPa, gives {sim_ripple / 1e6:.2f} MPa peak to peak with the "
+                    f"installed volume: {'within' if sim_ripple <= dp else 'ABOVE'} the limit")
     res["verdict"] = verdict
     if json_out:
         typer.echo(json.dumps(res))

@@ -131,6 +131,18 @@ def ripple_with(p: ParameterSet, pressure: float, stored_excursion: float, nomin
     return kappa * pressure * stored_excursion / vg
 
 
+def simulated_ripple(p: ParameterSet, duration: float = 1.5) -> tuple[float, float]:
+    """(mean peak-to-peak supply pressure ripple over the steady blows, mean supply pressure),
+    both Pa, of the simulator's run of `p` with its installed accumulator."""
+    from ..simulation import simulate
+
+    r = simulate(p, duration=duration, output_interval=None, stop_at_steady=True)
+    b = r.blows[r.blows.steady] if r.steady else r.blows.tail(8)
+    if not len(b):
+        raise ParameterError("params", p.name, f"the simulator's run of {duration:g} s holds no blows to read a ripple from")
+    return float((b.peak_supply_pressure - b.min_supply_pressure).mean()), r.metrics()["mean_supply_pressure_MPa"] * 1e6
+
+
 def cycle_excursion(d, pump_flow: float, n: int = 400) -> float:
     """Peak-to-peak of the oil the accumulator must store, `integral (Q_pump - q(t)) dt`, over
     the three-stage cycle of a forward `Design`: q = A_f v in return acceleration, -A_r v in
