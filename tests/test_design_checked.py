@@ -24,11 +24,20 @@ def rd_cli(*args, code=0):
 
 
 @pytest.fixture(scope="module")
-def sized(reference):
-    return sizing.size_checked(reference, 41.0, energy=345.0)
+def targets(reference):
+    """The reference drill's own simulated blow: a target the model can certainly reach (the
+    reference's geometry, area ratio 1.16, is one answer), whatever the model's numbers."""
+    m = rd.simulate(reference, duration=1.5, output_interval=None, stop_at_steady=True).metrics()
+    return round(m["impact_energy_J"]), round(m["frequency_Hz"], 1)
 
 
-def test_every_reachable_sized_design_meets_the_targets_in_the_simulator(sized):
+@pytest.fixture(scope="module")
+def sized(reference, targets):
+    return sizing.size_checked(reference, targets[1], energy=targets[0])
+
+
+def test_every_reachable_sized_design_meets_the_targets_in_the_simulator(sized, targets):
+    energy, frequency = targets
     reachable = [c for c in sized if c.reachable]
     assert reachable, [c.reason for c in sized]
     for c in reachable:
@@ -36,16 +45,17 @@ def test_every_reachable_sized_design_meets_the_targets_in_the_simulator(sized):
         r = rd.simulate(c.proposal.params, duration=1.5, output_interval=None, stop_at_steady=True)
         m = r.metrics()
         assert r.steady
-        assert m["impact_energy_J"] == pytest.approx(345.0, rel=0.05), c.label
-        assert m["frequency_Hz"] == pytest.approx(41.0, rel=0.05), c.label
+        assert m["impact_energy_J"] == pytest.approx(energy, rel=0.05), c.label
+        assert m["frequency_Hz"] == pytest.approx(frequency, rel=0.05), c.label
         assert c.proposal.params["relief_pressure_Pa"] >= c.proposal.supply_pressure
     for c in sized:
         if not c.reachable:
             assert c.reason and not c.reason.isspace()
 
 
-def test_size_cli_writes_only_reachable_designs_and_shows_target_linear_simulated(tmp_path):
-    p = rd_cli("size", "--energy", "345", "--frequency", "41", "--out", str(tmp_path))
+def test_size_cli_writes_only_reachable_designs_and_shows_target_linear_simulated(tmp_path, targets):
+    energy, frequency = targets
+    p = rd_cli("size", "--energy", f"{energy}", "--frequency", f"{frequency}", "--out", str(tmp_path))
     lines = p.stdout.splitlines()
     head = next(ln for ln in lines if "E target" in ln)
     for word in ("E target", "E linear", "E sim", "f target", "f linear", "f sim", "verdict"):
@@ -54,10 +64,11 @@ def test_size_cli_writes_only_reachable_designs_and_shows_target_linear_simulate
     assert ok and sorted(f.name for f in tmp_path.glob("design_*.toml")) == ok
     for name in ok:  # each written design meets the targets in the simulator
         m = rd.simulate(rd.load_params(tmp_path / name), duration=1.5, output_interval=None, stop_at_steady=True).metrics()
-        assert abs(m["impact_energy_J"] / 345 - 1) <= 0.05 and abs(m["frequency_Hz"] / 41 - 1) <= 0.05
+        assert abs(m["impact_energy_J"] / energy - 1) <= 0.05 and abs(m["frequency_Hz"] / frequency - 1) <= 0.05
 
 
 def test_unreachable_targets_are_one_line_errors():
+    # 5000 J at 41 Hz is 205 kW of impact power from a 140 L/min pump at 20 MPa (47 kW): out of reach
     bad = rd_cli("size", "--energy", "5000", "--frequency", "41", code=2)
     assert bad.stderr.startswith("error: ") and len(bad.stderr.strip().splitlines()) == 1
     bad = rd_cli("size", "--energy", "-345", "--frequency", "41", code=2)
