@@ -95,16 +95,18 @@ def _mat_layouts():
          dict(time="time", piston="Laser", front="P")),
         ("v73", struct, dict(time="rig.t", piston="rig.laser.x", front="rig.p")),
         ("v73", matrix, dict(time="M[:, 0]", piston="M[:, 1]", front="M[:, 2]", units=True)),
+        ("v73py", struct, dict(time="rig.t", piston="rig.laser.x", front="rig.p")),  # hdf5storage's own layout
+        ("v73py", {"M": np.vstack([T, X_MM, P_BAR])}, dict(time="M[0, :]", piston="M[1, :]", front="M[2, :]", units=True)),
     ]
 
 
 @pytest.mark.parametrize("version, data, names", _mat_layouts())
 def test_mat_variables_structs_and_matrices(tmp_path, version, data, names):
     f = tmp_path / f"rig_{version}.mat"
-    if version == "v73":
+    if version.startswith("v73"):
         import hdf5storage
 
-        hdf5storage.savemat(str(f), data, format="7.3", matlab_compatible=True)
+        hdf5storage.savemat(str(f), data, format="7.3", matlab_compatible=version == "v73")
     elif version == "v4":
         from scipy.io import savemat
 
@@ -273,10 +275,9 @@ def test_mat_structs_and_matrices_written_by_matlab(version):
     matrix = _mat(_shipped("scipy", "io", "matlab", "tests", "data", f"testmatrix_{version}.mat")).channels
     m = np.zeros((3, 5))  # as scipy's tests describe it: first row 1..5, first column 1..3
     m[0], m[:, 0] = np.arange(1, 6), np.arange(1, 4)
-    for k in range(5):
-        assert np.allclose(matrix[f"testmatrix[:, {k}]"][0], m[:, k])
-    for k in range(3):
+    for k in range(3):  # a wide matrix: one channel per row
         assert np.allclose(matrix[f"testmatrix[{k}, :]"][0], m[k, :])
+    assert "testmatrix[:, 0]" not in matrix
 
 
 def test_mdf_channels_on_different_rasters_are_refused(tmp_path):

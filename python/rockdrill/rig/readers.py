@@ -9,8 +9,8 @@ Anything unreadable ends in one ParameterError naming the file and the problem.
 
 Source names in a channel map:
 - CSV: the column name without its unit (`Time (s)` -> `Time`);
-- MAT: the variable, `struct.field` (nested: `rig.p.front`) and `matrix[:, k]` / `matrix[k, :]`
-  for the columns and rows of a 2-D matrix (k from 0);
+- MAT: the variable, `struct.field` (nested: `rig.p.front`) and `matrix[:, k]` for the columns
+  of a tall 2-D matrix, `matrix[k, :]` for the rows of a wide one (k from 0);
 - TDMS: `group/channel`, or the plain channel name when no other group has one of that name;
 - UFF: the function's id string (record 1, id1) exactly, whatever characters it holds;
 - MDF: the channel name."""
@@ -252,11 +252,13 @@ def _flatten(name: str, v, raw: Raw, units: dict) -> None:
     unit = _unit_or_none(units.get(name)) if isinstance(units.get(name), str) else None
     if a.ndim == 1 and a.size > 1:
         raw.channels[name] = (a.astype(float), unit)
-    elif a.ndim == 2:
-        for k in range(a.shape[1]):
-            raw.channels[f"{name}[:, {k}]"] = (a[:, k].astype(float), unit)
-        for k in range(a.shape[0]):
-            raw.channels[f"{name}[{k}, :]"] = (a[k, :].astype(float), unit)
+    elif a.ndim == 2:  # a recording matrix holds one channel per column (tall) or per row (wide)
+        if a.shape[0] >= a.shape[1]:
+            for k in range(a.shape[1]):
+                raw.channels[f"{name}[:, {k}]"] = (a[:, k].astype(float), unit)
+        if a.shape[1] >= a.shape[0]:
+            for k in range(a.shape[0]):
+                raw.channels[f"{name}[{k}, :]"] = (a[k, :].astype(float), unit)
     elif a.ndim > 2:
         raw.skipped[name] = f"has {a.ndim} dimensions"
 
