@@ -287,3 +287,10 @@ def test_mdf_channels_on_different_rasters_are_refused(tmp_path):
                                               [Signal(P_BAR[::2], T[::2], name="P front", unit="bar")]])
     with pytest.raises(ParameterError, match="time base of its own"):
         read(f, _map("Laser", "P front", time=None))
+
+
+def test_mat_v73_written_by_matlab():
+    from rockdrill.rig.readers import _mat
+
+    raw = _mat(_shipped("scipy", "io", "matlab", "tests", "data", "testhdf5_7.4_GLNX86.mat"))  # HDF5, read by pymatreader
+    assert np.allclose(raw.channels["testdouble"][0], np.linspace(0, 2 * np.pi, 9))
