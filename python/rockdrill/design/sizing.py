@@ -191,7 +191,8 @@ def against_simulator(d: calc.Design, params: ParameterSet, duration: float = RU
     off = [f"{row['metric']} {row['linear']:.4g} (linear) against {row['simulated']:.4g} (simulated), {row['relative']:+.0%}"
            for row in rows if math.isfinite(row["relative"]) and abs(row["relative"]) > DISAGREE]
     if off:
-        warnings.append("the linear theory disagrees with the simulator by more than 10 %: " + "; ".join(off))
+        warnings.append("the linear theory disagrees with the simulator (which finds its own supply pressure from the pump "
+                        "and the relief) by more than 10 %: " + "; ".join(off))
     if not r.steady:
         warnings.append(f"the simulator's run is not steady after {sim['simulated_s']:.2f} s")
     return rows, warnings
