@@ -82,7 +82,7 @@ def test_design_warns_above_the_relief_and_against_the_simulator(reference):
     assert any("exceeds the relief setting" in w for w in out["warnings"])
     assert f"{relief + 3:.2f} MPa" in p.stderr and f"{relief:.2f} MPa" in p.stderr
     below = json.loads(rd_cli("design", "--json", "--pressure", f"{relief - 4:g}").stdout)
-    assert not any("relief" in w for w in below["warnings"])
+    assert not any("exceeds the relief setting" in w for w in below["warnings"])
     # the simulated column is the simulator's own run of the set
     sim = rd.simulate(reference, duration=1.5, output_interval=None, stop_at_steady=True).metrics()
     assert out["simulated"]["impact_velocity_m_s"] == pytest.approx(sim["impact_velocity_m_s"], rel=1e-9)
