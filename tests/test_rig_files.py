@@ -294,3 +294,16 @@ def test_mat_v73_written_by_matlab():
 
     raw = _mat(_shipped("scipy", "io", "matlab", "tests", "data", "testhdf5_7.4_GLNX86.mat"))  # HDF5, read by pymatreader
     assert np.allclose(raw.channels["testdouble"][0], np.linspace(0, 2 * np.pi, 9))
+
+
+def test_tdms_streamed_in_segments_with_waveform_time(tmp_path):
+    from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
+
+    f = tmp_path / "stream.tdms"
+    props = {"Laser": {"unit_string": "mm", "wf_increment": 1 / RATE, "wf_start_offset": 0.0},
+             "P front": {"unit_string": "bar", "wf_increment": 1 / RATE, "wf_start_offset": 0.0}}
+    with TdmsWriter(f) as w:  # a DAQ writes a segment per buffer
+        for part in np.array_split(np.arange(N), 4):
+            w.write_segment([RootObject(), GroupObject("daq"), ChannelObject("daq", "Laser", X_MM[part], properties=props["Laser"]),
+                             ChannelObject("daq", "P front", P_BAR[part], properties=props["P front"])])
+    _check(read(f, _map("daq/Laser", "daq/P front")))
