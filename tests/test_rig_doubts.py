@@ -3,7 +3,6 @@ a sign, a time base), gaps and missing-sample runs reported with their extent an
 the limit unless allowed, sampling too slow for what is asked, and a calibration that failed
 never written. On generated recordings (the simulator's curves degraded like a rig's)."""
 
-import json
 import subprocess
 import sys
 
