@@ -8,7 +8,8 @@ the pump's flow, or at the relief setting (the pressure limit) when the drill ta
 area ratio the design variables are the front area and the return signal position S_R; the
 correction is a quasi-Newton (Broyden) iteration on (ln A_f, ln S_R) against
 (ln v_sim - ln v_t, ln f_sim - ln f_t), started from the linear design at the pressure limit and
-from the linear theory's Jacobian at the simulated supply pressure; the stroke signal stays where
+from the linear theory's Jacobian at the simulated supply pressure; a run worse than the best so
+far sends the next step back from the best with half the length. The stroke signal stays where
 the linear design put it. The linear theory
 overestimates the blow of a real valve and circuit (throttling, leakage, friction: about 2.5
 times the energy of the reference drill at its pressure), so the first simulated run is far off
@@ -100,30 +101,41 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
     u = np.array([math.log(start.area_front), math.log(start.return_signal)])
     target = np.array([math.log(v_t), math.log(f_t)])
     q, sim, jac, prev = start, None, None, None  # prev: (step, residual) of the last correction
+    best = None  # (worst relative error, u, proposal, simulated, residual): where a worse step retreats to
+    radius = MAX_STEP
     for run in range(1, corrections + 1):
         try:
             sim = simulate_blow(q.params)
         except (SimulationError, ParameterError) as e:
-            return Checked(label, r, q, None, run, False, f"the simulator fails on it: {e}")
-        e_err = (sim.energy / (0.5 * m0.mass * v_t ** 2) if by_energy else sim.impact_velocity / v_t) - 1
-        f_err = sim.frequency / f_t - 1
-        if abs(e_err) <= tolerance and abs(f_err) <= tolerance and sim.steady:
-            if sim.stroke > m0.max_stroke:
-                return Checked(label, r, q, sim, run, False, f"meets the targets with a stroke of {sim.stroke * 1e3:.1f} mm, "
-                               f"beyond S_max = {m0.max_stroke * 1e3:.1f} mm")
-            return Checked(label, r, q, sim, run, True, "")
-        res = np.array([math.log(sim.impact_velocity), math.log(sim.frequency)]) - target
-        if jac is None:
-            jac = _linear_jacobian(m0, base, r, u, sim.supply_pressure, p0, t_v)
-        else:  # Broyden's update from the step just taken
-            du, dres = prev[0], res - prev[1]
-            jac = jac + np.outer(dres - jac @ du, du) / (du @ du)
+            if best is None:
+                return Checked(label, r, q, None, run, False, f"the simulator fails on it: {e}")
+            sim = None
+        if sim is not None:
+            e_err = (sim.energy / (0.5 * m0.mass * v_t ** 2) if by_energy else sim.impact_velocity / v_t) - 1
+            f_err = sim.frequency / f_t - 1
+            if abs(e_err) <= tolerance and abs(f_err) <= tolerance and sim.steady:
+                if sim.stroke > m0.max_stroke:
+                    return Checked(label, r, q, sim, run, False, f"meets the targets with a stroke of {sim.stroke * 1e3:.1f} mm, "
+                                   f"beyond S_max = {m0.max_stroke * 1e3:.1f} mm")
+                return Checked(label, r, q, sim, run, True, "")
+            res = np.array([math.log(sim.impact_velocity), math.log(sim.frequency)]) - target
+            if jac is None:
+                jac = _linear_jacobian(m0, base, r, u, sim.supply_pressure, p0, t_v)
+            else:  # Broyden's update from the step just taken
+                du, dres = prev[0], res - prev[1]
+                jac = jac + np.outer(dres - jac @ du, du) / (du @ du)
+            worst = max(abs(e_err), abs(f_err)) + (0.0 if sim.steady else 1.0)
+        if sim is None or (best is not None and worst >= best[0]):  # worse than the best so far: retreat there with a shorter step
+            radius = 0.5 * max(abs(prev[0]).max(), 1e-6)
+            u, q, res = best[1], best[2], best[4]
+        else:
+            best = (worst, u, q, sim, res)
         try:
             step = -np.linalg.solve(jac, res)
         except np.linalg.LinAlgError:
-            return Checked(label, r, q, sim, run, False, "the correction is singular: energy and frequency cannot be set apart "
-                           "by the front area and S_R")
-        step *= min(1.0, MAX_STEP / max(abs(step).max(), 1e-300))
+            return Checked(label, r, best[2], best[3], run, False, "the correction is singular: energy and frequency cannot be set "
+                           "apart by the front area and S_R")
+        step *= min(1.0, radius / max(abs(step).max(), 1e-300))
         for _ in range(6):  # halve a step that leaves what can be built; the simulator judges the rest
             a_f, x_sig = math.exp(u[0] + step[0]), math.exp(u[1] + step[1])
             p_lin = _linear_point(base, m0, r, a_f, x_sig, p0, t_v, p_max)
@@ -133,11 +145,14 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
                 break
             step *= 0.5
         if isinstance(tried, str):
-            return Checked(label, r, q, sim, run, False, f"the correction leaves what can be built: {tried}")
+            return Checked(label, r, best[2], best[3], run, False, f"the correction leaves what can be built: {tried}")
         q, u, prev = tried, u + step, (step, res)
+    _, _, q, sim, _ = best
+    e_err = (sim.energy / (0.5 * m0.mass * v_t ** 2) if by_energy else sim.impact_velocity / v_t) - 1
+    f_err = sim.frequency / f_t - 1
     what = "energy" if by_energy else "impact velocity"
-    why = (f"after {corrections} simulated runs the simulated {what} is {e_err:+.1%} and the frequency {f_err:+.1%} "
-           f"off the target{'' if sim.steady else ' (and the blows are not steady)'}")
+    why = (f"after {corrections} simulated runs the closest design's simulated {what} is {e_err:+.1%} and its frequency "
+           f"{f_err:+.1%} off the target{'' if sim.steady else ' (and its blows are not steady)'}")
     return Checked(label, r, q, sim, corrections, False, why)
 
 
