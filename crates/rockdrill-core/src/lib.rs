@@ -15,6 +15,7 @@ pub mod real;
 pub mod simulate;
 pub mod solve;
 pub mod sparsity;
+pub mod stepper;
 
 pub use error::{Error, ParamError, SimulationError};
 pub use model::{Mode, Model, PistonMode, ValveMode};

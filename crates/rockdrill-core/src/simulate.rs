@@ -139,18 +139,53 @@ pub struct Outcome {
     pub warnings: Vec<String>,
 }
 
-struct Run<'m> {
-    model: &'m Model,
+/// A run between solver steps: the recorder, the time series and the power integrals. The
+/// driver below and the co-simulation stepper ([`crate::stepper`]) both advance one.
+pub(crate) struct Run<'m> {
+    pub(crate) model: &'m Model,
     options: &'m Options,
-    rec: Recorder<'m>,
+    pub(crate) rec: Recorder<'m>,
     series: Option<Series>,
     next_output: f64,
-    ys: [f64; N_STATES],
+    /// The scaled state after the last accepted step or event.
+    pub(crate) ys: [f64; N_STATES],
     /// Integrals of the power terms (J).
-    energy: RunningIntegral<N_POWERS>,
+    pub(crate) energy: RunningIntegral<N_POWERS>,
+}
+
+/// The discrete state a run starts in.
+pub(crate) fn initial_mode(model: &Model, options: &Options, y0: &[f64; N_STATES]) -> Mode {
+    let piston = if model.lift_force(y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
+    let valve = if options.ideal_valve { ValveMode::IdealReturn } else { ValveMode::Dynamic };
+    Mode { piston, valve }
+}
+
+pub(crate) fn solver_settings(model: &Model, options: &Options) -> SolverSettings {
+    SolverSettings {
+        method: options.method,
+        rtol: options.rtol,
+        atol: absolute_tolerances(model, options.atol),
+        max_steps: options.max_steps,
+        first_step: 1e-7,
+    }
 }
 
 impl<'m> Run<'m> {
+    /// A run of `model` from the SI state `y0` in `mode` at t = 0.
+    pub(crate) fn new(model: &'m Model, options: &'m Options, mode: &Mode, y0: &[f64; N_STATES]) -> Self {
+        let mut run = Run {
+            model,
+            options,
+            rec: Recorder::new(model),
+            series: options.output_interval_s.map(|_| Series { time_s: Vec::new(), columns: series::columns(), values: Vec::new() }),
+            next_output: 0.0,
+            ys: scale(y0),
+            energy: RunningIntegral::new(0.0, model.powers(mode, y0)),
+        };
+        run.rec.on_sample(0.0, y0);
+        run
+    }
+
     fn snapshot(&self, t: f64, mode: &Mode, y: &[f64; N_STATES]) -> Snapshot {
         Snapshot { time_s: t, integrals: self.energy.integrals, stored: self.model.stored_energy(mode, y), tool: self.rec.tool_energy, held: self.rec.held_energy }
     }
@@ -166,6 +201,42 @@ impl<'m> Run<'m> {
             series.values.extend(series::row(self.model, mode, &unscale(&buf)));
             self.next_output = (series.time_s.len() as f64) * dt;
         }
+        Ok(())
+    }
+
+    /// The solver accepted a step (in mode `m`): output rows, power integrals, recorder.
+    /// `driven` is the model being integrated (the stepper changes its inputs between steps).
+    pub(crate) fn accept_step(&mut self, driven: &Model, integ: &dyn Integrator, m: &Mode) -> Result<(), String> {
+        let t = integ.t();
+        self.sample(integ, t, m)?;
+        integ.state(&mut self.ys);
+        let y = unscale(&self.ys);
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err("state became non-finite".into());
+        }
+        self.energy.advance(t, driven.powers(m, &y));
+        self.rec.on_sample(t, &y);
+        Ok(())
+    }
+
+    /// Event `index` was found at `te` inside the last step: moves the solver back to it,
+    /// applies the event and restarts the method from the new state and mode.
+    pub(crate) fn accept_event(&mut self, driven: &Model, integ: &mut dyn Integrator, te: f64, index: usize, mode: &Cell<Mode>) -> Result<(), String> {
+        let m = mode.get();
+        self.sample(integ, te, &m)?;
+        integ.move_back_to(te)?;
+        integ.state(&mut self.ys);
+        let mut y = unscale(&self.ys);
+        self.energy.advance(te, driven.powers(&m, &y));
+        self.rec.on_sample(te, &y);
+        let new_mode = handle_event(driven, self, te, index, m, &mut y);
+        mode.set(new_mode);
+        let ys = scale(&y);
+        // the power terms jump with the state and mode: a new smooth piece
+        self.energy.restart(te, driven.powers(&new_mode, &y));
+        let mut dydt = [0.0; N_STATES];
+        driven.rhs_scaled(&new_mode, &ys, &mut dydt);
+        integ.restart_with(&ys, &dydt);
         Ok(())
     }
 }
@@ -185,28 +256,11 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     let model = Model::new(params)?;
     let started = Instant::now();
     let y0 = model.initial_state();
-    let piston = if model.lift_force(&y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
-    let valve = if options.ideal_valve { ValveMode::IdealReturn } else { ValveMode::Dynamic };
-    let initial_mode = Mode { piston, valve };
+    let initial_mode = initial_mode(&model, options, &y0);
     let mode = Cell::new(initial_mode);
-    let settings = SolverSettings {
-        method: options.method,
-        rtol: options.rtol,
-        atol: absolute_tolerances(&model, options.atol),
-        max_steps: options.max_steps,
-        first_step: 1e-7,
-    };
-    let mut run = Run {
-        model: &model,
-        options,
-        rec: Recorder::new(&model),
-        series: options.output_interval_s.map(|_| Series { time_s: Vec::new(), columns: series::columns(), values: Vec::new() }),
-        next_output: 0.0,
-        ys: scale(&y0),
-        energy: RunningIntegral::new(0.0, model.powers(&initial_mode, &y0)),
-    };
+    let settings = solver_settings(&model, options);
+    let mut run = Run::new(&model, options, &initial_mode, &y0);
     let start_snapshot = run.snapshot(0.0, &initial_mode, &y0);
-    run.rec.on_sample(0.0, &y0);
 
     let result = with_integrator(&model, &mode, &scale(&y0), options.duration_s, &settings, |integ| -> Result<(), SimulationError> {
         let fail = |integ: &dyn Integrator, reason: String| {
@@ -228,15 +282,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
             let m = mode.get();
             match outcome {
                 StepOutcome::Step | StepOutcome::Done => {
-                    let t = integ.t();
-                    run.sample(integ, t, &m).map_err(|e| fail(integ, e))?;
-                    integ.state(&mut run.ys);
-                    let y = unscale(&run.ys);
-                    if y.iter().any(|v| !v.is_finite()) {
-                        return Err(fail(integ, "state became non-finite".into()));
-                    }
-                    run.energy.advance(t, model.powers(&m, &y));
-                    run.rec.on_sample(t, &y);
+                    run.accept_step(&model, integ, &m).map_err(|e| fail(integ, e))?;
                     if outcome == StepOutcome::Done {
                         return Ok(());
                     }
@@ -248,20 +294,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                     }
                 }
                 StepOutcome::Event(te, index) => {
-                    run.sample(integ, te, &m).map_err(|e| fail(integ, e))?;
-                    integ.move_back_to(te).map_err(|e| fail(integ, e))?;
-                    integ.state(&mut run.ys);
-                    let mut y = unscale(&run.ys);
-                    run.energy.advance(te, model.powers(&m, &y));
-                    run.rec.on_sample(te, &y);
-                    let new_mode = handle_event(&model, &mut run, te, index, m, &mut y);
-                    mode.set(new_mode);
-                    let ys = scale(&y);
-                    // the power terms jump with the state and mode: a new smooth piece
-                    run.energy.restart(te, model.powers(&new_mode, &y));
-                    let mut dydt = [0.0; N_STATES];
-                    model.rhs_scaled(&new_mode, &ys, &mut dydt);
-                    integ.restart_with(&ys, &dydt);
+                    run.accept_event(&model, integ, te, index, &mode).map_err(|e| fail(integ, e))?;
                 }
             }
         }

@@ -124,11 +124,24 @@ pub fn with_integrator<R>(
     settings: &SolverSettings,
     body: impl FnOnce(&mut dyn Integrator) -> R,
 ) -> Result<(R, Stats, f64, usize), String> {
+    with_integrator_from(model, mode, y0, 0.0, t_end, settings, body)
+}
+
+/// As [`with_integrator`], starting at time `t0` (a co-simulation step resumes there).
+pub fn with_integrator_from<R>(
+    model: &Model,
+    mode: &Cell<Mode>,
+    y0: &[f64; N_STATES],
+    t0: f64,
+    t_end: f64,
+    settings: &SolverSettings,
+    body: impl FnOnce(&mut dyn Integrator) -> R,
+) -> Result<(R, Stats, f64, usize), String> {
     let y_init = *y0;
     let rhs_calls = Cell::new(0usize);
     let jacobian = RefCell::new(JacobianCache { at: None, jac: [[0.0; N_STATES]; N_STATES] });
     let mut problem = OdeBuilder::<M>::new()
-        .t0(0.0)
+        .t0(t0)
         .h0(settings.first_step)
         .rtol(settings.rtol)
         .atol(settings.atol.clone())
