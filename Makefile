@@ -1,5 +1,6 @@
 # The two commands of the README: `make demo` (set up, run the reference drill) and `make test`
-# (set up, run every test). Set-up builds the Rust core into a Python virtualenv in .venv.
+# (set up, run every test). Set-up builds the Rust core into a Python virtualenv in .venv,
+# and the FMU binary (crates/rockdrill-fmu) that `rockdrill export-fmu` zips.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -11,6 +12,11 @@ $(BIN)/rockdrill: $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet ".[test]"
+	# the FMU's binary is a second cdylib (a wheel holds one extension): built by cargo into the
+	# target dir `make test` uses (its compiled dependencies are reused), copied into the package
+	cargo build --release --quiet -p rockdrill-fmu
+	cp "$$(cargo metadata --format-version 1 --no-deps | $(BIN)/python -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/librockdrill_fmu.so" \
+	   "$$($(BIN)/python -c 'import pathlib, rockdrill; print(pathlib.Path(rockdrill.__file__).parent)')/"
 	touch $@
 
 setup: $(BIN)/rockdrill
@@ -19,7 +25,7 @@ demo: setup
 	$(BIN)/rockdrill simulate reference
 
 test: setup
-	cargo test --release --quiet -p rockdrill-core
+	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu
 	$(BIN)/python -m pytest -q tests
 
 bench: setup

@@ -143,6 +143,24 @@ def simulate(
             typer.echo(f"wrote {len(files)} files to {out}")
 
 
+@app.command(name="export-fmu")
+def export_fmu(
+    params: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE: change a parameter before the export (canonical name or paper symbol; the value may carry a unit). Repeatable."),
+    out: Path = typer.Option(..., "--out", help="The FMU file to write, e.g. DRILL.fmu."),
+    fmi: int = typer.Option(2, "--fmi", help="FMI version: 2 (FMI 2.0) or 3 (FMI 3.0)."),
+) -> None:
+    """Export the drill as a co-simulation FMU (Linux x86-64) for a system model of the rig."""
+    from .fmu import FmuLibraryMissing, export
+
+    p = _load_with(params, set_)
+    try:
+        path = export(p, out, fmi)
+    except FmuLibraryMissing as e:
+        _fail(e, FAILED)
+    typer.echo(f"wrote {path}: FMI {fmi}.0 co-simulation FMU of {p.name}")
+
+
 @app.command()
 def params(
     name: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
