@@ -9,3 +9,21 @@ def test_readme_parameter_table_is_current():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     table = readme.split("<!-- parameter-table:start -->\n", 1)[1].split("\n<!-- parameter-table:end -->", 1)[0]
     assert table == rd.load_params("reference").markdown(), "run: rockdrill params --markdown, and paste it"
+
+
+def test_readme_fmu_example_runs_and_writes_its_plot(tmp_path, monkeypatch, reference):
+    import pytest
+
+    pytest.importorskip("fmpy")
+    from rockdrill.fmu import export
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    code = readme.split("<!-- fmu-example:start -->\n```python\n", 1)[1].split("```\n<!-- fmu-example:end -->", 1)[0]
+    assert len(code.strip().splitlines()) <= 5
+    export(reference, tmp_path / "drill.fmu")
+    monkeypatch.chdir(tmp_path)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    exec(compile(code, "README.md", "exec"), {})
+    assert (tmp_path / "fmu.png").stat().st_size > 10_000

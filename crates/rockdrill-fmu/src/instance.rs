@@ -40,6 +40,8 @@ pub struct Instance {
     /// Inputs the host set; `None`: unconnected, the parameter set's own value holds.
     inputs: [Option<f64>; 2],
     start_time: f64,
+    /// How the drill is integrated (the tests shorten the limits to provoke a failure).
+    options: Options,
     running: Option<Running>,
     pub phase: Phase,
 }
@@ -49,10 +51,10 @@ fn options() -> Options {
     Options { duration_s: 3600.0, max_wall_time_s: 3600.0, ..Options::default() }
 }
 
-fn start(params: &[f64]) -> Result<Running, String> {
+fn start(params: &[f64], options: &Options) -> Result<Running, String> {
     let p = Params::from_slice(params).map_err(|e| e.to_string())?;
     let model = Model::new(&p).map_err(|e| e.to_string())?;
-    Running::try_new(Drill { model, options: options() }, |d| Stepper::new(&d.model, &d.options)).map_err(|e| e.to_string())
+    Running::try_new(Drill { model, options: options.clone() }, |d| Stepper::new(&d.model, &d.options)).map_err(|e| e.to_string())
 }
 
 /// The inputs in force: those the host set, the parameter set's own for the others.
@@ -67,7 +69,7 @@ impl Instance {
         let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read the start values {}: {e}", file.display()))?;
         let start = read_start_values(&text)?;
         Params::from_slice(&start).map_err(|e| format!("{START_VALUES}: {e}"))?;
-        Ok(Instance { params: start.clone(), start, inputs: [None; 2], start_time: 0.0, running: None, phase: Phase::Instantiated })
+        Ok(Instance { params: start.clone(), start, inputs: [None; 2], start_time: 0.0, options: options(), running: None, phase: Phase::Instantiated })
     }
 
     /// Back to the state after instantiation: start values, no inputs, not running.
@@ -103,7 +105,7 @@ impl Instance {
     /// starts it at rest with the inputs.
     pub fn exit_initialization(&mut self) -> Result<(), String> {
         self.expect(&[Phase::Initialization], "exiting initialization")?;
-        let mut running = start(&self.params)?;
+        let mut running = start(&self.params, &self.options)?;
         let inputs = held(self.inputs, &running.borrow_owner().model.params);
         running.with_dependent_mut(|_, s| s.set_inputs(inputs)).map_err(|e| e.to_string())?;
         self.running = Some(running);
@@ -175,7 +177,7 @@ impl Instance {
     fn with_stepper<R>(&self, f: impl Fn(&Stepper) -> R) -> Result<R, String> {
         match &self.running {
             Some(r) => Ok(f(r.borrow_dependent())),
-            None => Ok(f(start(&self.params)?.borrow_dependent())),
+            None => Ok(f(start(&self.params, &self.options)?.borrow_dependent())),
         }
     }
 
@@ -223,6 +225,23 @@ mod tests {
         let e = i.set_real(vr_of("piston_mass_kg"), -2.0).unwrap_err();
         assert!(e.contains("piston_mass_kg") && e.contains("(0, 1000]"), "{e}");
         assert_eq!(i.get_real(vr_of("piston_mass_kg")).unwrap(), 11.5);
+    }
+
+    #[test]
+    fn a_failed_step_is_an_error_and_leaves_the_instance_failed_until_reset() {
+        let mut i = instance();
+        i.options.max_steps = 3;
+        i.enter_initialization(0.0).unwrap();
+        i.exit_initialization().unwrap();
+        let e = i.do_step(0.0, 1e-2).unwrap_err();
+        assert!(e.contains("simulation stopped") && e.contains("solver failed"), "{e}");
+        assert_eq!(i.phase, Phase::Failed);
+        assert!(i.do_step(0.0, 1e-2).unwrap_err().contains("reset it first"));
+        i.reset();
+        i.options = options();
+        i.enter_initialization(0.0).unwrap();
+        i.exit_initialization().unwrap();
+        i.do_step(0.0, 1e-2).unwrap();
     }
 
     #[test]
