@@ -1,14 +1,16 @@
 //! Resumable integration for co-simulation (the FMU): advances the drill from one communication
 //! point to the next with its inputs, the pump flow and the return back pressure, held over
-//! each step. Every step restarts the integrator from the saved state, as the driver does after
-//! an event: the inputs may jump at a communication point, so each step is a new smooth piece.
-//! Accepted steps and events inside a step go through the driver's own [`Run`].
+//! each step. A step whose inputs are those of the step before continues the integrator where
+//! it stopped (its BDF order and history); after a change of the inputs the integrator restarts
+//! from the saved state, as the driver does after an event: the right-hand side jumps there, so
+//! a new smooth piece begins. Accepted steps and events inside a step go through the driver's
+//! own [`Run`].
 
 use crate::error::{ParamError, SimulationError};
 use crate::metrics::Blow;
 use crate::model::{unscale, Mode, Model, N_STATES};
 use crate::simulate::{initial_mode, solver_settings, Options, Run};
-use crate::solve::{with_integrator_from, Integrator, SolverSettings, StepOutcome};
+use crate::solve::{with_integrator_from, History, Integrator, SolverSettings, StepOutcome};
 use std::cell::Cell;
 use std::time::Instant;
 
@@ -49,8 +51,10 @@ pub struct Stepper<'m> {
     settings: SolverSettings,
     options: &'m Options,
     time_s: f64,
-    /// Last full (not end-clipped) accepted step: the next piece starts with it.
+    /// Last full (not end-clipped) accepted step: a restart begins with it.
     last_step_s: f64,
+    /// Where the integrator stopped, while the inputs stay as they were.
+    history: Option<History>,
     primary_impacts: usize,
     last_blow: Option<Blow>,
     pub solver_steps: usize,
@@ -71,6 +75,7 @@ impl<'m> Stepper<'m> {
             options,
             time_s: 0.0,
             last_step_s: 1e-7,
+            history: None,
             primary_impacts: 0,
             last_blow: None,
             solver_steps: 0,
@@ -81,6 +86,10 @@ impl<'m> Stepper<'m> {
     /// Holds `inputs` from now on (until the next call).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ParamError> {
         inputs.check(&self.driven)?;
+        let held = Inputs { supply_flow_m3_s: self.driven.params.pump_flow_m3_s, back_pressure_Pa: self.driven.supply.back_pressure };
+        if inputs != held {
+            self.history = None;
+        }
         // the delivered flow only: the relief and return-line characteristics stay sized by
         // the parameter set's pump flow
         self.driven.params.pump_flow_m3_s = inputs.supply_flow_m3_s;
@@ -131,7 +140,8 @@ impl<'m> Stepper<'m> {
         let settings = SolverSettings { first_step: self.last_step_s.min(t_end - t0), ..self.settings.clone() };
         let (run, driven) = (&mut self.run, &self.driven);
         let mut last_step = self.last_step_s;
-        let result = with_integrator_from(driven, &mode, &ys, t0, t_end, &settings, |integ| -> Result<(), SimulationError> {
+        let resume = self.history.take();
+        let result = with_integrator_from(driven, &mode, &ys, t0, t_end, &settings, resume.as_ref(), |integ| -> Result<(), SimulationError> {
             let fail = |integ: &dyn Integrator, reason: String| {
                 let mut ys = [0.0; N_STATES];
                 integ.state(&mut ys);
@@ -163,12 +173,13 @@ impl<'m> Stepper<'m> {
             }
         });
         match result {
-            Ok((Ok(()), stats, t, nf)) => {
+            Ok((Ok(()), stats, t, nf, history)) => {
                 self.solver_steps += stats.steps;
                 self.rhs_evaluations += nf;
                 self.time_s = t;
+                self.history = history;
             }
-            Ok((Err(e), _, _, _)) => return Err(e),
+            Ok((Err(e), ..)) => return Err(e),
             Err(e) => return Err(fail_here(format!("solver setup failed: {e}"))),
         }
         self.mode = mode.get();

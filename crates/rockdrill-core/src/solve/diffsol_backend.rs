@@ -5,7 +5,7 @@ use super::newton_lu::NewtonLu;
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
 use crate::model::{Mode, Model, N_EVENTS, N_STATES};
 use diffsol::{
-    NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
+    BdfState, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
 use std::cell::{Cell, RefCell};
 use std::marker::PhantomData;
@@ -124,10 +124,18 @@ pub fn with_integrator<R>(
     settings: &SolverSettings,
     body: impl FnOnce(&mut dyn Integrator) -> R,
 ) -> Result<(R, Stats, f64, usize), String> {
-    with_integrator_from(model, mode, y0, 0.0, t_end, settings, body)
+    with_integrator_from(model, mode, y0, 0.0, t_end, settings, None, body).map(|(r, stats, t, nf, _)| (r, stats, t, nf))
 }
 
-/// As [`with_integrator`], starting at time `t0` (a co-simulation step resumes there).
+/// Where a BDF run stopped: its order, step size and difference history. A run of the same
+/// equations started from it goes on as if it had not stopped (ESDIRK34, a one-step method,
+/// carries nothing over but the step size, which `SolverSettings::first_step` gives).
+#[derive(Clone)]
+pub struct History(BdfState<V>);
+
+/// As [`with_integrator`], starting at time `t0` from `y0`, or from where an earlier run
+/// stopped (`resume`, at `t0`); also returns the BDF history at the end.
+#[allow(clippy::too_many_arguments)]
 pub fn with_integrator_from<R>(
     model: &Model,
     mode: &Cell<Mode>,
@@ -135,8 +143,9 @@ pub fn with_integrator_from<R>(
     t0: f64,
     t_end: f64,
     settings: &SolverSettings,
+    resume: Option<&History>,
     body: impl FnOnce(&mut dyn Integrator) -> R,
-) -> Result<(R, Stats, f64, usize), String> {
+) -> Result<(R, Stats, f64, usize, Option<History>), String> {
     let y_init = *y0;
     let rhs_calls = Cell::new(0usize);
     let jacobian = RefCell::new(JacobianCache { at: None, jac: [[0.0; N_STATES]; N_STATES] });
@@ -166,18 +175,23 @@ pub fn with_integrator_from<R>(
     problem.ode_options.max_error_test_failures = 100;
     match settings.method {
         Method::Bdf => {
-            let mut solver = problem.bdf::<LS>().map_err(|e| e.to_string())?;
+            let state = match resume {
+                Some(h) => h.0.clone(),
+                None => problem.bdf_state::<LS>().map_err(|e| e.to_string())?,
+            };
+            let mut solver = problem.bdf_solver::<LS>(state).map_err(|e| e.to_string())?;
             solver.set_stop_time(t_end).map_err(|e| e.to_string())?;
             let mut w = Wrapped { solver, _eqn: PhantomData };
             let r = body(&mut w);
-            Ok((r, w.stats(), w.t(), rhs_calls.get()))
+            let (stats, t) = (w.stats(), w.t());
+            Ok((r, stats, t, rhs_calls.get(), Some(History(w.solver.into_state()))))
         }
         Method::Esdirk34 => {
             let mut solver = problem.esdirk34::<LS>().map_err(|e| e.to_string())?;
             solver.set_stop_time(t_end).map_err(|e| e.to_string())?;
             let mut w = Wrapped { solver, _eqn: PhantomData };
             let r = body(&mut w);
-            Ok((r, w.stats(), w.t(), rhs_calls.get()))
+            Ok((r, w.stats(), w.t(), rhs_calls.get(), None))
         }
     }
 }

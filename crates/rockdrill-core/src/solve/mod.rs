@@ -5,7 +5,7 @@ mod dense_lu;
 mod diffsol_backend;
 mod newton_lu;
 
-pub use diffsol_backend::{with_integrator, with_integrator_from};
+pub use diffsol_backend::{with_integrator, with_integrator_from, History};
 
 /// Implicit methods on offer (both from diffsol).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
