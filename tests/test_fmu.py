@@ -165,3 +165,42 @@ def test_export_refuses_a_bad_version_or_path(reference, tmp_path):
         export(reference, tmp_path / "x.fmu", 4)
     with pytest.raises(rd.ParameterError, match=".fmu"):
         export(reference, tmp_path / "x.zip", 2)
+
+
+def test_fmi3_instances_side_by_side_reset_and_a_refusal(fmus, tmp_path):
+    from fmpy.fmi3 import FMU3Slave
+
+    unzipped = fmpy.extract(str(fmus[3]), str(tmp_path / "drill3"))
+    md = fmpy.read_model_description(unzipped)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    log = []
+
+    def slave(name):
+        fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        fmu.instantiate(logMessage=lambda env, status, category, message: log.append((status, message.decode())))
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.exitInitializationMode()
+        return fmu
+
+    a, b = slave("a"), slave("b")
+    refs = [vr[n] for n in OUTPUTS if n != "blow_count"] + [vr["time"]]
+    rows = []
+    for k in range(100):
+        a.doStep(k * 2e-3, 2e-3)
+        b.doStep(k * 2e-3, 2e-3)
+        assert a.getFloat64(refs) == b.getFloat64(refs)
+        rows.append(a.getFloat64(refs))
+    assert rows[-1][-1] == pytest.approx(0.2)
+    assert a.getInt32([vr["blow_count"]]) == b.getInt32([vr["blow_count"]])
+    a.reset()
+    with pytest.raises(Exception):
+        a.setFloat64([vr["spool_mass_kg"]], [0.0])
+    assert log[-1][0] == 3 and "spool_mass_kg" in log[-1][1]
+    a.enterInitializationMode(startTime=0.0)
+    a.exitInitializationMode()
+    for k, row in enumerate(rows):
+        a.doStep(k * 2e-3, 2e-3)
+        assert a.getFloat64(refs) == row
+    for fmu in (a, b):
+        fmu.terminate()
+        fmu.freeInstance()
