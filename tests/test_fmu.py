@@ -204,3 +204,13 @@ def test_fmi3_instances_side_by_side_reset_and_a_refusal(fmus, tmp_path):
     for fmu in (a, b):
         fmu.terminate()
         fmu.freeInstance()
+
+
+@pytest.mark.parametrize("args, named", [(["--fmi", "4"], "--fmi"), (["--set", "piston_mass_kg=-1"], "piston_mass_kg"), ([], "--out")])
+def test_cli_bad_export_input_is_one_line_and_exit_code_2(tmp_path, args, named):
+    out = [] if named == "--out" else ["--out", str(tmp_path / "x.fmu")]
+    bad_out = ["--out", str(tmp_path / "x.zip")] if named == "--out" else []
+    p = subprocess.run([sys.executable, "-m", "rockdrill.cli", "export-fmu", *out, *bad_out, *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0], p.stderr
