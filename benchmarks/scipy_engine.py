@@ -13,8 +13,13 @@ from rockdrill import _core
 from rockdrill.verification import numpy_model as nm
 
 P_REF = 1e6
-SCALES = np.array([1e-3, 1.0, 1e-3, 1.0, 0, 0, 0, 0, 0, 0, 1e-6, 1e-3, 1e-6, 1e-3])
-PRESSURES = slice(nm.PS, nm.PT + 1)
+# solver coordinates as in the core: mm, m/s, mL, L/s, and ln(p_abs / 1 MPa) for the pressures
+SCALES = np.zeros(nm.N_STATES)
+SCALES[[nm.X, nm.Y]] = 1e-3
+SCALES[[nm.V, nm.W]] = 1.0
+SCALES[[nm.VH, nm.VL]] = 1e-6
+SCALES[[nm.QH, nm.QL, nm.QA, nm.QB]] = 1e-3
+PRESSURES = slice(nm.PS, nm.PB + 1)
 
 
 def to_si(ys):
@@ -30,7 +35,7 @@ def to_solver(y):
 
 
 def tolerances(p, atol):
-    a = np.full(14, atol)
+    a = np.full(nm.N_STATES, atol)
     volume = atol * 1e6 / (p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"])
     a[nm.VH] = a[nm.VL] = volume / 1e-6
     return a
@@ -56,7 +61,7 @@ def run(params, duration: float, method: str, rtol: float, atol: float, max_wall
 
     def rhs(_t, s):
         dy, _, dlnp = nm.evaluate_with_log_rates(p, to_si(s), "free" if mode == "free" else "resting")
-        out = np.empty(14)
+        out = np.empty(nm.N_STATES)
         out[scaled] = dy[scaled] / SCALES[scaled]
         out[PRESSURES] = dlnp
         return out
