@@ -12,7 +12,7 @@
 
 use crate::error::ParamError;
 use crate::fluid::bulk::log_pressure_rate;
-use crate::fluid::orifice::orifice_flow;
+use crate::fluid::orifice::{orifice_flow, slot_flow};
 use crate::fluid::{Oil, P_ATM};
 use crate::params::Params;
 use crate::parts::accumulator::Accumulator;
@@ -265,10 +265,11 @@ impl Model {
         let passages = p.passage_model == 0.0;
         let (pa, pb) = if passages { (pa, pb) } else { (pf, pr) };
         let ports = self.valve.port_areas(spool_y);
-        let q_pa = orifice_flow(ports.p_to_front, ps - pa, oil);
-        let q_at = orifice_flow(ports.front_to_tank, pa - pt, oil);
-        let q_pb = orifice_flow(ports.p_to_rear, ps - pb, oil);
-        let q_bt = orifice_flow(ports.rear_to_tank, pb - pt, oil);
+        let slot = |a: T, dp: T| slot_flow(a, self.valve.port_width, dp, oil);
+        let q_pa = slot(ports.p_to_front, ps - pa);
+        let q_at = slot(ports.front_to_tank, pa - pt);
+        let q_pb = slot(ports.p_to_rear, ps - pb);
+        let q_bt = slot(ports.rear_to_tank, pb - pt);
         let port_flows = [q_pa, q_at, q_pb, q_bt];
         // into the piston chambers: the passage flows, or the edges' net flows
         let (qa, qb) = if passages { (y[QA], y[QB]) } else { (q_pa - q_at, q_pb - q_bt) };

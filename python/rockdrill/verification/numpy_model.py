@@ -53,6 +53,15 @@ def orifice(area, dp, p):
     return cd * area * math.sqrt(2.0 / rho) * dp / (dp * dp + p_tr * p_tr) ** 0.25
 
 
+def slot(area, dp, width, p):
+    """Orifice law for an annular slot of width `width`: hydraulic diameter 2 A / width."""
+    nu = p["oil_viscosity_Pa_s"] / p["oil_density_kg_m3"]
+    cd, rho = p["discharge_coefficient"], p["oil_density_kg_m3"]
+    d_h = 2 * (area + 1e-18) / width
+    p_tr = 0.5 * rho * (p["orifice_critical_reynolds"] * nu / (cd * d_h)) ** 2 + p["orifice_min_transition_pressure_Pa"]
+    return cd * area * math.sqrt(2.0 / rho) * dp / (dp * dp + p_tr * p_tr) ** 0.25
+
+
 def hole(s, d):
     r = d / 2
     if s <= 0:
@@ -151,8 +160,9 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     a_ret = edge(half - ys)
     a_imp = edge(ys - (stroke_v - half))
     # normal chamber (supply) to valve chamber P2 (front) / P4 (rear), and those to return
-    q_pa, q_at = orifice(a_ret, ps - pa, p), orifice(a_imp, pa - pt, p)
-    q_pb, q_bt = orifice(a_imp, ps - pb, p), orifice(a_ret, pb - pt, p)
+    width = math.pi * d6
+    q_pa, q_at = slot(a_ret, ps - pa, width, p), slot(a_imp, pa - pt, width, p)
+    q_pb, q_bt = slot(a_imp, ps - pb, width, p), slot(a_ret, pb - pt, width, p)
 
     # leakage between spool and body (clearance h5): Qu1 from the normal chamber over one l6
     # land on d6; Qu2 from the control chamber over its l7 land, whose end face is A1

@@ -4,6 +4,9 @@
 //! (Modelica `regRoot` family). The transition pressure follows the critical Reynolds number at
 //! the opening's hydraulic diameter, `p_cr = (rho/2) (Re_cr nu / (C_d D_h))^2`, plus a numerical
 //! floor; since `p_cr` grows as the area closes, the flow vanishes smoothly as `A^1.5`.
+//! `D_h = sqrt(4A/pi)` for a round opening; for an annular slot of opening `s` round a spool of
+//! diameter `D` (width `pi D`), `D_h = 2 s = 2 A / (pi D)` (physics-notes §3.7), so a closing
+//! spool edge turns laminar far earlier than a round hole of the same area.
 
 use super::Oil;
 use crate::real::Real;
@@ -18,10 +21,29 @@ pub fn transition_pressure<T: Real>(area: T, oil: &Oil) -> T {
     (area + 1e-18).recip() * k + oil.min_transition_pressure
 }
 
+/// Transition pressure of an annular slot of area `area` and width `width` (m), Pa.
+#[inline]
+pub fn slot_transition_pressure<T: Real>(area: T, width: f64, oil: &Oil) -> T {
+    // D_h = 2 A / width, so p_cr = rho/2 (Re nu width / (2 C_d A))^2.
+    let k = oil.critical_reynolds * oil.kinematic_viscosity() * width / (2.0 * oil.discharge_coefficient);
+    let inv = (area + 1e-18).recip() * k;
+    inv * inv * (0.5 * oil.density) + oil.min_transition_pressure
+}
+
 /// Volume flow (m^3/s) from the high side to the low side for `dp = p_from - p_to`.
 #[inline]
 pub fn orifice_flow<T: Real>(area: T, dp: T, oil: &Oil) -> T {
-    let p_tr = transition_pressure(area, oil);
+    regularised_flow(area, dp, transition_pressure(area, oil), oil)
+}
+
+/// As [`orifice_flow`] for an annular slot of width `width` (a spool's metering edge).
+#[inline]
+pub fn slot_flow<T: Real>(area: T, width: f64, dp: T, oil: &Oil) -> T {
+    regularised_flow(area, dp, slot_transition_pressure(area, width, oil), oil)
+}
+
+#[inline]
+fn regularised_flow<T: Real>(area: T, dp: T, p_tr: T, oil: &Oil) -> T {
     let root = (dp * dp + p_tr * p_tr).sqrt().sqrt();
     area * (oil.discharge_coefficient * (2.0 / oil.density).sqrt()) * dp / root
 }
@@ -80,6 +102,24 @@ mod tests {
             let p: f64 = transition_pressure(circle_area(d), &oil);
             assert!((p / expect - 1.0).abs() < 0.01, "D={d} Re={re}: {p} vs {expect}");
         }
+    }
+
+    #[test]
+    fn a_slot_has_the_hydraulic_diameter_of_twice_its_opening() {
+        // 1 mm^2 round a 37 mm spool: s = 8.6 um, D_h = 17.2 um (a round hole: 1.13 mm), so
+        // p_cr = 425 (12 4.58e-5 / (0.6 1.72e-5))^2 = 1.21 MPa against 279 Pa
+        let mut oil = paper_oil();
+        oil.min_transition_pressure = 1e-30;
+        let (a, width) = (1e-6, std::f64::consts::PI * 0.037);
+        let d_h = 2.0 * a / width;
+        let hand = 0.5 * 850.0 * (12.0 * oil.kinematic_viscosity() / (0.6 * d_h)).powi(2);
+        let p: f64 = slot_transition_pressure(a, width, &oil);
+        assert!((p / hand - 1.0).abs() < 1e-9 && (p / 1.21e6 - 1.0).abs() < 0.01, "{p}");
+        assert!(transition_pressure(a, &oil) < 300.0);
+        // at working pressure differences both are turbulent: the same flow
+        let oil = paper_oil();
+        let q_slot: f64 = slot_flow(50e-6, width, 10e6, &oil);
+        assert!((q_slot / orifice_flow(50e-6, 10e6, &oil) - 1.0).abs() < 1e-6);
     }
 
     #[test]

@@ -7,6 +7,12 @@
 //! Forces: chamber pressures; viscous shear of the four fits (annulus law with eccentricity);
 //! hydraulic clamping friction `f tau1 l d |dp|` on each fit; Stribeck friction of the two rod
 //! seals with contact pressure `p_preload + zeta p`; the rear stop; gravity on an inclined feed.
+//!
+//! The fits are declared once, in [`Piston::from_params`] (`fits`), and that one array serves
+//! the shear, the leakage and the clamping. It pairs the paper's lengths with its diameters in
+//! table order, l1 with d1, ..., l4 with d4 (the reading of the reference set's notes);
+//! reference-numbers.md I pairs them by falling diameter (83/47.5, 81/27, 78/81, 75/43 mm),
+//! which changes the viscous shear by about 1 %.
 
 use super::stop::Stop;
 use crate::fluid::annulus::{Annulus, Gap};
