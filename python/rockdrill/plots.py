@@ -106,7 +106,8 @@ def plot_control_chamber(result: Result, ax=None, cycles: int = 3, label: str | 
     ax.plot(s["piston_position"] * 1e3, s["supply_pressure"] * 1e-6, color="0.7", lw=0.6, label="supply")
     for pos, text in ((p["stroke_signal_position_m"], "stroke signal"), (p["return_signal_position_m"], "return signal S_R")):
         ax.axvline(pos * 1e3, color="0.3", ls="--", lw=0.8)
-        ax.annotate(text, (pos * 1e3, ax.get_ylim()[1]), rotation=90, va="top", ha="right", fontsize=8)
+        ax.annotate(text, (pos * 1e3, 0.5 * sum(ax.get_ylim())), xytext=(3, 0), textcoords="offset points",
+                    rotation=90, va="center", ha="left", fontsize=8)
     ax.set_xlabel("piston displacement from the impact point [mm]")
     ax.set_ylabel("control chamber pressure [MPa]")
     ax.grid(True, alpha=0.3)
