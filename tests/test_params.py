@@ -140,3 +140,57 @@ def test_a_choice_parameter_is_given_by_name(reference, tmp_path):
             reference.replace(valve_topology=bad)
         assert e.value.name == "valve_topology" and "must be one of" in e.value.rule
     assert f"| {reference.display('valve_topology')} |" in reference.markdown()
+
+
+def test_a_partial_file_names_a_base_and_gives_what_differs(tmp_path, reference):
+    a = _write(tmp_path, """
+        base = "reference"
+        [parameters]
+        S_R = "30.5 mm"
+        [parameters.relief_pressure_Pa]
+        value = "19 MPa"
+        provenance = "assumed"
+        note = "a stiffer relief valve"
+        """)
+    p = rd.load_params(a)
+    assert p.name == "drill" and p.vector() == reference.replace(S_R="30.5 mm", relief_pressure_Pa="19 MPa").vector()
+    assert p.entries["return_signal_position_m"].provenance == "user"
+    assert p.entries["relief_pressure_Pa"].note == "a stiffer relief valve"
+    assert p.entries["piston_mass_kg"] == reference.entries["piston_mass_kg"], "the rest comes from the base"
+    (tmp_path / "sub").mkdir()
+    b = tmp_path / "sub" / "b.toml"
+    b.write_text('name = "b"\nbase = "../drill.toml"\nparameters = { S_max = 60 }\n')  # relative to b's folder
+    q = rd.load_params(b)
+    assert q["S_max"] == pytest.approx(0.06) and q["S_R"] == pytest.approx(0.0305)
+    b.write_text('base = "b.toml"\n')
+    with pytest.raises(ParameterError, match="names itself"):
+        rd.load_params(b)
+    b.write_text('base = "no-such-drill"\n')
+    with pytest.raises(ParameterError, match="neither a built-in set"):
+        rd.load_params(b)
+    b.write_text('base = "reference"\nparameters = { S_R = 26, return_signal_position_m = 0.0305 }\n')
+    with pytest.raises(ParameterError, match="given twice"):
+        rd.load_params(b)
+    b.write_text("parameters = { S_R = 26 }\n")
+    with pytest.raises(ParameterError, match="or name a `base` set"):
+        rd.load_params(b)
+
+
+def test_params_toml_writes_a_complete_commented_loadable_file(tmp_path, reference, capsys):
+    from rockdrill.cli import main
+
+    other = [o for o in specs()["valve_topology"].options if o != reference.display("valve_topology")]
+    sets = ["--set", "S_R=30.5", "--set", "relief_pressure_Pa=19 MPa"] + (["--set", f"valve_topology={other[0]}"] if other else [])
+    out = tmp_path / "full.toml"
+    main(["params", "--toml", *sets, "--out", str(out)])
+    text = out.read_text()
+    assert "# S_R: " in text and "must be in" in text and "[parameters.piston_mass_kg]" in text
+    assert all(f"[parameters.{n}]" in text for n in specs())
+    p = rd.load_params(out)
+    want = reference.replace(S_R=30.5, relief_pressure_Pa="19 MPa", **({"valve_topology": other[0]} if other else {}))
+    assert p.vector() == pytest.approx(want.vector(), rel=1e-12)
+    assert p.entries["piston_mass_kg"].provenance == "paper" and p.entries["return_signal_position_m"].provenance == "user"
+    capsys.readouterr()
+    main(["params", "--toml"])  # printed: the same file for the reference
+    printed = capsys.readouterr().out
+    assert rd.load_params(_write(tmp_path, printed)).vector() == pytest.approx(reference.vector(), rel=1e-12)

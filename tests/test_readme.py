@@ -9,3 +9,16 @@ def test_readme_parameter_table_is_current():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     table = readme.split("<!-- parameter-table:start -->\n", 1)[1].split("\n<!-- parameter-table:end -->", 1)[0]
     assert table == rd.load_params("reference").markdown(), "run: rockdrill params --markdown, and paste it"
+
+
+def test_readme_three_line_drill_loads(tmp_path):
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    block = readme.split("**Writing a new drill**", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    assert block.count("\n") == 3, "three lines"
+    f = tmp_path / "longer-stroke.toml"
+    f.write_text(block)
+    p = rd.load_params(f)
+    ref = rd.load_params("reference")
+    assert p.name == "longer-stroke" and p["S_R"] == 0.0305 and p["P_H"] == 7e6
+    assert p.entries["return_signal_position_m"].provenance == "user"
+    assert sorted(n for n in ref if p[n] != ref[n]) == ["hp_precharge_Pa", "return_signal_position_m"]

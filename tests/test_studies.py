@@ -66,8 +66,8 @@ class InterruptAfter(SerialExecutor):
     def __init__(self, n):
         self.n = n
 
-    def as_completed(self, fn, items):
-        for k, (i, r) in enumerate(super().as_completed(fn, items)):
+    def as_completed(self, fn, items, lost=None):
+        for k, (i, r) in enumerate(super().as_completed(fn, items, lost)):
             if k == self.n:
                 raise KeyboardInterrupt
             yield i, r
@@ -84,10 +84,10 @@ def test_interrupted_study_resumes_without_losing_or_redoing_designs(tmp_path):
     calls = []
 
     class Counting(SerialExecutor):
-        def as_completed(self, fn, items):
+        def as_completed(self, fn, items, lost=None):
             items = list(items)
             calls.append(len(items))
-            yield from super().as_completed(fn, items)
+            yield from super().as_completed(fn, items, lost)
 
     study = sweep(designs, "reference", FAST, Counting(), out, progress=False)
     assert calls == [2], "only the unfinished designs run again"
@@ -160,10 +160,14 @@ def test_separately_started_dask_scheduler_and_worker(tmp_path):
         assert _rows(remote) == _rows(local)
         ex.close()
     finally:
-        worker.terminate()
-        sched.terminate()
-        worker.wait(10)
-        sched.wait(10)
+        for proc in (worker, sched):
+            proc.terminate()
+        for proc in (worker, sched):
+            try:
+                proc.wait(30)
+            except subprocess.TimeoutExpired:  # a loaded machine: do not wait for a graceful end
+                proc.kill()
+                proc.wait(10)
 
 
 def test_unreachable_scheduler_is_a_clear_error():

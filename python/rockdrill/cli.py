@@ -11,9 +11,24 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .errors import ParameterError, SimulationError
+from .errors import ParameterError, SimulationError, StudyError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, help="Simulate and study hydraulic rock-drill impact mechanisms.")
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Simulate and study hydraulic rock-drill impact mechanisms.")
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"rockdrill {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_show_version, is_eager=True,
+                                       help="Print the version and exit.")) -> None:
+    """Simulate and study hydraulic rock-drill impact mechanisms."""
 
 # options several commands share, declared once
 BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
@@ -25,6 +40,9 @@ JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout i
 ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
 PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
 SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]
+NoWorkerTimeout = Annotated[float, typer.Option("--no-worker-timeout", help="With --scheduler: stop (keeping what finished) once the cluster has had no worker this long (s).")]
+MemoryBudget = Annotated[Optional[str], typer.Option("--memory-budget", help="Refuse work estimated to need more memory than this, e.g. '2 GB' (default: half the machine's memory).")]
+Progress = Annotated[bool, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")]
 
 BAD_INPUT = 2
 FAILED = 1
@@ -53,6 +71,8 @@ def parse_sets(items: List[str]) -> dict[str, str]:
         k, v = item.split("=", 1)
         if not k.strip():
             raise ParameterError("--set", item, "needs a parameter name before '='")
+        if k.strip() in out:
+            raise ParameterError(k.strip(), v.strip(), "given twice (in --set)")
         out[k.strip()] = v.strip()
     return out
 
@@ -120,27 +140,57 @@ def simulate(
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol", help="Relative tolerance (default: from the convergence study)."),
     atol: Optional[float] = typer.Option(None, "--atol", help="Absolute tolerance on scaled states (mm, m/s, MPa, mL, L/s)."),
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Simulate a drill and print its steady-state blow metrics."""
+    from .files import OutputLock, output_dir
     from .simulation import simulate as run
 
+    _budget(memory_budget)
     p = _load_with(params, set_)
-    r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
-            progress=_progress(duration))
-    if sys.stderr.isatty() and duration >= 5.0:
-        sys.stderr.write("\r" + " " * 40 + "\r")
-    m = r.metrics()
-    if json_out:
-        typer.echo(json.dumps(m))
-    else:
-        typer.echo(format_metrics(m))
-        for w in r.warnings:
-            typer.echo(f"warning: {w}", err=True)
-    if out is not None:
-        with _writing("--out", out):
-            files = r.write(out)
-        if not json_out:
-            typer.echo(f"wrote {len(files)} files to {out}")
+    _positive("--output-interval", output_interval)
+    if out is not None:  # the output and its series checked before the run, the folder locked for it
+        run(p, duration=min(duration, 1e-4) if duration > 0 else duration, output_interval=None, method=method,
+            rtol=rtol, atol=atol)
+        from .simulation import check_series_memory
+
+        check_series_memory(duration, output_interval, "--output-interval")
+        lock = OutputLock(output_dir(out))
+    try:
+        r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
+                progress=_progress(duration))
+        if sys.stderr.isatty() and duration >= 5.0:
+            sys.stderr.write("\r" + " " * 40 + "\r")
+        m = r.metrics()
+        if json_out:
+            typer.echo(json.dumps(m))
+        else:
+            typer.echo(format_metrics(m))
+            for w in r.warnings:
+                typer.echo(f"warning: {w}", err=True)
+        if out is not None:
+            with _writing("--out", out):
+                files = r.write(out, lock=False)
+            if not json_out:
+                typer.echo(f"wrote {len(files)} files to {out}")
+    finally:
+        if out is not None:
+            lock.release()
+
+
+def _positive(option: str, value: float) -> float:
+    import math
+
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(option, value, "must be a positive finite number")
+    return value
+
+
+def _budget(text: Optional[str]) -> None:
+    if text is not None:
+        from .limits import set_budget
+
+        set_budget(text)
 
 
 @app.command()
@@ -148,11 +198,27 @@ def params(
     name: str = typer.Argument("reference", help="A built-in parameter set name or a TOML file."),
     json_out: bool = typer.Option(False, "--json", help="JSON list instead of a table."),
     markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the README)."),
+    toml: bool = typer.Option(False, "--toml", help="The set as a complete, commented TOML file to edit (print it, or write it with --out)."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes before listing or writing (as for simulate)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="With --toml: write the file here instead of printing it."),
 ) -> None:
-    """List every parameter with unit, paper symbol, value and provenance."""
-    from .params import load
+    """List every parameter with unit, paper symbol, value and provenance; or write them as a TOML file."""
+    p = _load_with(name, set_)
+    if out is not None and not toml:
+        raise ParameterError("--out", str(out), "is for --toml (the table goes to stdout)")
+    if toml:
+        text = p.to_toml() + "\n"
+        if out is None:
+            typer.echo(text, nl=False)
+            return
+        from .files import atomic_write
 
-    p = load(name)
+        if out.is_dir():
+            raise ParameterError("--out", str(out), "is a folder: give the .toml file to write")
+        with _writing("--out", out):
+            atomic_write(out, text)
+        typer.echo(f"wrote {out} (every parameter of {p.name}; edit it, or keep only what differs beside `base = \"{name}\"`)")
+        return
     df = p.table()
     if json_out:
         typer.echo(df.to_json(orient="records"))
@@ -167,10 +233,20 @@ def params(
         typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
 
 
-def _executor(executor: str, workers: Optional[int], scheduler: Optional[str]):
+def _executor(executor: str, workers: Optional[int], scheduler: Optional[str], no_worker_timeout: float = 60.0):
     from .studies import make_executor
 
-    return make_executor(executor, workers, scheduler)
+    ex = make_executor(executor, workers, scheduler, no_worker_timeout)
+    if scheduler:  # Dask logs a lost connection with tracebacks; the study reports it in one line
+        import logging
+
+        for name in ["distributed"] + [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]:
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    return ex
+
+
+def _kept(out: Optional[Path], what: str = "evaluated designs") -> str:
+    return f"{what} are kept in {out}; rerun the same command to continue" if out else f"{what} are lost (give --out to keep them)"
 
 
 _SWEEP_COLUMNS = [("impact_velocity_m_s", "v_i m/s", "{:.3f}"), ("frequency_Hz", "f Hz", "{:.2f}"),
@@ -209,25 +285,30 @@ def sweep(
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
     scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol"),
     atol: Optional[float] = typer.Option(None, "--atol"),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on stderr."),
+    progress: Progress = True,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Sweep parameters over lists, ranges, grids or a Latin hypercube; print the steady metrics."""
     from .params import load
     from .studies import grid, latin_hypercube
     from .studies import sweep as run_sweep
 
+    _budget(memory_budget)
     p = load(base)
     designs = latin_hypercube(specs, lhs, seed) if lhs is not None else grid(specs)
     options = {"duration": duration, "stop_at_steady": stop_at_steady, "method": method, "rtol": rtol, "atol": atol}
     _check_options(p, options)
-    ex = _executor(executor, workers, scheduler)
+    if plots is not None and plots.exists() and not plots.is_dir():
+        raise ParameterError("--plots", str(plots), "is not a folder")
+    ex = _executor(executor, workers, scheduler, no_worker_timeout)
     try:
         study = run_sweep(designs, p, options, ex, out, progress and not json_out, keep_curves=plots is not None)
     except KeyboardInterrupt:
-        typer.echo(f"interrupted: finished designs are kept{' in ' + str(out) + '.d' if out else ''}; rerun to continue", err=True)
+        typer.echo(f"interrupted: {_kept(Path(f'{out}.d') if out else None, 'finished designs')}", err=True)
         raise typer.Exit(130)
     finally:
         ex.close()
@@ -254,19 +335,20 @@ def _check_options(p, options: dict) -> None:
 def _write_study_plots(study, directory: Path) -> None:
     import matplotlib.pyplot as plt
 
+    from .files import output_dir, write_figure
     from .studies.plots import plot_metrics, plot_overlays
 
     with _writing("--plots", directory):
-        directory.mkdir(parents=True, exist_ok=True)
+        output_dir(directory, "--plots")
         for name, fig in (("overlays", plot_overlays(study)), ("metrics", plot_metrics(study))):
-            fig.savefig(directory / f"{name}.png", dpi=100)
+            write_figure(fig, directory / f"{name}.png", dpi=100)
             plt.close(fig)
 
 
 def _variables(specs: List[str]):
-    from .studies.optimize import Variable
+    from .studies.optimize import parse_variables
 
-    return [Variable.parse(v) for v in specs]
+    return parse_variables(list(specs))
 
 
 @app.command()
@@ -286,37 +368,51 @@ def optimize(
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
     scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    progress: Progress = True,
 ) -> None:
     """Optimise a design (differential evolution), or trace a Pareto front (NSGA-II)."""
+    from .files import atomic_write, output_dir
     from .params import load
-    from .studies.optimize import Constraint, optimize as run_de, pareto
+    from .result import check_metric
+    from .studies.optimize import Constraint, check_counts, optimize as run_de, pareto
 
     p = load(base)
     variables = _variables(var)
+    check_metric(metric, "--metric")
+    if pareto_with:
+        check_metric(pareto_with, "--pareto")
     constraints = [Constraint.parse(c) for c in constraint]
-    ex = _executor(executor, workers, scheduler)
+    check_counts(popsize=popsize, maxiter=maxiter)
+    _check_options(p, {"duration": duration, "stop_at_steady": True, "method": "bdf", "rtol": None, "atol": None})
+    if out is not None:
+        output_dir(out)
+    ex = _executor(executor, workers, scheduler, no_worker_timeout)
     options = {"duration": duration, "stop_at_steady": True}
+    shown = progress and not json_out
     try:
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
         if pareto_with:
             res = pareto(p, variables, [(metric, not minimize), (pareto_with, False)], constraints, ex, options,
-                         pop_size=2 * popsize, generations=maxiter, seed=seed)
+                         pop_size=2 * popsize, generations=maxiter, seed=seed, progress=shown)
             result = {"front": res.front.to_dict(orient="records"), "evaluated": len(res.evaluated)}
             if out is not None:
                 _pareto_plot(res.front, metric, pareto_with, out / "pareto.png")
         else:
             res = run_de(p, variables, metric, not minimize, constraints, ex, options, popsize=popsize, maxiter=maxiter,
-                         seed=seed, store_dir=str(out / "designs") if out else None)
+                         seed=seed, store_dir=str(out / "designs") if out else None, progress=shown)
             result = {"best": res.best, "metric": metric, "value": res.best_row.get(metric), "success": res.success,
                       "message": res.message, "best_metrics": {k: v for k, v in res.best_row.items() if k != "design_id"}}
     except KeyboardInterrupt:
-        typer.echo("interrupted: evaluated designs are kept in --out; rerun to continue", err=True)
+        kept = out / "designs" if out is not None and not pareto_with else None
+        typer.echo(f"interrupted: {_kept(kept)}", err=True)
         raise typer.Exit(130)
+    except StudyError as e:
+        kept = out / "designs" if out is not None and not pareto_with else None
+        raise StudyError(f"{e}; {_kept(kept)}") from None
     finally:
         ex.close()
     if out is not None:
-        (out / "result.json").write_text(json.dumps(result, default=str, indent=2))
+        atomic_write(out / "result.json", json.dumps(result, default=str, indent=2))
     if json_out:
         typer.echo(json.dumps(result, default=str))
     elif pareto_with:
@@ -337,7 +433,9 @@ def _pareto_plot(front, x: str, y: str, path: Path) -> None:
     ax.grid(True, alpha=0.3)
     ax.set_title("Pareto front")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    from .files import write_figure
+
+    write_figure(fig, path, dpi=100)
     plt.close(fig)
 
 
@@ -410,8 +508,11 @@ def sensitivity(
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
     scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    progress: Progress = True,
 ) -> None:
     """Sensitivity of metrics to parameters: Morris screening or Sobol indices (SALib)."""
+    from .files import output_dir, write_csv, write_figure
     from .params import load
     from .studies import sensitivity as sa
 
@@ -419,14 +520,28 @@ def sensitivity(
         raise ParameterError("--method", method, "must be morris or sobol")
     p = load(base)
     variables = _variables(var)
-    ex = _executor(executor, workers, scheduler)
-    model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": True})
+    _check_options(p, {"duration": duration, "stop_at_steady": True, "method": "bdf", "rtol": None, "atol": None})
+    store = out / "designs" if out is not None else None
+    model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": True},
+                          str(store) if store else None)
+    if out is not None:
+        output_dir(out)
+    ex = _executor(executor, workers, scheduler, no_worker_timeout)
     try:
         if method == "morris":
-            res = sa.morris(model, variables, list(metric), trajectories=samples, executor=ex, seed=seed)
+            res = sa.morris(model, variables, list(metric), trajectories=samples, executor=ex, seed=seed,
+                            progress=progress and not json_out)
         else:
-            res = sa.sobol(model, variables, list(metric), base_samples=samples, executor=ex, seed=seed)
+            res = sa.sobol(model, variables, list(metric), base_samples=samples, executor=ex, seed=seed,
+                           progress=progress and not json_out)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: {_kept(store)}", err=True)
+        raise typer.Exit(130)
+    except StudyError as e:
+        raise StudyError(f"{e}; {_kept(store)}") from None
     except ParameterError as e:
+        if e.name != "ranges":
+            raise
         _fail(e, FAILED)
     finally:
         ex.close()
@@ -438,12 +553,11 @@ def sensitivity(
     if out is not None:
         import matplotlib.pyplot as plt
 
-        out.mkdir(parents=True, exist_ok=True)
-        res.table.to_csv(out / f"{method}.csv", index=False)
+        write_csv(res.table, out / f"{method}.csv", index=False)
         for m in metric:
             ax = sa.plot(res, m)
             ax.figure.tight_layout()
-            ax.figure.savefig(out / f"{method}_{m}.png", dpi=100)
+            write_figure(ax.figure, out / f"{method}_{m}.png", dpi=100)
             plt.close(ax.figure)
 
 
@@ -458,19 +572,29 @@ def calibrate_paper(
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,
     scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    progress: Progress = True,
 ) -> None:
     """Fit undocumented settings so that the paper's three S_R cases match (brief.md's table)."""
+    from .files import atomic_write, output_dir
     from .params import load
     from .studies import paper
+    from .studies.optimize import check_counts
 
     p = load(base)
     variables = _variables(free) if free else None
-    ex = _executor(executor, workers, scheduler)
+    check_counts(popsize=popsize, maxiter=maxiter)
+    store = out / "designs" if out is not None else None
+    if out is not None:
+        output_dir(out)
+    ex = _executor(executor, workers, scheduler, no_worker_timeout)
     try:
-        res, rows = paper.calibrate(p, variables, ex, popsize, maxiter, seed, str(out / "designs") if out else None)
+        res, rows = paper.calibrate(p, variables, ex, popsize, maxiter, seed, str(store) if store else None, progress=progress)
     except KeyboardInterrupt:
-        typer.echo("interrupted: evaluated designs are kept in --out; rerun to continue", err=True)
+        typer.echo(f"interrupted: {_kept(store)}", err=True)
         raise typer.Exit(130)
+    except StudyError as e:
+        raise StudyError(f"{e}; {_kept(store)}") from None
     finally:
         ex.close()
     resid = paper.residuals(rows)
@@ -478,8 +602,7 @@ def calibrate_paper(
            "cases": {str(sr): {k: rows[sr][k] for k in ("impact_velocity_m_s", "frequency_Hz", "impact_power_kW", "stroke_mm")}
                      for sr in paper.PAPER_SR}}
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "fit.json").write_text(json.dumps(fit, indent=2))
+        atomic_write(out / "fit.json", json.dumps(fit, indent=2))
     typer.echo("S_R [mm]   v_i model/paper [m/s]   f model/paper [Hz]   P model/paper [kW]")
     for sr, (v, f, pw) in paper.PAPER_SR.items():
         r = rows[sr]
@@ -830,20 +953,58 @@ def linear_vs_nonlinear(
         typer.echo(limit[["level", "bulk_modulus_MPa", "worst_error"]].to_string(index=False))
 
 
-def main() -> None:
-    """The entry point: every command's bad input ends here as one line and exit code 2, a failed
-    simulation as one line and exit code 1."""
+def _click_exceptions():
+    """Click's exceptions as typer raises them (recent typer carries its own copy of click)."""
     try:
-        app()
-    except ParameterError as e:
-        typer.echo(f"error: {e}", err=True)
+        from typer._click import exceptions
+    except ImportError:
+        from click import exceptions
+    return exceptions
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def main(argv: Optional[List[str]] = None) -> None:
+    """The entry point: every command's bad input (a bad value, and a usage error such as a missing
+    option) ends here as one line and exit code 2, a failed simulation or study as one line and exit
+    code 1. An unexpected exception is a bug: one line too, its traceback with ROCKDRILL_TRACEBACK=1."""
+    import os
+
+    click = _click_exceptions()
+    try:
+        code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
+    except click.NoArgsIsHelpError as e:
+        typer.echo(e.ctx.get_help())
+        sys.exit(0)
+    except click.UsageError as e:
+        command = e.ctx.command_path if e.ctx is not None else "rockdrill"
+        typer.echo(f"error: {_one_line(e.format_message())} (see `{command} --help`)", err=True)
         sys.exit(BAD_INPUT)
-    except SimulationError as e:
-        typer.echo(f"error: {e}", err=True)
+    except click.ClickException as e:
+        typer.echo(f"error: {_one_line(e.format_message())}", err=True)
+        sys.exit(e.exit_code)
+    except typer.Abort:
+        typer.echo("interrupted", err=True)
+        sys.exit(130)
+    except ParameterError as e:
+        typer.echo(f"error: {_one_line(e)}", err=True)
+        sys.exit(BAD_INPUT)
+    except (SimulationError, StudyError) as e:
+        typer.echo(f"error: {_one_line(e)}", err=True)
         sys.exit(FAILED)
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
+    except Exception as e:  # noqa: BLE001 - a bug, but the user gets one line and the way to see more
+        if os.environ.get("ROCKDRILL_TRACEBACK"):
+            raise
+        typer.echo(f"error: internal error {type(e).__name__}: {_one_line(e)[:300]} "
+                   "(a bug; ROCKDRILL_TRACEBACK=1 shows where)", err=True)
+        sys.exit(FAILED)
+    if isinstance(code, int) and code:
+        sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""The two errors rockdrill raises for things a user can fix or must know about."""
+"""The errors rockdrill raises for things a user can fix or must know about."""
 
 from __future__ import annotations
 
@@ -12,7 +12,14 @@ class ParameterError(ValueError):
         self.rule = rule
         self.source = source
         where = f" (in {source})" if source else ""
-        super().__init__(f"{name} = {value!r}{where}: {rule}")
+        text = f"{name} = {_short(value)}{where}: {rule}"
+        super().__init__(text.replace("\r", "\\r").replace("\n", "\\n"))  # one line, whatever the user typed
+
+
+def _short(value: object, limit: int = 80) -> str:
+    """The value as shown in one line: a long one (a whole file's table, say) is cut."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit - 20]}... ({len(text)} characters)"
 
 
 class SimulationError(RuntimeError):
@@ -22,3 +29,8 @@ class SimulationError(RuntimeError):
         self.time_s = time_s
         self.state = state
         super().__init__(message)
+
+
+class StudyError(RuntimeError):
+    """A study stopped before its end (no workers, a lost scheduler): what happened and where its
+    finished designs are kept, so that a rerun continues."""

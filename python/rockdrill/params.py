@@ -10,6 +10,13 @@ TOML file with one table per parameter:
     note = "improved design (as built: 26.5 mm)"
 
 `provenance` is one of PROVENANCE; `note` says where the value comes from or why it was chosen.
+
+A file may name a `base` set (a built-in name, or a TOML file relative to this one) and give only
+what differs; an entry may then be a bare value (provenance "user"):
+
+    base = "reference"
+    [parameters]
+    S_R = "30.5 mm"
 """
 
 from __future__ import annotations
@@ -19,7 +26,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Iterator, Literal, Mapping
+from os import PathLike
+from typing import Any, Iterator, Literal, Mapping
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
@@ -61,17 +69,18 @@ def aliases() -> dict[str, str]:
 
 class _Entry(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    value: float | int | str
+    value: Any  # checked by `convert`, which names the parameter (a boolean, a date or a list is refused there)
     provenance: Provenance
     note: str = ""
 
 
 class _File(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    name: str
-    title: str = ""
-    description: str = ""
-    parameters: dict[str, _Entry]
+    name: str | None = None
+    base: str | None = None
+    title: str | None = None
+    description: str | None = None
+    parameters: dict[str, Any] = {}
 
 
 @dataclass(frozen=True)
@@ -110,10 +119,22 @@ class ParameterSet(Mapping[str, float]):
     def replace(self, changes: Mapping[str, object] | None = None, /, **kwargs: object) -> "ParameterSet":
         """A new set with some values changed. Keys may be canonical names or paper symbols;
         values may carry units (bare numbers: SI for names, the display unit for symbols)."""
-        merged = {**(changes or {}), **kwargs}
+        if changes is not None and not isinstance(changes, Mapping):
+            raise ParameterError("replace", changes, "takes a mapping of NAME -> VALUE (or NAME=VALUE keywords)")
+        merged = dict(changes or {})
+        for key, raw in kwargs.items():
+            if key in merged:
+                raise ParameterError(key, raw, "given twice", "replace")
+            merged[key] = raw
         entries = dict(self.entries)
+        given: dict[str, str] = {}
         for key, raw in merged.items():
+            if not isinstance(key, str):
+                raise ParameterError("replace", key, "a parameter name must be a string", "replace")
             name = resolve_name(key, "replace")
+            if name in given:
+                raise ParameterError(key, raw, f"given twice (also as {given[name]})", "replace")
+            given[name] = key
             value = convert(key, raw, "replace")
             entries[name] = Entry(value, "user", f"changed from {self.entries[name].given}", str(raw))
         label = ", ".join(f"{k}={v}" for k, v in merged.items())
@@ -144,6 +165,26 @@ class ParameterSet(Mapping[str, float]):
             lines.append(f"| `{r['name']}` | {r['symbol']} | {r['unit']} | {r['description']} | {value} | {r['provenance']} | {note} |")
         return "\n".join(lines)
 
+    def to_toml(self) -> str:
+        """The set as a complete TOML file `load` reads back: every parameter in its display unit,
+        with its symbol, meaning and rule as a comment above it."""
+        lines = [f"# {self.title or self.name}", "# Every parameter of the drill, in its display unit (any unit of the same",
+                 "# kind may be written, e.g. \"3.05 cm\"). A file may instead name `base = \"reference\"` and",
+                 "# give only the parameters that differ.", "",
+                 f"name = {_toml_string(self.name)}", f"title = {_toml_string(self.title)}",
+                 f"description = {_toml_string(self.description)}"]
+        group = None
+        for name, spec in specs().items():
+            e = self.entries[name]
+            if spec.group != group:
+                group = spec.group
+                lines += ["", f"# {'-' * 64} {group}"]
+            symbol = f"{spec.symbol}: " if spec.symbol else ""
+            lines += [f"# {symbol}{spec.description}; {spec.rule}", f"[parameters.{name}]",
+                      f"value = {_toml_value(e.value, spec)}", f"provenance = {_toml_string(e.provenance)}",
+                      f"note = {_toml_string(e.note)}", ""]
+        return "\n".join(lines)
+
     def table(self):
         """Every parameter with symbol, unit, value (display unit), provenance and note."""
         import pandas as pd
@@ -154,6 +195,19 @@ class ParameterSet(Mapping[str, float]):
             rows.append({"name": n, "symbol": s.symbol, "unit": s.display_unit, "value": _display_value(e.value, s),
                          "provenance": e.provenance, "note": e.note, "description": s.description})
         return pd.DataFrame(rows)
+
+
+def _toml_string(text: str) -> str:
+    import json
+
+    return json.dumps(text, ensure_ascii=False)  # a JSON string is a TOML basic string
+
+
+def _toml_value(si_value: float, spec: Spec) -> str:
+    if spec.options:
+        return _toml_string(spec.options[int(si_value)])
+    shown = _display_value(si_value, spec)
+    return _toml_string(f"{shown:.15g} {spec.display_unit}".strip()) if spec.display_unit else repr(float(shown))
 
 
 def _display_value(si_value: float, spec: Spec) -> float | str:
@@ -222,45 +276,88 @@ def builtin_names() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("rockdrill.data").iterdir() if p.name.endswith(".toml"))
 
 
-def load(name_or_path: str | Path = "reference") -> ParameterSet:
+def load(name_or_path: str | PathLike = "reference") -> ParameterSet:
     """A shipped set by name (`reference`) or a TOML file by path."""
+    return _load(name_or_path, ())
+
+
+def _load(name_or_path: str | PathLike, chain: tuple[str, ...]) -> ParameterSet:
+    if isinstance(name_or_path, bool) or not isinstance(name_or_path, (str, PathLike)):
+        raise ParameterError("parameter set", name_or_path, "must be a built-in set name or the path of a .toml file")
     text, source = _read(name_or_path)
+    if source in chain or len(chain) > 16:
+        raise ParameterError("base", str(name_or_path), f"names itself through {' -> '.join(chain + (source,))}", chain[-1])
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ParameterError("file", source, f"is not valid TOML: {e}") from None
-    try:
-        doc = _File.model_validate(raw)
-    except ValidationError as e:
-        err = e.errors()[0]
-        where = ".".join(str(p) for p in err["loc"])
-        raise ParameterError(where, err.get("input"), err["msg"], source) from None
-    entries: dict[str, Entry] = {}
-    for key, entry in doc.parameters.items():
+    doc = _validated(_File, raw, source, "")
+    base = None
+    if doc.base is not None:
+        base_ref = doc.base
+        if doc.base not in builtin_names() and isinstance(name_or_path, (str, PathLike)) and source not in _builtin_sources():
+            base_ref = str(Path(name_or_path).parent / doc.base)  # a file's base is relative to the file
+        base = _load(base_ref, chain + (source,))
+    entries: dict[str, Entry] = dict(base.entries) if base else {}
+    given: dict[str, str] = {}
+    for key, item in doc.parameters.items():
         name = resolve_name(key, source)
-        if name in entries:
-            raise ParameterError(key, entry.value, f"given twice (also as {name})", source)
-        entries[name] = Entry(convert(key, entry.value, source), entry.provenance, entry.note, str(entry.value))
+        if name in given:
+            raise ParameterError(key, _value_of(item), f"given twice (also as {given[name]})", source)
+        given[name] = key
+        if isinstance(item, dict):
+            entry = _validated(_Entry, item, source, f"parameters.{key}.")
+            value, provenance, note = entry.value, entry.provenance, entry.note
+        else:
+            value, provenance, note = item, "user", f"changed from {base.entries[name].given}" if base else ""
+        entries[name] = Entry(convert(key, value, source), provenance, note, str(value))
     missing = [n for n in specs() if n not in entries]
     if missing:
         more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
-        raise ParameterError(missing[0], None, f"is missing: every parameter must be given{more} ({', '.join(missing[:5])})", source)
-    out = ParameterSet(doc.name, entries, doc.title, doc.description, source)
+        raise ParameterError(missing[0], None, f"is missing: every parameter must be given{more} ({', '.join(missing[:5])}), "
+                             "or name a `base` set and give only what differs", source)
+    name = doc.name or (Path(name_or_path).stem if source not in _builtin_sources() else str(name_or_path))
+    title = doc.title if doc.title is not None else (f"{base.title} (changed: {', '.join(given)})" if base else "")
+    description = doc.description if doc.description is not None else (base.description if base else "")
+    out = ParameterSet(name, entries, title, description, source)
     out.check()
     return out
 
 
-def _read(name_or_path: str | Path) -> tuple[str, str]:
+def _value_of(item: object) -> object:
+    return item.get("value") if isinstance(item, dict) else item
+
+
+def _validated(model, raw: dict, source: str, prefix: str):
+    try:
+        return model.model_validate(raw)
+    except ValidationError as e:
+        errors = e.errors()
+        err = next((x for x in errors if x["type"] == "extra_forbidden"), errors[0])  # a misspelt key explains a missing one
+        where = prefix + ".".join(str(p) for p in err["loc"])
+        value = None if err["type"] == "missing" else err.get("input")
+        raise ParameterError(where or "file", value, err["msg"], source) from None
+
+
+def _builtin_sources() -> set[str]:
+    return {f"built-in '{n}'" for n in builtin_names()}
+
+
+def _read(name_or_path: str | PathLike) -> tuple[str, str]:
     p = Path(name_or_path)
     if isinstance(name_or_path, str) and name_or_path in builtin_names():
         res = resources.files("rockdrill.data") / f"{name_or_path}.toml"
         return res.read_text(encoding="utf-8"), f"built-in '{name_or_path}'"
-    if p.suffix == ".toml" or p.exists():
+    try:
+        exists = p.exists()
+    except (OSError, ValueError):  # a name with a NUL byte, or too long for the file system
+        exists = False
+    if p.suffix == ".toml" or exists:
         try:
             return p.read_text(encoding="utf-8"), str(p)
         except FileNotFoundError:
             raise ParameterError("file", str(p), "does not exist") from None
-        except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
+        except (IsADirectoryError, PermissionError, UnicodeDecodeError, ValueError, OSError) as e:
             raise ParameterError("file", str(p), f"cannot be read: {e.__class__.__name__}") from None
     raise ParameterError("parameter set", str(name_or_path),
                          f"is neither a built-in set ({', '.join(builtin_names())}) nor a .toml file")

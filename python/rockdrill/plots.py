@@ -8,6 +8,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
+from .files import write_figure
 from .result import Result
 
 
@@ -120,13 +121,9 @@ def save_overview(result: Result, out_dir: Path) -> list[Path]:
         fig, ax = plt.subplots(figsize=(7, 3.2))
         draw(ax)
         fig.tight_layout()
-        path = out_dir / f"{name}.png"
-        fig.savefig(path, dpi=110)
+        paths.append(write_figure(fig, out_dir / f"{name}.png", dpi=110))
         plt.close(fig)
-        paths.append(path)
     fig = plot_overview(result)
-    path = out_dir / "overview.png"
-    fig.savefig(path, dpi=100)
+    paths.append(write_figure(fig, out_dir / "overview.png", dpi=100))
     plt.close(fig)
-    paths.append(path)
     return paths

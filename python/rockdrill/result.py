@@ -45,6 +45,24 @@ _METRIC_FROM_SUMMARY = {
 }
 
 
+# every number `metrics()` gives (what studies can optimise, constrain or analyse)
+METRIC_NAMES = tuple(name for name, _ in _METRIC_FROM_SUMMARY.values()) + (
+    "energy_balance_error", "steady_blows", "period", "blows", "simulated_s", "wall_time_s")
+
+
+def check_metric(name: str, option: str) -> str:
+    """`name` if it is a metric, else ParameterError naming the option and the closest metric."""
+    from .errors import ParameterError
+
+    if name in METRIC_NAMES:
+        return name
+    import difflib
+
+    close = difflib.get_close_matches(str(name), METRIC_NAMES, n=1, cutoff=0.5)
+    hint = f"did you mean {close[0]}?" if close else f"one of {', '.join(METRIC_NAMES)}"
+    raise ParameterError(option, name, f"is not a metric; {hint}")
+
+
 def _finite_or_none(x: Any) -> Any:
     if isinstance(x, float) and not math.isfinite(x):
         return None
@@ -164,26 +182,31 @@ class Result:
     def to_json(self) -> str:
         return json.dumps(self.metrics(), indent=2)
 
-    def write(self, out_dir: str | Path, plots: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, plots: bool = True, lock: bool = True) -> list[Path]:
         """Blow table, impacts and time series (CSV with `name [unit]` headers, and Parquet), the
-        energy audit, the metrics and, if asked, the paper's plots as PNG."""
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        written = []
-        tables = {"blows": self.blows, "impacts": self.impacts, "energy_audit": self.audit.table() if self.audit else self.audit_run.table()}
-        if self.series is not None:
-            tables["series"] = self.series
-        for name, df in tables.items():
-            h = headed(df)
-            for path, write in ((out / f"{name}.csv", lambda p: h.to_csv(p, index=False)), (out / f"{name}.parquet", lambda p: h.to_parquet(p, index=False))):
-                tmp = path.with_suffix(path.suffix + ".tmp")
-                write(tmp)
-                tmp.replace(path)
-                written.append(path)
-        (out / "metrics.json").write_text(self.to_json() + "\n")
-        written.append(out / "metrics.json")
-        if plots and self.series is not None:
-            from .plots import save_overview
+        energy audit, the metrics and, if asked, the paper's plots as PNG. Each file is written
+        whole or not at all (`files.atomic_write`); the folder is locked while this writes
+        (`lock=False`: the caller holds the lock)."""
+        from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet
 
-            written.extend(save_overview(self, out))
-        return written
+        out = output_dir(out_dir)
+        held = OutputLock(out) if lock else None
+        try:
+            written = []
+            tables = {"blows": self.blows, "impacts": self.impacts,
+                      "energy_audit": self.audit.table() if self.audit else self.audit_run.table()}
+            if self.series is not None:
+                tables["series"] = self.series
+            for name, df in tables.items():
+                h = headed(df)
+                written.append(write_csv(h, out / f"{name}.csv", index=False))
+                written.append(write_parquet(h, out / f"{name}.parquet", index=False))
+            written.append(atomic_write(out / "metrics.json", self.to_json() + "\n"))
+            if plots and self.series is not None:
+                from .plots import save_overview
+
+                written.extend(save_overview(self, out))
+            return written
+        finally:
+            if held is not None:
+                held.release()

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
 from . import _core
 from .errors import ParameterError, SimulationError
+from .limits import check_series
 from .params import ParameterSet, load
 from .result import Result
 
@@ -51,9 +53,9 @@ def simulate(
     or too long integration raises SimulationError; bad parameters or options raise
     ParameterError."""
     ps = params if isinstance(params, ParameterSet) else load(params)
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise ParameterError("method", method, f"must be one of {', '.join(METHODS)}")
-    if valve not in VALVES:
+    if not isinstance(valve, str) or valve not in VALVES:
         raise ParameterError("valve", valve, f"must be one of {', '.join(VALVES)}")
     d_rtol, d_atol = default_tolerances()
     options = {
@@ -67,6 +69,9 @@ def simulate(
         "max_steps": _count("max_steps", max_steps),
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
     }
+    if progress is not None and not callable(progress):
+        raise ParameterError("progress", progress, "must be a function of the simulated time, or None")
+    check_series_memory(options["duration_s"], options["output_interval_s"])
     try:
         raw = _core.simulate(ps.vector(), options, progress)
     except _core.CoreParameterError as e:
@@ -77,6 +82,14 @@ def simulate(
         names = layout()["states"]
         raise SimulationError(message, time_s, dict(zip(names, state))) from None
     return Result(ps, options, raw, layout())
+
+
+def check_series_memory(duration: float, interval: float | None, option: str = "output_interval") -> None:
+    """A time series that would not fit in the memory budget is refused before the run."""
+    if interval is None or not (interval > 0 and duration > 0 and math.isfinite(duration)):
+        return  # the core names the bad value
+    samples = duration / interval + 1
+    check_series(option, interval, samples, len(layout()["series"]) + 1)
 
 
 def _number(name: str, value: object) -> float:

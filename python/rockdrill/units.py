@@ -23,26 +23,28 @@ def _dimension_name(unit: str) -> str:
 
 
 def to_si(name: str, value: object, si_unit: str, default_unit: str | None = None, source: str | None = None) -> float:
-    """Converts `value` (number or "number unit" string) to `si_unit`.
+    """Converts `value` (number, "number unit" string or pint quantity) to `si_unit`.
 
     A bare number is taken in `default_unit` (or `si_unit` if none is given)."""
     bare_unit = default_unit if default_unit is not None else si_unit
     if isinstance(value, bool):
-        raise ParameterError(name, value, "must be a number, optionally with a unit", source)
+        raise ParameterError(name, value, "must be a number, optionally with a unit (not true/false)", source)
     if isinstance(value, (int, float)):
-        magnitude, unit = float(value), bare_unit
+        magnitude, unit = _float(name, value, source), bare_unit
     elif isinstance(value, str):
         text = value.strip()
         try:
             magnitude, unit = float(text), bare_unit
         except ValueError:
             magnitude, unit = _split(name, text, source)
+    elif _is_quantity(value):
+        magnitude, unit = _quantity(name, value, source)
     else:
         raise ParameterError(name, value, "must be a number, optionally with a unit", source)
     if not math.isfinite(magnitude):
         raise ParameterError(name, value, "must be a finite number", source)
     if si_unit == "":
-        if unit not in ("", "1"):
+        if unit not in ("", "1", "dimensionless"):
             if unit == "%":
                 return magnitude / 100.0
             raise ParameterError(name, value, "is dimensionless: give a plain number (or %)", source)
@@ -53,11 +55,34 @@ def to_si(name: str, value: object, si_unit: str, default_unit: str | None = Non
     import pint
 
     try:
-        return float(ureg.Quantity(magnitude, unit).to(si_unit).magnitude)
+        si = float(ureg.Quantity(magnitude, unit).to(si_unit).magnitude)
     except pint.errors.DimensionalityError:
         raise ParameterError(name, value, f"unit '{unit}' is not {_dimension_name(si_unit)} (expected a unit convertible to {si_unit})", source) from None
-    except (pint.errors.UndefinedUnitError, AttributeError, TypeError, ValueError):
+    except Exception:  # noqa: BLE001 - pint's parser raises many kinds (ZeroDivisionError, AssertionError, ...) on text it cannot read
         raise ParameterError(name, value, f"unknown unit '{unit}' (expected a unit convertible to {si_unit})", source) from None
+    if not math.isfinite(si):
+        raise ParameterError(name, value, f"is out of range: not a finite number in {si_unit}", source)
+    return si
+
+
+def _float(name: str, value: int | float, source: str | None) -> float:
+    try:
+        return float(value)
+    except OverflowError:  # an integer of hundreds of digits
+        raise ParameterError(name, f"{str(value)[:12]}... ({len(str(value))} digits)", "is too large for a number", source) from None
+
+
+def _is_quantity(value: object) -> bool:
+    """A pint quantity (of any registry): it has a magnitude and units."""
+    return hasattr(value, "magnitude") and hasattr(value, "units") and hasattr(value, "to")
+
+
+def _quantity(name: str, value, source: str | None) -> tuple[float, str]:
+    magnitude = value.magnitude
+    if isinstance(magnitude, bool) or not isinstance(magnitude, (int, float)):
+        raise ParameterError(name, value, "must be a single number with a unit", source)
+    units = str(value.units)  # the long form ("millimeter"), which this registry reads too
+    return _float(name, magnitude, source), "" if units == "dimensionless" else units
 
 
 def _split(name: str, text: str, source: str | None) -> tuple[float, str]:

@@ -5,11 +5,13 @@ Latin hypercube samples over ranges (`NAME=LO:HI`, scipy.stats.qmc)."""
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..params import convert, resolve_name
+from ..limits import check_designs
+from ..params import convert, resolve_name, specs as _specs
 
 
 def _split_unit(text: str) -> tuple[str, str]:
@@ -38,7 +40,15 @@ def parse_spec(spec: str) -> tuple[str, str]:
 
 
 def parse_values(name: str, text: str) -> list[str]:
-    """The values of one `NAME=VALUES` as strings a parameter accepts (with their unit)."""
+    """The values of one `NAME=VALUES` as strings a parameter accepts (with their unit); a choice
+    parameter's values are its options' names."""
+    if specs_of(name).options:
+        values = [v.strip() for v in text.split(",") if v.strip()]
+        if not values:
+            raise ParameterError(name, text, "needs at least one option")
+        for v in values:
+            convert(name, v, "sweep")
+        return values
     body, unit = _split_unit(text)
     suffix = f" {unit}" if unit else ""
     if ":" in body:
@@ -51,6 +61,7 @@ def parse_values(name: str, text: str) -> list[str]:
             raise ParameterError(name, text, "a range is LO:HI:N with numbers LO, HI and a whole N") from None
         if n < 1:
             raise ParameterError(name, text, "N must be at least 1")
+        check_designs(name, text, n)
         values = [repr(float(v)) for v in np.linspace(lo, hi, n)]
     else:
         values = [v.strip() for v in body.split(",") if v.strip()]
@@ -65,31 +76,45 @@ def parse_values(name: str, text: str) -> list[str]:
 def grid(specs: list[str]) -> list[dict[str, str]]:
     """The full grid over every `NAME=VALUES`."""
     names, columns = [], []
+    seen: dict[str, str] = {}
     for spec in specs:
         name, values = parse_spec(spec)
-        if name in names:
-            raise ParameterError(name, values, "given twice")
+        _once(name, values, seen)
         names.append(name)
         columns.append(parse_values(name, values))
+    check_designs("designs", " ".join(specs), math.prod(len(c) for c in columns))
     return [dict(zip(names, combo)) for combo in itertools.product(*columns)]
+
+
+def _once(name: str, values: str, seen: dict[str, str]) -> None:
+    """A parameter given twice, by name or by paper symbol, is refused."""
+    canonical = resolve_name(name, "sweep")
+    if canonical in seen:
+        raise ParameterError(name, values, f"given twice (also as {seen[canonical]})", "sweep")
+    seen[canonical] = name
 
 
 def latin_hypercube(specs: list[str], n: int, seed: int = 0) -> list[dict[str, str]]:
     """`n` Latin hypercube samples over `NAME=LO:HI` ranges (optionally with a unit)."""
     from scipy.stats import qmc
 
-    if n < 1:
-        raise ParameterError("--lhs", n, "must be at least 1")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ParameterError("--lhs", n, "must be a whole number of at least 1")
+    check_designs("--lhs", n, n)
     names, bounds, units = [], [], []
+    seen: dict[str, str] = {}
     for spec in specs:
         name, values = parse_spec(spec)
+        _once(name, values, seen)
+        if specs_of(name).options:
+            raise ParameterError(name, values, "is a choice parameter: a Latin hypercube samples numbers; sweep its options as a list")
         body, unit = _split_unit(values)
         parts = body.split(":")
         try:
             lo, hi = float(parts[0]), float(parts[1])
         except (ValueError, IndexError):
             raise ParameterError(name, values, "a Latin hypercube range is LO:HI") from None
-        if len(parts) != 2 or not lo < hi:
+        if len(parts) != 2 or not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(name, values, "a Latin hypercube range is LO:HI with LO < HI")
         for v in (lo, hi):
             convert(name, f"{v} {unit}".strip(), "sweep")
@@ -101,3 +126,7 @@ def latin_hypercube(specs: list[str], n: int, seed: int = 0) -> list[dict[str, s
     hi = np.array([b[1] for b in bounds])
     points = qmc.scale(sample, lo, hi)
     return [{name: repr(float(x)) + u for name, x, u in zip(names, row, units)} for row in points]
+
+
+def specs_of(name: str):
+    return _specs()[resolve_name(name)]

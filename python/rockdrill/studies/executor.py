@@ -1,15 +1,30 @@
 """One executor abstraction for sweeps, optimisation and sensitivity: serial, a local process
 pool (the default; all cores) or a Dask `distributed` cluster. Each maps a picklable function
-over items, yielding results as they finish, or in order (`map`, the form scipy's
-differential_evolution takes as `workers`)."""
+over items, yielding results as they finish (`as_completed`), or in order (`map`, the form
+scipy's differential_evolution takes as `workers`).
+
+Faults lose nothing and hang nothing: an item whose worker process dies (killed, out of memory,
+crashed) is handed to `lost(item, reason)`, which gives its result (a study records the design
+as failed), and the other items go on; pool workers die with the process that started them; a
+Dask cluster without workers for `no_worker_timeout` seconds, or a lost scheduler, ends the study
+with a StudyError (the caller keeps what finished)."""
 
 from __future__ import annotations
 
 import os
+import time
+from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Iterable, Iterator
 
-from ..errors import ParameterError
+from ..errors import ParameterError, StudyError
+
+Lost = Callable[[Any, str], Any]
+
+
+def _raise_lost(item: Any, reason: str) -> Any:
+    raise StudyError(f"a task was lost: {reason}")
 
 
 class SerialExecutor:
@@ -18,12 +33,16 @@ class SerialExecutor:
     name = "serial"
     workers = 1
 
-    def as_completed(self, fn: Callable, items: Iterable) -> Iterator[tuple[int, Any]]:
+    def as_completed(self, fn: Callable, items: Iterable, lost: Lost | None = None) -> Iterator[tuple[int, Any]]:
         for i, item in enumerate(items):
             yield i, fn(item)
 
-    def map(self, fn: Callable, items: Iterable) -> list:
-        return [fn(x) for x in items]
+    def map(self, fn: Callable, items: Iterable, lost: Lost | None = None) -> list:
+        items = list(items)
+        out: list = [None] * len(items)
+        for i, r in self.as_completed(fn, items, lost):
+            out[i] = r
+        return out
 
     def close(self) -> None:
         pass
@@ -35,19 +54,39 @@ class SerialExecutor:
         self.close()
 
 
+def _die_with_parent() -> None:
+    """Pool worker initializer: the kernel kills this worker when its parent dies (Linux), so a
+    killed study leaves no worker running on (holding the terminal's output open)."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: workers end when their task queue closes
+        return
+
+
 class PoolExecutor(SerialExecutor):
     """A local process pool. Workers are forked, so they start with rockdrill imported (the
     Rust core keeps no global state to inherit), unless this process runs other threads (a
     Dask client, say): forking those is unsafe, so the workers then come from a fork server,
-    or are spawned where there is none."""
+    or are spawned where there is none.
+
+    A worker that dies breaks a process pool for every task in it; the pool is then restarted
+    and the tasks that were running are run again one at a time, so that the one that kills its
+    worker alone is found and given to `lost`, and the others finish."""
 
     name = "pool"
 
     def __init__(self, workers: int | None = None):
+        self.workers = workers or os.cpu_count() or 1
+        self._pool = self._start()
+
+    def _start(self) -> ProcessPoolExecutor:
         import multiprocessing as mp
         import threading
 
-        self.workers = workers or os.cpu_count() or 1
         methods = mp.get_all_start_methods()
         if "fork" in methods and threading.active_count() == 1:
             ctx = mp.get_context("fork")
@@ -56,77 +95,204 @@ class PoolExecutor(SerialExecutor):
             ctx.set_forkserver_preload(["rockdrill.studies.sweep"])
         else:
             ctx = mp.get_context("spawn")
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_die_with_parent)
 
-    def as_completed(self, fn: Callable, items: Iterable) -> Iterator[tuple[int, Any]]:
-        # keep a bounded number of tasks in flight so that huge studies do not queue everything
-        pending: dict = {}
+    def _restart(self) -> None:
+        self._stop()
+        self._pool = self._start()
+
+    def as_completed(self, fn: Callable, items: Iterable, lost: Lost | None = None) -> Iterator[tuple[int, Any]]:
+        lost = lost or _raise_lost
         it = enumerate(items)
-        limit = 4 * self.workers
+        suspects: deque = deque()  # tasks that were running when a worker died
+        pending: dict = {}  # future -> (index, item, alone)
+        limit = 4 * self.workers  # a bounded number in flight: huge studies do not queue everything
+        exhausted = False
         while True:
-            while len(pending) < limit:
-                try:
-                    i, item = next(it)
-                except StopIteration:
-                    break
-                pending[self._pool.submit(fn, item)] = i
-            if not pending:
+            if suspects:
+                if not pending:
+                    i, item = suspects.popleft()
+                    pending[self._pool.submit(fn, item)] = (i, item, True)
+            else:
+                while not exhausted and len(pending) < limit:
+                    try:
+                        i, item = next(it)
+                    except StopIteration:
+                        exhausted = True
+                        break
+                    try:
+                        pending[self._pool.submit(fn, item)] = (i, item, False)
+                    except BrokenProcessPool:
+                        suspects.append((i, item))
+                        break
+            if not pending and not suspects:
                 return
+            if not pending:
+                self._restart()
+                continue
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            broken = False
             for f in done:
-                yield pending.pop(f), f.result()
+                i, item, alone = pending.pop(f)
+                error = f.exception()
+                if isinstance(error, BrokenProcessPool):
+                    broken = True
+                    if alone:
+                        yield i, lost(item, "its worker process died running it (killed, out of memory or crashed)")
+                    else:
+                        suspects.append((i, item))
+                elif error is not None:
+                    raise error
+                else:
+                    yield i, f.result()
+            if broken:
+                rest = list(pending.items())
+                pending.clear()
+                wait([f for f, _ in rest])
+                for f, (i, item, _) in rest:
+                    if f.exception() is None:
+                        yield i, f.result()
+                    else:
+                        suspects.append((i, item))
+                self._restart()
 
-    def map(self, fn: Callable, items: Iterable) -> list:
-        return list(self._pool.map(fn, list(items)))
+    def _stop(self) -> None:
+        """Ends the workers now: a finished study has nothing running, an interrupted one keeps
+        what finished, and waiting for long runs to end would make Ctrl-C slow."""
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            if p.is_alive():
+                p.terminate()
+        for p in processes:
+            p.join(5)
 
     def close(self) -> None:
-        self._pool.shutdown(cancel_futures=True)
+        self._stop()
+
+
+def _worker_count(client) -> int:
+    return sum(client.nthreads().values())
 
 
 class DaskExecutor(SerialExecutor):
-    """A Dask `distributed` cluster: an address (tcp://host:port) or an existing Client."""
+    """A Dask `distributed` cluster: an address (tcp://host:port) or an existing Client.
+
+    `no_worker_timeout` (s): a study stops (StudyError) once the cluster has had no worker that
+    long; a lost scheduler stops it too. A task whose worker dies more than `allowed-failures`
+    times (Dask's KilledWorker) is run once more, since it may only have shared a worker with the
+    task that killed it, and given to `lost` if it is killed again."""
 
     name = "dask"
 
-    def __init__(self, scheduler: Any):
+    def __init__(self, scheduler: Any, no_worker_timeout: float = 60.0):
+        import math
+
         from distributed import Client
 
+        if isinstance(no_worker_timeout, bool) or not isinstance(no_worker_timeout, (int, float)) \
+                or not math.isfinite(no_worker_timeout) or no_worker_timeout <= 0:
+            raise ParameterError("--no-worker-timeout", no_worker_timeout, "must be a positive number of seconds")
+        self.no_worker_timeout = float(no_worker_timeout)
+        self.address = scheduler if isinstance(scheduler, str) else getattr(scheduler, "scheduler", None) and scheduler.scheduler.address
         if isinstance(scheduler, str):
+            if "://" not in scheduler:
+                raise ParameterError("--scheduler", scheduler, "must be a Dask scheduler address, e.g. tcp://127.0.0.1:8786")
             try:
                 self._client = Client(scheduler, timeout="10s")
-            except OSError as e:
-                raise ParameterError("--scheduler", scheduler, f"no Dask scheduler answers there ({e})") from None
+            except Exception as e:  # noqa: BLE001 - OSError, TimeoutError, ValueError from the address parser ...
+                raise ParameterError("--scheduler", scheduler, f"no Dask scheduler answers there ({type(e).__name__}: "
+                                     f"{' '.join(str(e).split())[:120]})") from None
             self._own = True
         else:
             self._client, self._own = scheduler, False
-        self.workers = max(1, sum(self._client.nthreads().values()))
+        self.workers = max(1, _worker_count(self._client))
 
-    def as_completed(self, fn: Callable, items: Iterable) -> Iterator[tuple[int, Any]]:
-        from distributed import as_completed
+    def _lost_scheduler(self, e: BaseException) -> StudyError:
+        return StudyError(f"lost the Dask scheduler at {self.address} ({type(e).__name__}: {' '.join(str(e).split())[:120]})")
 
-        futures = {}
-        for i, item in enumerate(items):
-            futures[self._client.submit(fn, item, pure=False)] = i
-        for f in as_completed(futures):
-            yield futures[f], f.result()
+    def as_completed(self, fn: Callable, items: Iterable, lost: Lost | None = None) -> Iterator[tuple[int, Any]]:
+        from distributed import KilledWorker
+        from distributed import wait as dask_wait
 
-    def map(self, fn: Callable, items: Iterable) -> list:
-        futures = self._client.map(fn, list(items), pure=False)
-        return self._client.gather(futures)
+        lost = lost or _raise_lost
+        try:
+            futures = {self._client.submit(fn, item, pure=False): (i, item) for i, item in enumerate(items)}
+        except Exception as e:  # noqa: BLE001 - the comm layer raises several kinds
+            raise self._lost_scheduler(e) from None
+        remaining = set(futures)
+        retried: set[int] = set()
+        idle_since: float | None = None
+        try:
+            while remaining:
+                try:
+                    done = dask_wait(list(remaining), timeout=1.0, return_when="FIRST_COMPLETED").done
+                except TimeoutError:
+                    done = set()
+                for f in done:
+                    remaining.discard(f)
+                    i, item = futures[f]
+                    if f.status == "finished":
+                        yield i, f.result()
+                    elif f.status == "error":
+                        error = f.exception()
+                        if not isinstance(error, KilledWorker):
+                            raise error
+                        if i in retried:
+                            yield i, lost(item, "its Dask worker died each time it ran it (KilledWorker)")
+                        else:  # it may only have been on the worker that another task killed: once more
+                            retried.add(i)
+                            again = self._client.submit(fn, item, pure=False)
+                            futures[again] = (i, item)
+                            remaining.add(again)
+                    else:  # cancelled: the scheduler forgot it, i.e. the connection was lost
+                        raise StudyError(f"the Dask scheduler at {self.address} dropped the study's tasks (status {f.status})")
+                if not done:
+                    if _worker_count(self._client) == 0:
+                        idle_since = idle_since if idle_since is not None else time.monotonic()
+                        if time.monotonic() - idle_since >= self.no_worker_timeout:
+                            raise StudyError(f"the Dask cluster at {self.address} has had no worker for "
+                                             f"{self.no_worker_timeout:g} s (--no-worker-timeout)")
+                    else:
+                        idle_since = None
+        except (StudyError, GeneratorExit):
+            raise
+        except (OSError, TimeoutError) as e:
+            raise self._lost_scheduler(e) from None
+        except Exception as e:  # noqa: BLE001 - a lost connection shows as CommClosedError, CancelledError ...
+            if self._client.status in ("running",) and not _comm_error(e):
+                raise
+            raise self._lost_scheduler(e) from None
+        finally:
+            if remaining:
+                try:
+                    self._client.cancel(list(remaining))
+                except Exception:  # noqa: BLE001 - nothing to cancel on a lost scheduler
+                    pass
 
     def close(self) -> None:
         if self._own:
-            self._client.close()
+            try:
+                self._client.close(timeout=5)
+            except Exception:  # noqa: BLE001 - closing a client of a lost scheduler
+                pass
 
 
-def make_executor(kind: str = "pool", workers: int | None = None, scheduler: str | None = None):
+def _comm_error(e: BaseException) -> bool:
+    from concurrent.futures import CancelledError
+
+    return isinstance(e, (CancelledError, OSError, TimeoutError)) or type(e).__name__ in ("CommClosedError", "FutureCancelledError")
+
+
+def make_executor(kind: str = "pool", workers: int | None = None, scheduler: str | None = None,
+                  no_worker_timeout: float = 60.0):
     """`serial`, `pool` (default) or, with a scheduler address, `dask`."""
+    if workers is not None and (isinstance(workers, bool) or workers < 1):
+        raise ParameterError("--workers", workers, "must be at least 1")
     if scheduler:
-        return DaskExecutor(scheduler)
+        return DaskExecutor(scheduler, no_worker_timeout)
     if kind == "serial" or workers == 1:
         return SerialExecutor()
     if kind == "pool":
-        if workers is not None and workers < 1:
-            raise ParameterError("--workers", workers, "must be at least 1")
         return PoolExecutor(workers)
     raise ParameterError("--executor", kind, "must be serial or pool (or give --scheduler for Dask)")

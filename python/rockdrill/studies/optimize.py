@@ -16,9 +16,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..params import ParameterSet, resolve_name
+from ..params import ParameterSet, convert, resolve_name, specs
+from ..result import check_metric
 from .store import Store
-from .sweep import evaluate, tasks_for
+from .sweep import evaluate, lost_row, progress_bar, tasks_for
 
 INFEASIBLE = 1e6
 
@@ -36,14 +37,33 @@ class Variable:
         if "=" not in spec:
             raise ParameterError("--var", spec, "must be NAME=LO:HI, e.g. S_R=26:31")
         name, rng = spec.split("=", 1)
-        resolve_name(name.strip(), "optimize")
+        canonical = resolve_name(name.strip(), "optimize")
+        if specs()[canonical].options:
+            raise ParameterError(name.strip(), rng, "is a choice parameter (one of "
+                                 f"{', '.join(specs()[canonical].options)}); sweep it by name instead")
         try:
             lo, hi = (float(v) for v in rng.split(":"))
         except ValueError:
             raise ParameterError(name.strip(), rng, "bounds are LO:HI (numbers in the name's unit)") from None
-        if not lo < hi:
-            raise ParameterError(name.strip(), rng, "needs LO < HI")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ParameterError(name.strip(), rng, "needs finite LO < HI")
+        for bound in (lo, hi):
+            convert(name.strip(), bound, "--var")  # both bounds must be valid values
         return cls(name.strip(), lo, hi)
+
+
+def parse_variables(items: list[str]) -> list[Variable]:
+    """`NAME=LO:HI` each; a parameter given twice (by name or by symbol) is refused."""
+    out: list[Variable] = []
+    seen: dict[str, str] = {}
+    for item in items:
+        v = Variable.parse(item)
+        canonical = resolve_name(v.name)
+        if canonical in seen:
+            raise ParameterError(v.name, item, f"given twice (also as {seen[canonical]})", "--var")
+        seen[canonical] = v.name
+        out.append(v)
+    return out
 
 
 @dataclass(frozen=True)
@@ -63,6 +83,9 @@ class Constraint:
                     v = float(value)
                 except ValueError:
                     raise ParameterError("--constraint", spec, "the bound must be a number") from None
+                if not math.isfinite(v):
+                    raise ParameterError("--constraint", spec, "the bound must be a finite number")
+                check_metric(metric, "--constraint")
                 return cls(metric, None, v) if op == "<=" else cls(metric, v, None)
         if "=" in spec and ":" in spec:
             metric, rng = spec.split("=", 1)
@@ -70,6 +93,9 @@ class Constraint:
                 lo, hi = (float(v) for v in rng.split(":"))
             except ValueError:
                 raise ParameterError("--constraint", spec, "a range is METRIC=LO:HI") from None
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                raise ParameterError("--constraint", spec, "a range is METRIC=LO:HI with finite LO <= HI")
+            check_metric(metric.strip(), "--constraint")
             return cls(metric.strip(), lo, hi)
         raise ParameterError("--constraint", spec, "must be METRIC<=X, METRIC>=X or METRIC=LO:HI (e.g. stroke_mm<=57)")
 
@@ -83,6 +109,13 @@ class Constraint:
         if self.lo is not None and v < self.lo:
             out += (self.lo - v) / max(abs(self.lo), 1e-12)
         return out
+
+
+def check_counts(**counts: object) -> None:
+    """Each count (a population, a number of generations or samples) a whole number >= 1."""
+    for name, n in counts.items():
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ParameterError(f"--{name}", n, "must be a whole number of at least 1")
 
 
 def _changes(variables: list[Variable], x) -> dict[str, str]:
@@ -139,24 +172,37 @@ class OptimizeResult:
 def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impact_power_kW", maximize: bool = True,
              constraints: list[Constraint] | None = None, executor=None, options: dict | None = None,
              popsize: int = 8, maxiter: int = 20, seed: int = 0, tol: float = 1e-3, store_dir: str | None = None,
-             objective=None) -> OptimizeResult:
-    """Differential evolution (scipy) over `variables`; the executor evaluates each generation."""
+             objective=None, progress: bool = False) -> OptimizeResult:
+    """Differential evolution (scipy) over `variables`; the executor evaluates each generation.
+    With `store_dir`, every evaluated design is kept there (locked while this runs) and a rerun
+    replays them; `progress` shows a bar of the evaluations on stderr."""
     import pandas as pd
     from scipy.optimize import differential_evolution
 
     if not variables:
         raise ParameterError("--var", None, "give at least one design variable NAME=LO:HI")
+    check_counts(popsize=popsize, maxiter=maxiter)
+    if objective is None:
+        check_metric(metric, "--metric")
     obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir)
     rows: list[dict] = []
+    store = Store(store_dir).lock() if store_dir else None
+    # scipy's population: popsize per variable; the first generation, then up to maxiter more
+    bar = progress_bar(popsize * len(variables) * (maxiter + 1), 0, progress, "evaluations")
 
     def workers(fn, xs):
         xs = list(xs)
-        if executor is None:
-            return [fn(x) for x in xs]
-        return executor.map(fn, xs)
+        out = executor.map(fn, xs, lost=lambda x, why: INFEASIBLE * 2) if executor is not None else [fn(x) for x in xs]
+        bar.update(len(xs))
+        return out
 
-    res = differential_evolution(obj, [(v.lo, v.hi) for v in variables], popsize=popsize, maxiter=maxiter, seed=seed,
-                                 tol=tol, polish=False, updating="deferred", workers=workers, init="latinhypercube")
+    try:
+        res = differential_evolution(obj, [(v.lo, v.hi) for v in variables], popsize=popsize, maxiter=maxiter, seed=seed,
+                                     tol=tol, polish=False, updating="deferred", workers=workers, init="latinhypercube")
+    finally:
+        bar.close()
+        if store is not None:
+            store.unlock()
     best = {v.name: float(x) for v, x in zip(variables, res.x)}
     if isinstance(obj, DesignObjective):
         best_row = obj.row(res.x)
@@ -178,7 +224,7 @@ class ParetoResult:
 
 def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple[str, bool]],
            constraints: list[Constraint] | None = None, executor=None, options: dict | None = None,
-           pop_size: int = 16, generations: int = 10, seed: int = 0) -> ParetoResult:
+           pop_size: int = 16, generations: int = 10, seed: int = 0, progress: bool = False) -> ParetoResult:
     """NSGA-II (pymoo) over `variables` for `objectives` = [(metric, maximize), ...]."""
     import pandas as pd
     from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -187,7 +233,11 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
 
     constraints = list(constraints or [])
     options = dict(options or {})
+    for m, _ in objectives:
+        check_metric(m, "--metric/--pareto")
+    check_counts(popsize=pop_size, maxiter=generations)
     seen: list[dict] = []
+    bar = progress_bar(pop_size * generations, 0, progress, "evaluations")
 
     class DrillProblem(Problem):
         def __init__(self):
@@ -196,7 +246,8 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
 
         def _evaluate(self, X, out, *args, **kwargs):
             tasks = tasks_for([_changes(variables, x) for x in X], base, options)
-            rows = executor.map(evaluate, tasks) if executor is not None else [evaluate(t) for t in tasks]
+            rows = executor.map(evaluate, tasks, lost=lost_row) if executor is not None else [evaluate(t) for t in tasks]
+            bar.update(len(rows))
             F, G = [], []
             for r in rows:
                 ok = r.get("status") == "ok"
@@ -207,7 +258,10 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
             out["F"] = np.array(F, dtype=float)
             out["G"] = np.array(G, dtype=float)
 
-    res = minimize(DrillProblem(), NSGA2(pop_size=pop_size), ("n_gen", generations), seed=seed, verbose=False)
+    try:
+        res = minimize(DrillProblem(), NSGA2(pop_size=pop_size), ("n_gen", generations), seed=seed, verbose=False)
+    finally:
+        bar.close()
     cols = [v.name for v in variables]
     if res.X is None:
         front = pd.DataFrame(columns=cols + [m for m, _ in objectives])

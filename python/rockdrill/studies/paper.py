@@ -91,10 +91,11 @@ class PaperFit:
 
 
 def calibrate(base: ParameterSet, variables: list[Variable] | None = None, executor=None, popsize: int = 6,
-              maxiter: int = 30, seed: int = 1, store_dir: str | None = None):
+              maxiter: int = 30, seed: int = 1, store_dir: str | None = None, progress: bool = False):
     """Differential evolution over the free settings; returns (OptimizeResult, rows per S_R)."""
     variables = variables or DEFAULT_FREE
     fit = PaperFit(base, variables, store_dir=store_dir)
-    result = optimize(base, variables, executor=executor, popsize=popsize, maxiter=maxiter, seed=seed, objective=fit)
+    result = optimize(base, variables, executor=executor, popsize=popsize, maxiter=maxiter, seed=seed, objective=fit,
+                      store_dir=store_dir, progress=progress)
     x = [result.best[v.name] for v in variables]
     return result, fit.rows(x)

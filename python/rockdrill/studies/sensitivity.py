@@ -10,8 +10,11 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import ParameterSet
+from ..result import check_metric
+from .executor import SerialExecutor
 from .optimize import Variable
-from .sweep import evaluate, tasks_for
+from .store import Store
+from .sweep import evaluate, progress_bar, tasks_for
 
 
 def _problem(variables: list[Variable]) -> dict:
@@ -22,16 +25,27 @@ def _problem(variables: list[Variable]) -> dict:
 
 @dataclass
 class DrillModel:
-    """Picklable: one design's metrics for a parameter point."""
+    """Picklable: one design's metrics for a parameter point. With `store_dir`, each evaluated
+    design is kept there and a rerun replays it."""
 
     base: ParameterSet
     variables: list[Variable]
     metrics: list[str]
     options: dict
+    store_dir: str | None = None
+
+    def __post_init__(self):
+        for m in self.metrics:
+            check_metric(m, "--metric")
 
     def __call__(self, x) -> list[float]:
         task = tasks_for([{v.name: repr(float(xi)) for v, xi in zip(self.variables, x)}], self.base, self.options)[0]
-        row = evaluate(task)
+        store = Store(self.store_dir) if self.store_dir else None
+        row = store.get(task.key) if store else None
+        if row is None:
+            row = evaluate(task)
+            if store:
+                store.put(task.key, row)
         return [float(row[m]) if row.get("status") == "ok" and row.get(m) is not None else np.nan for m in self.metrics]
 
 
@@ -42,8 +56,20 @@ class SensitivityResult:
     samples: int
 
 
-def _evaluate_all(model: Callable, X: np.ndarray, executor) -> np.ndarray:
-    ys = executor.map(model, list(X)) if executor is not None else [model(x) for x in X]
+def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, progress: bool) -> np.ndarray:
+    """Every sampled design, with a progress bar; a design whose worker died counts as failed."""
+    ex = executor or SerialExecutor()
+    ys: list = [None] * len(X)
+    store = Store(model.store_dir).lock() if getattr(model, "store_dir", None) else None
+    bar = progress_bar(len(X), 0, progress, "designs")
+    try:
+        for i, y in ex.as_completed(model, list(X), lost=lambda x, why: [np.nan] * len(metrics)):
+            ys[i] = y
+            bar.update(1)
+    finally:
+        bar.close()
+        if store is not None:
+            store.unlock()
     Y = np.array(ys, dtype=float)
     return Y if Y.ndim == 2 else Y[:, None]
 
@@ -56,11 +82,11 @@ def _check_failed(Y: np.ndarray, metrics: list[str]) -> None:
 
 
 def _indices(method: str, problem: dict, X, model: Callable, metrics: list[str], executor, analyse: Callable,
-             fields: tuple[str, ...]) -> SensitivityResult:
+             fields: tuple[str, ...], progress: bool = False) -> SensitivityResult:
     """Runs the sampled designs, then one row per metric and parameter of `analyse(Y_metric)`'s fields."""
     import pandas as pd
 
-    Y = _evaluate_all(model, X, executor)
+    Y = _evaluate_all(model, X, metrics, executor, progress)
     _check_failed(Y, metrics)
     rows = []
     for j, m in enumerate(metrics):
@@ -71,27 +97,34 @@ def _indices(method: str, problem: dict, X, model: Callable, metrics: list[str],
 
 
 def morris(model: Callable, variables: list[Variable], metrics: list[str], trajectories: int = 10, levels: int = 4,
-           executor=None, seed: int = 0) -> SensitivityResult:
+           executor=None, seed: int = 0, progress: bool = False) -> SensitivityResult:
     """Morris screening: mu* (mean absolute elementary effect) with its confidence, and sigma."""
     from SALib.analyze import morris as analyze
     from SALib.sample import morris as sample
 
     problem = _problem(variables)
+    if isinstance(trajectories, bool) or not isinstance(trajectories, int) or trajectories < 2:
+        raise ParameterError("--samples", trajectories, "Morris needs at least 2 trajectories (a whole number)")
     X = sample.sample(problem, trajectories, num_levels=levels, seed=seed)
     return _indices("morris", problem, X, model, metrics, executor,
-                    lambda y: analyze.analyze(problem, X, y, num_levels=levels, seed=seed), ("mu_star", "mu_star_conf", "sigma"))
+                    lambda y: analyze.analyze(problem, X, y, num_levels=levels, seed=seed), ("mu_star", "mu_star_conf", "sigma"),
+                    progress)
 
 
 def sobol(model: Callable, variables: list[Variable], metrics: list[str], base_samples: int = 64, executor=None,
-          seed: int = 0) -> SensitivityResult:
+          seed: int = 0, progress: bool = False) -> SensitivityResult:
     """Sobol first-order (S1) and total (ST) indices with 95 % confidence intervals."""
     from SALib.analyze import sobol as analyze
     from SALib.sample import sobol as sample
 
     problem = _problem(variables)
+    n = base_samples
+    if isinstance(n, bool) or not isinstance(n, int) or n < 2 or n & (n - 1):
+        raise ParameterError("--samples", n, "Sobol needs a power of 2 of at least 2 base samples (2, 4, 8, ...)")
     X = sample.sample(problem, base_samples, calc_second_order=False, seed=seed)
     return _indices("sobol", problem, X, model, metrics, executor,
-                    lambda y: analyze.analyze(problem, y, calc_second_order=False, seed=seed), ("S1", "S1_conf", "ST", "ST_conf"))
+                    lambda y: analyze.analyze(problem, y, calc_second_order=False, seed=seed), ("S1", "S1_conf", "ST", "ST_conf"),
+                    progress)
 
 
 def plot(result: SensitivityResult, metric: str, ax=None):

@@ -1,13 +1,15 @@
 """A study's results on disk: one JSON file per finished design, each written atomically
-(temporary file, then rename), so an interrupted study loses no finished design and a rerun
-skips them. A design's key hashes the base parameter values, its changes and the options."""
+(`files.atomic_write`), so an interrupted study loses no finished design and a rerun skips them.
+A design's key hashes the base parameter values, its changes and the options. The process that
+runs a study locks its store (`lock()`), so that two studies cannot write into one."""
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
+
+from ..files import OutputLock, atomic_write, own_dir
 
 
 def design_key(base_vector: list[float], changes_si: dict[str, float], options: dict) -> str:
@@ -16,21 +18,26 @@ def design_key(base_vector: list[float], changes_si: dict[str, float], options: 
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 class Store:
     """`<dir>/rows/<key>.json` per design, `<dir>/series/<key>.parquet` when curves are kept."""
 
-    def __init__(self, directory: str | Path):
+    def __init__(self, directory: str | Path, option: str = "--out"):
         self.dir = Path(directory)
-        (self.dir / "rows").mkdir(parents=True, exist_ok=True)
+        self.option = option
+        own_dir(self.dir, option)
+        own_dir(self.dir / "rows", option)
+        self._lock: OutputLock | None = None
+
+    def lock(self) -> "Store":
+        """Takes the store for this process; ParameterError if another run holds it."""
+        if self._lock is None:
+            self._lock = OutputLock(self.dir, self.option)
+        return self
+
+    def unlock(self) -> None:
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
 
     def done(self) -> dict[str, dict]:
         rows = {}
@@ -48,10 +55,10 @@ class Store:
             return None
 
     def put(self, key: str, row: dict) -> None:
-        atomic_write_bytes(self.dir / "rows" / f"{key}.json", json.dumps(row, default=_plain).encode())
+        atomic_write(self.dir / "rows" / f"{key}.json", json.dumps(row, default=_plain))
 
     def series_path(self, key: str) -> Path:
-        (self.dir / "series").mkdir(exist_ok=True)
+        own_dir(self.dir / "series", self.option)
         return self.dir / "series" / f"{key}.parquet"
 
 

@@ -4,17 +4,19 @@ stop the study), rows written as they finish, a progress bar with the rate."""
 
 from __future__ import annotations
 
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import ParameterError, SimulationError
+from ..errors import ParameterError, SimulationError, StudyError
+from ..files import write_parquet
 from ..params import ParameterSet, convert, load, resolve_name, specs
 from ..simulation import simulate
 from ..units import from_si
 from .executor import SerialExecutor, make_executor
-from .store import Store, atomic_write_bytes, design_key
+from .store import Store, design_key
 
 # time-series columns kept per design for the overlay plots
 CURVES = ("time", "piston_position", "piston_velocity", "spool_position", "spool_velocity", "front_pressure",
@@ -83,37 +85,71 @@ def tasks_for(designs: list[dict[str, str]], base: ParameterSet, options: dict, 
     return out
 
 
+def lost_row(task: Task, reason: str) -> dict[str, Any]:
+    """The row of a design whose worker died running it: recorded as failed, the study goes on."""
+    row: dict[str, Any] = {"design_id": task.key}
+    try:
+        row.update({n: given_value(n, v) for n, v in task.changes.items()})
+    except ParameterError:
+        pass
+    row["status"], row["error"] = "failed", f"WorkerLost: {reason}"
+    return row
+
+
+CHECKPOINT_S = 2.0  # the shortest time between two rewrites of a study's table while it runs
+
+
 def run_designs(tasks: list[Task], executor=None, store: Store | None = None, progress: bool = True,
-                label: str = "designs") -> list[dict]:
-    """Rows of `tasks` in their order; finished ones are taken from `store`, new ones written to it."""
+                label: str = "designs", checkpoint=None) -> list[dict]:
+    """Rows of `tasks` in their order; finished ones are taken from `store`, new ones written to it.
+    `checkpoint(rows)`, if given, gets the finished rows (in task order) every CHECKPOINT_S seconds
+    while the study runs and once at its end, also when it stops early."""
+    import time
+
     done = store.done() if store else {}
     rows: dict[str, dict] = {t.key: done[t.key] for t in tasks if t.key in done}
     todo = [t for t in tasks if t.key not in rows]
+
+    def finished() -> list[dict]:
+        return [rows[t.key] for t in tasks if t.key in rows]
+
     if todo:
         ex = executor or SerialExecutor()
-        bar = _bar(len(tasks), len(rows), progress, label)
+        bar = progress_bar(len(tasks), len(rows), progress, label)
+        last = time.monotonic()
         try:
-            for i, row in ex.as_completed(evaluate, todo):
+            for i, row in ex.as_completed(evaluate, todo, lost=lambda task, why: lost_row(task, why)):
                 curves = row.pop("_curves", None)
                 if store is not None:
                     if curves is not None:
-                        atomic_write_bytes(store.series_path(row["design_id"]), curves.to_parquet(index=False))
+                        write_parquet(curves, store.series_path(row["design_id"]), index=False)
                     store.put(row["design_id"], row)
                 rows[row["design_id"]] = row
                 if curves is not None:
                     row["_curves"] = curves
                 bar.update(1)
+                if checkpoint is not None and time.monotonic() - last >= CHECKPOINT_S:
+                    checkpoint(finished())
+                    last = time.monotonic()
+        except StudyError as e:
+            where = f"; the {len(rows)} finished designs are kept in {store.dir}, rerun to continue" if store else \
+                f"; {len(rows)} designs had finished (give --out to keep them)"
+            raise StudyError(f"{e}{where}") from None
         finally:
             bar.close()
+            if checkpoint is not None:
+                checkpoint(finished())
+    elif checkpoint is not None:
+        checkpoint(finished())
     return [rows[t.key] for t in tasks]
 
 
-def _bar(total: int, initial: int, enabled: bool, label: str):
+def progress_bar(total: int, initial: int, enabled: bool, label: str, unit: str = "design"):
     from tqdm import tqdm
 
     tqdm.monitor_interval = 0  # no monitor thread: this process may fork workers later
 
-    return tqdm(total=total, initial=initial, disable=not enabled, unit="design", desc=label, file=sys.stderr,
+    return tqdm(total=total, initial=initial, disable=not enabled, unit=unit, desc=label, file=sys.stderr,
                 dynamic_ncols=True, smoothing=0.1)
 
 
@@ -132,31 +168,63 @@ class Study:
 
 def sweep(designs: list[dict[str, str]], base: ParameterSet | str = "reference", options: dict | None = None,
           executor=None, out: str | Path | None = None, progress: bool = True, keep_curves: bool = False) -> Study:
-    """Simulates every design (Parquet to `out`). With `out`, finished designs are kept in
-    `<out>.d/` as they finish: rerunning the same study skips them."""
-    import io
-
+    """Simulates every design. With `out` (a Parquet file), finished designs are kept in
+    `<out>.d/` as they finish (rerunning the same study skips them) and the table at `out` is
+    rewritten (atomically) as rows finish; `<out>.d/` is locked while the study runs."""
     import pandas as pd
 
     base = base if isinstance(base, ParameterSet) else load(base)
     options = dict(options or {})
-    store = Store(f"{out}.d") if out else None
+    tasks = tasks_for(designs, base, options, keep_curves)
+    store = _open_store(out, tasks) if out else None
     own = executor is None
-    executor = executor or make_executor("pool" if len(designs) > 1 else "serial")
     try:
-        rows = run_designs(tasks_for(designs, base, options, keep_curves), executor, store, progress)
+        executor = executor or make_executor("pool" if len(designs) > 1 else "serial")
+        checkpoint = (lambda rows: _write_table(rows, Path(out))) if out else None
+        rows = run_designs(tasks, executor, store, progress, checkpoint=checkpoint)
     finally:
-        if own:
+        if own and executor is not None:
             executor.close()
+        if store is not None:
+            store.unlock()
     curves = {r["design_id"]: r.pop("_curves", None) for r in rows}
     if store is not None:
         for key, c in curves.items():
             if c is None and store.series_path(key).exists():
                 curves[key] = pd.read_parquet(store.series_path(key))
-    table = pd.DataFrame(rows)
-    if out:
-        buf = io.BytesIO()
-        table.to_parquet(buf, index=False)
-        atomic_write_bytes(Path(out), buf.getvalue())
     names = list(designs[0]) if designs else []
-    return Study(names, table, curves)
+    return Study(names, pd.DataFrame(rows), curves)
+
+
+def _open_store(out: str | Path, tasks: list[Task]) -> Store:
+    """The study's store beside its table, locked for this run; an unwritable place, or a table
+    of another study (no design in common: other values or options), is bad input."""
+    out = Path(out)
+    if out.is_dir():
+        raise ParameterError("--out", str(out), "is a folder: give the Parquet file to write, e.g. study.parquet")
+    if out.is_symlink():
+        raise ParameterError("--out", str(out), "is a symbolic link; give a file name rockdrill may replace")
+    parent = out.parent
+    if not parent.is_dir():
+        raise ParameterError("--out", str(out), f"cannot be written: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise ParameterError("--out", str(out), f"cannot be written: no permission in {parent}")
+    if out.exists():
+        import pandas as pd
+
+        try:
+            before = set(pd.read_parquet(out, columns=["design_id"]).design_id)
+        except Exception:  # noqa: BLE001 - not a study table (or none of ours): pyarrow raises several kinds
+            before = None
+        if before is None or (before and not before & {t.key for t in tasks}):
+            what = "is not a study table" if before is None else f"holds another study ({len(before)} designs, none of this one's)"
+            raise ParameterError("--out", str(out), f"{what}; choose another --out, or delete it to replace it")
+    return Store(f"{out}.d").lock()
+
+
+def _write_table(rows: list[dict], out: Path) -> None:
+    import pandas as pd
+
+    table = pd.DataFrame([{k: v for k, v in r.items() if k != "_curves"} for r in rows]) if rows else \
+        pd.DataFrame({"design_id": pd.Series([], dtype=str)})
+    write_parquet(table, out, index=False)

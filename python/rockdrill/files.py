@@ -1,0 +1,115 @@
+"""Writing output files so that nothing is lost, mixed or misdirected.
+
+Every file is written under a unique temporary name in its folder (created exclusively, so never
+through an existing file or symbolic link) and renamed over its final name, which replaces a link
+there rather than writing through it; a reader sees the old file or the new one, never half of
+one. A folder rockdrill creates inside an output (`<out>.d/rows`, say) must not be a symbolic link
+it did not make. An output folder is locked while a run writes to it, so a second run into the
+same folder is refused instead of mixing its files with the first's.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import suppress
+from pathlib import Path
+from typing import BinaryIO, Callable
+
+from .errors import ParameterError
+
+LOCK_NAME = ".rockdrill.lock"
+
+
+def atomic_write(path: str | Path, data: bytes | str | Callable[[BinaryIO], None]) -> Path:
+    """Writes `data` (or what `data(file)` writes) to `path` through a unique temporary file in
+    the same folder."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            if callable(data):
+                data(f)
+            else:
+                f.write(data.encode("utf-8") if isinstance(data, str) else data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_figure(fig, path: str | Path, dpi: int = 100) -> Path:
+    return atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=dpi))
+
+
+def write_parquet(df, path: str | Path, **kwargs) -> Path:
+    return atomic_write(path, lambda f: df.to_parquet(f, **kwargs))
+
+
+def write_csv(df, path: str | Path, **kwargs) -> Path:
+    return atomic_write(path, lambda f: df.to_csv(f, **kwargs))
+
+
+def output_dir(path: str | Path, option: str = "--out") -> Path:
+    """The folder `path` (made if missing); the user's own link to a folder is followed."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from None
+    if not path.is_dir():
+        raise ParameterError(option, str(path), "is not a folder")
+    return path
+
+
+def own_dir(path: str | Path, option: str = "--out") -> Path:
+    """A folder rockdrill makes inside (or beside) an output: refused if something planted a
+    symbolic link there."""
+    path = Path(path)
+    if path.is_symlink():
+        raise ParameterError(option, str(path), "is a symbolic link rockdrill did not make; remove it or choose another output")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from None
+    if not path.is_dir():
+        raise ParameterError(option, str(path), "is not a folder")
+    return path
+
+
+class OutputLock:
+    """An exclusive lock on an output folder for as long as a run writes there (released when the
+    run ends, even by a kill: the kernel drops a dead process's locks)."""
+
+    def __init__(self, directory: str | Path, option: str = "--out"):
+        import fcntl
+
+        self.path = Path(directory) / LOCK_NAME
+        try:
+            self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as e:
+            raise ParameterError(option, str(directory), f"cannot be locked for writing: {e.strerror or e}") from None
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(self._fd, 32, 0).decode(errors="replace").strip() or "?"
+            os.close(self._fd)
+            raise ParameterError(option, str(directory), f"is in use by another rockdrill run (pid {holder}); "
+                                 "wait for it to end or choose another output") from None
+        os.ftruncate(self._fd, 0)
+        os.pwrite(self._fd, str(os.getpid()).encode(), 0)
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing drops the lock
+            self._fd = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()

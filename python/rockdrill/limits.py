@@ -1,0 +1,87 @@
+"""The memory budget: work that would not fit in memory (a sweep of 10^8 designs, a time series of
+10^9 samples) is refused before it starts, with the estimate in the message, instead of ending
+in a MemoryError after minutes.
+
+The budget defaults to half of the machine's physical memory; `set_budget` (the CLI's
+`--memory-budget`, e.g. "2 GB") or the ROCKDRILL_MEMORY_BUDGET environment variable changes it.
+The estimates are per item, from measured peaks (see the constants), so they are approximate:
+they guard against the orders of magnitude a typo makes, not against the last percent."""
+
+from __future__ import annotations
+
+import os
+
+from .errors import ParameterError
+
+# Peak memory per time-series value of `simulate(..., output_interval=...)`: the core's buffer
+# (8 bytes), the DataFrame built from it (8), and the copy `Result.write` heads and writes (8),
+# plus pandas' temporaries. Measured (peak RSS above the interpreter's, 1.17e7 values: 0.3 s of
+# the reference drill at 1 us): 23 bytes per value to run and tabulate, 32 with `write`; 40
+# leaves headroom.
+BYTES_PER_SERIES_VALUE = 40
+# Peak memory per design of a study: its task (changes, key), its row (about 40 metrics) and its
+# line of the table. Measured 3.2 kB per design (10^5 designs of a one-parameter grid, rows and
+# table); 8 kB leaves room for the store's copy of the rows and the Parquet writes.
+BYTES_PER_DESIGN = 8_000
+
+_budget: int | None = None
+
+
+def machine_memory() -> int | None:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def default_budget() -> int:
+    """Half the physical memory (4 GB where it cannot be read)."""
+    total = machine_memory()
+    return total // 2 if total else 4 * 1024**3
+
+
+def parse_budget(text: object, option: str = "--memory-budget") -> int:
+    """Bytes of "2 GB", "512 MiB", "1e9" (bytes) and the like."""
+    from .units import to_si
+
+    value = to_si(option, text, "byte", "byte")
+    if not value >= 1e6:
+        raise ParameterError(option, text, "must be at least 1 MB")
+    return int(value)
+
+
+def budget() -> int:
+    if _budget is not None:
+        return _budget
+    env = os.environ.get("ROCKDRILL_MEMORY_BUDGET")
+    return parse_budget(env, "ROCKDRILL_MEMORY_BUDGET") if env else default_budget()
+
+
+def set_budget(value: int | str | None) -> None:
+    """The budget for this process (None: back to the default)."""
+    global _budget
+    _budget = None if value is None else (value if isinstance(value, int) and not isinstance(value, bool) else parse_budget(value))
+
+
+def size_text(n: float) -> str:
+    for unit, f in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= f:
+            return f"{n / f:.3g} {unit}"
+    return f"{n:.0f} B"
+
+
+def check(option: str, value: object, what: str, needed_bytes: float) -> None:
+    """ParameterError if `what` would need more than the budget."""
+    allowed = budget()
+    if needed_bytes > allowed:
+        raise ParameterError(option, value, f"{what} needs about {size_text(needed_bytes)} of memory, more than the "
+                             f"budget of {size_text(allowed)} (--memory-budget or ROCKDRILL_MEMORY_BUDGET to change it)")
+
+
+def check_designs(option: str, value: object, n: float) -> None:
+    check(option, value, f"a study of {n:.4g} designs", n * BYTES_PER_DESIGN)
+
+
+def check_series(option: str, value: object, samples: float, columns: int) -> None:
+    check(option, value, f"a time series of {samples:.4g} samples x {columns} columns",
+          samples * columns * BYTES_PER_SERIES_VALUE)
