@@ -345,3 +345,14 @@ def test_a_different_study_into_the_same_out_is_refused(tmp_path):
     (tmp_path / "other.parquet").write_text("not parquet")
     with pytest.raises(ParameterError, match="not a study table"):
         sweep(grid(["S_R=28.5"]), "reference", FAST, SerialExecutor(), tmp_path / "other.parquet", progress=False)
+
+
+def test_model_runs_are_counted_for_the_progress_of_fits(reference):
+    from rockdrill.simulation import counting_runs
+
+    runs = []
+    with counting_runs(lambda: runs.append(1)):
+        rd.simulate(reference, duration=0.02, output_interval=None)
+        rd.simulate(reference, duration=0.02, output_interval=None)
+    rd.simulate(reference, duration=0.02, output_interval=None)
+    assert len(runs) == 2

@@ -14,6 +14,14 @@ from rockdrill.errors import ParameterError
 from rockdrill.params import convert, resolve_name, specs
 
 
+@pytest.fixture(autouse=True)
+def default_memory_budget():
+    yield
+    from rockdrill.limits import set_budget
+
+    set_budget(None)  # a budget one test gave must not hold for the next
+
+
 def cli(capsys, *args):
     """Runs the CLI in this process: (exit code, stdout, stderr)."""
     try:
@@ -86,6 +94,8 @@ def test_memory_limits_refuse_before_any_work_with_the_estimate(capsys, tmp_path
     assert "GB of memory" in err and not list(tmp_path.iterdir())
     bad(capsys, "sweep", "S_R=26:31:1000", "P_H=6:8:1000", fragment="1e+06 designs", *["--memory-budget", "1 GB"])
     bad(capsys, "sweep", "S_R=26,27", "--memory-budget", "lots", fragment="--memory-budget")
+    bad(capsys, "sensitivity", "--var", "S_R=26:30", "--samples", "1000000000", fragment="designs needs about")
+    bad(capsys, "optimize", "--var", "S_R=26:30", "--maxiter", "1000000000", fragment="designs needs about")
     with pytest.raises(ParameterError, match="samples"):
         rd.simulate(rd.load_params(), duration=100.0, output_interval=1e-7)
 

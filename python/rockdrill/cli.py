@@ -187,10 +187,9 @@ def _positive(option: str, value: float) -> float:
 
 
 def _budget(text: Optional[str]) -> None:
-    if text is not None:
-        from .limits import set_budget
+    from .limits import set_budget
 
-        set_budget(text)
+    set_budget(text)  # None: the default (so one command's budget never carries over to the next)
 
 
 @app.command()
@@ -370,8 +369,10 @@ def optimize(
     scheduler: SchedulerAddress = None,
     no_worker_timeout: NoWorkerTimeout = 60.0,
     progress: Progress = True,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Optimise a design (differential evolution), or trace a Pareto front (NSGA-II)."""
+    _budget(memory_budget)
     from .files import atomic_write, output_dir
     from .params import load
     from .result import check_metric
@@ -465,7 +466,8 @@ def compare(
         typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff}))
     else:
         typer.echo(f"A = {a.name}\nB = {b.name}")
-        rows = [(k, f"{d['a']:.4g}", f"{d['b']:.4g}", f"{d['relative']:+.1%}" if d["relative"] is not None else "n/a") for k, d in diff.items()]
+        shown = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731 - a design without steady blows has no metrics
+        rows = [(k, shown(d["a"]), shown(d["b"]), f"{d['relative']:+.1%}" if d["relative"] is not None else "n/a") for k, d in diff.items()]
         w = max(len(r[0]) for r in rows)
         typer.echo(f"  {'metric':<{w}}  {'A':>10}  {'B':>10}  {'B vs A':>8}")
         for r in rows:
@@ -478,9 +480,10 @@ def _compare_plots(ra, rb, directory: Path) -> None:
     import matplotlib.pyplot as plt
 
     from . import plots
+    from .files import output_dir, write_figure
 
     with _writing("--out", directory):
-        directory.mkdir(parents=True, exist_ok=True)
+        output_dir(directory)
         fig, axs = plt.subplots(3, 2, figsize=(12, 9))
         for r, label in ((ra, "A"), (rb, "B")):
             plots.plot_displacement(r, "piston", axs[0, 0], label=label)
@@ -490,7 +493,7 @@ def _compare_plots(ra, rb, directory: Path) -> None:
             plots.plot_accumulator_flow(r, axs[2, 0], label=label)
             plots.plot_displacement(r, "valve", axs[2, 1], label=label)
         fig.tight_layout()
-        fig.savefig(directory / "compare.png", dpi=100)
+        write_figure(fig, directory / "compare.png", dpi=100)
         plt.close(fig)
 
 
@@ -510,8 +513,10 @@ def sensitivity(
     scheduler: SchedulerAddress = None,
     no_worker_timeout: NoWorkerTimeout = 60.0,
     progress: Progress = True,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Sensitivity of metrics to parameters: Morris screening or Sobol indices (SALib)."""
+    _budget(memory_budget)
     from .files import output_dir, write_csv, write_figure
     from .params import load
     from .studies import sensitivity as sa
@@ -574,8 +579,10 @@ def calibrate_paper(
     scheduler: SchedulerAddress = None,
     no_worker_timeout: NoWorkerTimeout = 60.0,
     progress: Progress = True,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Fit undocumented settings so that the paper's three S_R cases match (brief.md's table)."""
+    _budget(memory_budget)
     from .files import atomic_write, output_dir
     from .params import load
     from .studies import paper
@@ -732,9 +739,22 @@ def calibrate(
     from .params import load
     from .rig.calibrate import Free, calibrate as run
 
+    from .simulation import counting_runs
+    from .studies.sweep import progress_bar
+
     p = load(params)
     rec = _read_recording(recording, map_file, channel, rate)
-    fit = run(rec, p, [Free.parse(f, p) for f in free], traces, max_evaluations, anti_alias)
+    fixed = [Free.parse(f, p) for f in free]
+    # least squares runs the model once per evaluation and once per free parameter for its Jacobian
+    bar = progress_bar((max_evaluations + 1) * (len(fixed) + 1), 0, not json_out, "model runs (at most)", "run")
+    try:
+        with counting_runs(lambda: bar.update(1)):
+            fit = run(rec, p, fixed, traces, max_evaluations, anti_alias)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted after {bar.n} model runs: a fit keeps nothing part-way; --out is written at its end", err=True)
+        raise typer.Exit(130)
+    finally:
+        bar.close()
     result = {"values": fit.values, "uncertainty": fit.uncertainty, "residuals_before": fit.residuals_before,
               "residuals_after": fit.residuals_after, "cost_before": fit.cost_before, "cost_after": fit.cost_after,
               "evaluations": fit.evaluations}
@@ -997,6 +1017,9 @@ def main(argv: Optional[List[str]] = None) -> None:
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
+    except BrokenPipeError:  # the reader left (`rockdrill params | head`): nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)
     except Exception as e:  # noqa: BLE001 - a bug, but the user gets one line and the way to see more
         if os.environ.get("ROCKDRILL_TRACEBACK"):
             raise

@@ -16,10 +16,10 @@ class ParameterError(ValueError):
         super().__init__(text.replace("\r", "\\r").replace("\n", "\\n"))  # one line, whatever the user typed
 
 
-def _short(value: object, limit: int = 80) -> str:
+def _short(value: object, limit: int = 240) -> str:
     """The value as shown in one line: a long one (a whole file's table, say) is cut."""
     text = repr(value)
-    return text if len(text) <= limit else f"{text[:limit - 20]}... ({len(text)} characters)"
+    return text if len(text) <= limit else f"{text[:limit - 40]}... ({len(text)} characters)"
 
 
 class SimulationError(RuntimeError):

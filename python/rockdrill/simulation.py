@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 from typing import Callable
@@ -15,6 +16,20 @@ from .result import Result
 
 METHODS = ("bdf", "esdirk34")
 VALVES = ("dynamic", "ideal")
+
+
+_run_observers: list[Callable[[], None]] = []
+
+
+@contextmanager
+def counting_runs(observer: Callable[[], None]):
+    """Calls `observer()` after each simulation in this process while active: the progress of a
+    command that runs the model many times inside a library (a least-squares fit, say)."""
+    _run_observers.append(observer)
+    try:
+        yield
+    finally:
+        _run_observers.remove(observer)
 
 
 @lru_cache(maxsize=1)
@@ -81,6 +96,8 @@ def simulate(
         message, time_s, state = e.args
         names = layout()["states"]
         raise SimulationError(message, time_s, dict(zip(names, state))) from None
+    for observer in list(_run_observers):
+        observer()
     return Result(ps, options, raw, layout())
 
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..limits import check_designs
 from ..params import ParameterSet, convert, resolve_name, specs
 from ..result import check_metric
 from .store import Store
@@ -182,6 +183,7 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
     if not variables:
         raise ParameterError("--var", None, "give at least one design variable NAME=LO:HI")
     check_counts(popsize=popsize, maxiter=maxiter)
+    check_designs("--popsize/--maxiter", f"{popsize}/{maxiter}", popsize * len(variables) * (maxiter + 1))
     if objective is None:
         check_metric(metric, "--metric")
     obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir)
@@ -236,6 +238,7 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
     for m, _ in objectives:
         check_metric(m, "--metric/--pareto")
     check_counts(popsize=pop_size, maxiter=generations)
+    check_designs("--popsize/--maxiter", f"{pop_size}/{generations}", pop_size * generations)
     seen: list[dict] = []
     bar = progress_bar(pop_size * generations, 0, progress, "evaluations")
 
