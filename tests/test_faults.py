@@ -356,3 +356,20 @@ def test_model_runs_are_counted_for_the_progress_of_fits(reference):
         rd.simulate(reference, duration=0.02, output_interval=None)
     rd.simulate(reference, duration=0.02, output_interval=None)
     assert len(runs) == 2
+
+
+def test_a_failed_simulate_leaves_no_output_folder_it_made(tmp_path, capsys, monkeypatch):
+    import rockdrill.simulation as simulation
+    from rockdrill.errors import SimulationError
+
+    real = simulation.simulate
+
+    def fails_on_the_long_run(p, **kw):
+        if kw.get("duration", 0) > 0.01:
+            raise SimulationError("step size too small", 0.1, {})
+        return real(p, **kw)
+
+    monkeypatch.setattr(simulation, "simulate", fails_on_the_long_run)
+    out = tmp_path / "run"
+    code, _, err = cli(capsys, "simulate", "--duration", "0.2", "--out", out)
+    assert code == 1 and "step size too small" in err and not out.exists()

@@ -155,7 +155,9 @@ def simulate(
         from .simulation import check_series_memory
 
         check_series_memory(duration, output_interval, "--output-interval")
+        made = not out.exists()
         lock = OutputLock(output_dir(out))
+    written = False
     try:
         r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
                 progress=_progress(duration))
@@ -171,11 +173,18 @@ def simulate(
         if out is not None:
             with _writing("--out", out):
                 files = r.write(out, lock=False)
+            written = True
             if not json_out:
                 typer.echo(f"wrote {len(files)} files to {out}")
     finally:
         if out is not None:
             lock.release()
+            if made and not written:  # a failed or interrupted run leaves no folder it made
+                lock.path.unlink(missing_ok=True)
+                try:
+                    out.rmdir()
+                except OSError:
+                    pass
 
 
 def _positive(option: str, value: float) -> float:
