@@ -151,7 +151,9 @@ def test_calibration_that_failed_is_not_written(tmp_path, degraded, reference, m
         cli.main()
     err = capsys.readouterr().err
     assert e.value.code == 2 and "no parameter set written" in err and not out.exists()
-    assert len(err.strip().splitlines()) == 1
+    # one line of error after the progress bar of the model runs (drawn with carriage returns)
+    lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and not line.startswith("model runs")]
+    assert len(lines) == 1, lines
 
 
 def test_a_missed_blow_is_reported(tmp_path, degraded, reference):
