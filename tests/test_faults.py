@@ -24,6 +24,7 @@ from rockdrill.files import OutputLock, atomic_write
 from rockdrill.studies import DaskExecutor, PoolExecutor, SerialExecutor, grid, sweep
 from rockdrill.studies.store import Store
 from rockdrill.studies.sweep import evaluate as real_evaluate
+from study_helpers import InterruptAfter
 
 sweep_module = importlib.import_module("rockdrill.studies.sweep")  # the module (the package exports its function)
 FAST = {"duration": 0.3}
@@ -117,16 +118,6 @@ def test_a_design_that_kills_its_worker_is_recorded_as_failed_and_the_study_goes
     assert "WorkerLost" in t.error[1] and t.S_R[1] == 27.5
     assert list(pd.read_parquet(out).status) == ["ok", "failed", "ok"]
 
-
-class InterruptAfter(SerialExecutor):
-    def __init__(self, n):
-        self.n = n
-
-    def as_completed(self, fn, items, lost=None):
-        for k, (i, r) in enumerate(super().as_completed(fn, items, lost)):
-            if k == self.n:
-                raise KeyboardInterrupt
-            yield i, r
 
 
 def test_the_parquet_table_holds_the_finished_rows_of_an_interrupted_study(tmp_path):

@@ -18,6 +18,7 @@ from rockdrill.errors import ParameterError
 from rockdrill.studies import DaskExecutor, PoolExecutor, SerialExecutor, grid, latin_hypercube, parse_values, sweep
 from rockdrill.studies import sensitivity as sa
 from rockdrill.studies.optimize import Constraint, Variable, optimize, pareto
+from study_helpers import InterruptAfter
 from rockdrill.studies.store import Store
 
 FAST = {"duration": 1.0, "stop_at_steady": True}
@@ -61,16 +62,6 @@ def test_failing_designs_are_recorded_and_do_not_stop_the_study(tmp_path):
     study = sweep([{"S_R": "28.5"}], "reference", {"duration": 1.0, "max_steps": 50}, SerialExecutor(), progress=False)
     assert study.table.status[0] == "failed" and "SimulationError" in study.table.error[0]
 
-
-class InterruptAfter(SerialExecutor):
-    def __init__(self, n):
-        self.n = n
-
-    def as_completed(self, fn, items, lost=None):
-        for k, (i, r) in enumerate(super().as_completed(fn, items, lost)):
-            if k == self.n:
-                raise KeyboardInterrupt
-            yield i, r
 
 
 def test_interrupted_study_resumes_without_losing_or_redoing_designs(tmp_path):

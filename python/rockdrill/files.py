@@ -72,13 +72,7 @@ def own_dir(path: str | Path, option: str = "--out") -> Path:
     path = Path(path)
     if path.is_symlink():
         raise ParameterError(option, str(path), "is a symbolic link rockdrill did not make; remove it or choose another output")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from None
-    if not path.is_dir():
-        raise ParameterError(option, str(path), "is not a folder")
-    return path
+    return output_dir(path, option)
 
 
 class OutputLock:
