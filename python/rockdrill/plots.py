@@ -169,3 +169,19 @@ def plot_gauge_waves(blow, ax=None, label: str = ""):
                  f"reflected {m['gauge_reflected_energy_J']:.0f} J", fontsize=9)
     ax.legend(fontsize=8)
     return ax
+
+
+def write_compare_plots(a: Result, b: Result, out_dir: Path) -> Path:
+    """compare.png in `out_dir` (an existing folder): the curves of A and B overlaid."""
+    fig, axs = plt.subplots(3, 2, figsize=(12, 9))
+    for r, label in ((a, "A"), (b, "B")):
+        plot_displacement(r, "piston", axs[0, 0], label=label)
+        plot_velocity(r, "piston", axs[0, 1], label=label)
+        plot_pressures(r, axs[1, 0], label=label, chambers=("front",))
+        plot_pressures(r, axs[1, 1], label=label, chambers=("rear",))
+        plot_accumulator_flow(r, axs[2, 0], label=label)
+        plot_displacement(r, "valve", axs[2, 1], label=label)
+    fig.tight_layout()
+    path = write_figure(fig, Path(out_dir) / "compare.png", dpi=100)
+    plt.close(fig)
+    return path

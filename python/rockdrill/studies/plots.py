@@ -3,8 +3,11 @@ parameter."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import matplotlib.pyplot as plt
 
+from ..files import write_figure
 from .sweep import Study
 
 PANELS = [
@@ -57,3 +60,26 @@ def plot_metrics(study: Study, name: str | None = None, metrics=METRICS):
         ax.set_visible(False)
     fig.tight_layout()
     return fig
+
+
+def write_study_plots(study: Study, directory: Path) -> list[Path]:
+    """overlays.png and metrics.png of a study in `directory` (an existing folder)."""
+    written = []
+    for name, fig in (("overlays", plot_overlays(study)), ("metrics", plot_metrics(study))):
+        written.append(write_figure(fig, Path(directory) / f"{name}.png", dpi=100))
+        plt.close(fig)
+    return written
+
+
+def write_pareto_plot(front, x: str, y: str, path: Path) -> Path:
+    """The Pareto front of metrics `x` against `y` as a PNG."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(front[x], front[y], "o-")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Pareto front")
+    fig.tight_layout()
+    path = write_figure(fig, path, dpi=100)
+    plt.close(fig)
+    return path

@@ -1,0 +1,5 @@
+"""`python -m rockdrill`: the `rockdrill` command."""
+
+from .cli import main
+
+main()

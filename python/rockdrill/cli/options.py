@@ -1,0 +1,108 @@
+"""Options several commands share, declared once, and the helpers that turn them into objects
+(the parameter set with its --set changes, the executor, the memory budget, a writable --out)."""
+
+import math
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, List, Optional
+
+import typer
+
+from ..errors import ParameterError
+
+# the parameter set a command runs on, and its changes
+ParamsArg = Annotated[str, typer.Argument(help="A built-in parameter set name or a TOML file.")]
+BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
+Sets = Annotated[List[str], typer.Option("--set", help="NAME=VALUE: change a parameter (canonical name or paper symbol; the value may carry a unit). Repeatable.")]
+Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).")]
+DesignDuration = Annotated[float, typer.Option("--duration", help="Simulated time per design (s).")]
+Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
+JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]
+# how a study runs its designs: sweep, optimize, sensitivity and calibrate-paper
+ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
+PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
+SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]
+NoWorkerTimeout = Annotated[float, typer.Option("--no-worker-timeout", help="With --scheduler: stop (keeping what finished) once the cluster has had no worker this long (s).")]
+MemoryBudget = Annotated[Optional[str], typer.Option("--memory-budget", help="Refuse work estimated to need more memory than this, e.g. '2 GB' (default: half the machine's memory).")]
+Progress = Annotated[bool, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")]
+
+
+def out_option(help: str):
+    """`--out PATH`: what is written there differs by command, the option does not."""
+    return Annotated[Optional[Path], typer.Option("--out", help=help)]
+
+
+def parse_sets(items: List[str]) -> dict[str, str]:
+    """NAME=VALUE pairs (NAME a canonical name or a paper symbol; VALUE may carry a unit)."""
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ParameterError("--set", item, "must be NAME=VALUE, e.g. S_R=28.5 or relief_pressure_Pa='18 MPa'")
+        k, v = item.split("=", 1)
+        if not k.strip():
+            raise ParameterError("--set", item, "needs a parameter name before '='")
+        if k.strip() in out:
+            raise ParameterError(k.strip(), v.strip(), "given twice (in --set)")
+        out[k.strip()] = v.strip()
+    return out
+
+
+def load_with(params_name: str, set_: List[str]):
+    """The parameter set `params_name` with the --set changes applied."""
+    from ..params import load
+
+    p = load(params_name)
+    changes = parse_sets(set_)
+    return p.replace(changes) if changes else p
+
+
+def design_variables(specs: List[str]):
+    """--var / --free NAME=LO:HI design variables."""
+    from ..studies.optimize import parse_variables
+
+    return parse_variables(list(specs))
+
+
+@contextmanager
+def writing(option: str, path: Path):
+    """Output that cannot be written (a missing disk, no permission) is bad input, exit 2."""
+    try:
+        yield
+    except OSError as e:
+        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
+
+
+def positive(option: str, value: float) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(option, value, "must be a positive finite number")
+    return value
+
+
+def budget(text: Optional[str]) -> None:
+    from ..limits import set_budget
+
+    set_budget(text)  # None: the default (so one command's budget never carries over to the next)
+
+
+def open_executor(executor: str, workers: Optional[int], scheduler: Optional[str], no_worker_timeout: float = 60.0):
+    from ..studies import make_executor
+
+    ex = make_executor(executor, workers, scheduler, no_worker_timeout)
+    if scheduler:  # Dask logs a lost connection with tracebacks; the study reports it in one line
+        import logging
+
+        for name in ["distributed"] + [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]:
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    return ex
+
+
+def where_kept(out: Optional[Path], what: str = "evaluated designs") -> str:
+    return f"{what} are kept in {out}; rerun the same command to continue" if out else f"{what} are lost (give --out to keep them)"
+
+
+def check_options(p, options: dict) -> None:
+    """Bad simulation options fail before the study starts, not once per design."""
+    from ..simulation import simulate
+
+    simulate(p, duration=min(options["duration"], 1e-4) if options["duration"] > 0 else options["duration"],
+             output_interval=None, method=options["method"], rtol=options["rtol"], atol=options["atol"])

@@ -1,0 +1,229 @@
+"""The commands on one drill: simulate, blow, params, export-fmu."""
+
+import json
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..errors import ParameterError
+from .app import app
+from .main import FAILED, fail
+from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, out_option, positive, writing
+
+
+def _table(rows: list[tuple[str, str, str]]) -> str:
+    w0 = max(len(r[0]) for r in rows)
+    w1 = max(len(r[1]) for r in rows)
+    return "\n".join(f"  {a:<{w0}}  {b:>{w1}}  {c}" for a, b, c in rows)
+
+
+def _progress(duration: float):
+    """A one-line progress display on a terminal, for runs long enough to need one."""
+    if duration < 5.0 or not sys.stderr.isatty():
+        return None
+
+    def show(t: float) -> None:
+        sys.stderr.write(f"\rsimulating: {t:7.2f} / {duration:g} s")
+        sys.stderr.flush()
+
+    return show
+
+
+_PEOPLE = [
+    ("impact velocity", "impact_velocity_m_s", "m/s", "{:.3f}"),
+    ("impact energy", "impact_energy_J", "J", "{:.1f}"),
+    ("frequency", "frequency_Hz", "Hz", "{:.2f}"),
+    ("impact power", "impact_power_kW", "kW", "{:.2f}"),
+    ("total stroke", "stroke_mm", "mm", "{:.2f}"),
+    ("rebound velocity", "rebound_velocity_m_s", "m/s", "{:.3f}"),
+    ("valve switch, return stroke", "valve_switch_return_ms", "ms", "{:.2f}"),
+    ("valve switch, impact stroke", "valve_switch_impact_ms", "ms", "{:.2f}"),
+    ("peak front pressure", "peak_front_pressure_MPa", "MPa", "{:.2f}"),
+    ("peak rear pressure", "peak_rear_pressure_MPa", "MPa", "{:.2f}"),
+    ("peak signal pressure", "peak_signal_pressure_MPa", "MPa", "{:.2f}"),
+    ("mean supply pressure", "mean_supply_pressure_MPa", "MPa", "{:.2f}"),
+    ("peak HP line flow", "peak_hp_line_flow_L_min", "L/min", "{:.1f}"),
+    ("hydraulic input power", "hydraulic_input_power_kW", "kW", "{:.2f}"),
+    ("efficiency (impact/input)", "efficiency", "%", "{:.1%}"),
+    ("energy balance error", "energy_balance_error", "", "{:.1e}"),
+]
+
+
+def format_metrics(m: dict) -> str:
+    rows = []
+    for label, key, unit, fmt in _PEOPLE:
+        v = m.get(key)
+        text = "n/a" if v is None else fmt.format(v)
+        rows.append((label, text, "" if unit == "%" else unit))
+    if m["steady_state"]:
+        state = f"steady state over the last {m['steady_blows']} of {m['blows']} blows" + (" (period doubling: alternating blows)" if m["period"] == 2 else "")
+    else:
+        state = f"NOT steady after {m['simulated_s']:.2f} s: averages of the last {m['blows'] and min(8, m['blows'])} blows"
+    head = f"{m['parameter_set']}: {m['simulated_s']:.2f} s simulated in {m['wall_time_s']:.2f} s; {state}"
+    return head + "\n" + _table(rows)
+
+
+@app.command()
+def simulate(
+    params: ParamsArg = "reference",
+    set_: Sets = [],
+    duration: Duration = 3.0,
+    json_out: JsonOutput = False,
+    out: out_option("Write blow table, time series (CSV and Parquet), audit, metrics and PNG plots here.") = None,
+    output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
+    method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
+    rtol: Optional[float] = typer.Option(None, "--rtol", help="Relative tolerance (default: from the convergence study)."),
+    atol: Optional[float] = typer.Option(None, "--atol", help="Absolute tolerance on scaled states (mm, m/s, MPa, mL, L/s)."),
+    memory_budget: MemoryBudget = None,
+) -> None:
+    """Simulate a drill and print its steady-state blow metrics."""
+    from ..files import OutputLock, output_dir
+    from ..simulation import simulate as run
+
+    budget(memory_budget)
+    p = load_with(params, set_)
+    positive("--output-interval", output_interval)
+    if out is not None:  # the output and its series checked before the run, the folder locked for it
+        run(p, duration=min(duration, 1e-4) if duration > 0 else duration, output_interval=None, method=method,
+            rtol=rtol, atol=atol)
+        from ..simulation import check_series_memory
+
+        check_series_memory(duration, output_interval, "--output-interval")
+        made = not out.exists()
+        lock = OutputLock(output_dir(out))
+    written = False
+    try:
+        r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
+                progress=_progress(duration))
+        if sys.stderr.isatty() and duration >= 5.0:
+            sys.stderr.write("\r" + " " * 40 + "\r")
+        m = r.metrics()
+        if json_out:
+            typer.echo(json.dumps(m))
+        else:
+            typer.echo(format_metrics(m))
+            for w in r.warnings:
+                typer.echo(f"warning: {w}", err=True)
+        if out is not None:
+            with writing("--out", out):
+                files = r.write(out, lock=False)
+            written = True
+            if not json_out:
+                typer.echo(f"wrote {len(files)} files to {out}")
+    finally:
+        if out is not None:
+            lock.release()
+            if made and not written:  # a failed or interrupted run leaves no folder it made
+                lock.path.unlink(missing_ok=True)
+                try:
+                    out.rmdir()
+                except OSError:
+                    pass
+
+
+_BLOW_PEOPLE = [
+    ("impact velocity", "impact_velocity_m_s", "m/s", "{:.3f}"),
+    ("impact energy", "impact_energy_J", "J", "{:.1f}"),
+    ("rebound velocity", "rebound_velocity_m_s", "m/s", "{:.3f}"),
+    ("energy to rock", "energy_to_rock_J", "J", "{:.1f}"),
+    ("transfer efficiency", "transfer_efficiency", "%", "{:.1%}"),
+    ("  with rebound recovered", "transfer_efficiency_with_rebound", "%", "{:.1%}"),
+    ("penetration", "penetration_mm", "mm", "{:.3f}"),
+    ("peak force on rock", "peak_force_kN", "kN", "{:.0f}"),
+    ("peak contact force", "peak_contact_force_kN", "kN", "{:.0f}"),
+    ("contact time", "contact_time_ms", "ms", "{:.3f}"),
+    ("peak shank stress", "peak_shank_stress_MPa", "MPa", "{:.0f}"),
+    ("secondary impacts", "secondary_impacts", "", "{}"),
+    ("gauge: incident energy", "gauge_incident_energy_J", "J", "{:.1f}"),
+    ("gauge: reflected energy", "gauge_reflected_energy_J", "J", "{:.1f}"),
+    ("energy balance error", "energy_balance_error", "", "{:.1e}"),
+]
+
+
+@app.command()
+def blow(
+    params: ParamsArg = "reference",
+    set_: Sets = [],
+    velocity: float = typer.Option(..., "--velocity", help="Impact velocity of the piston (m/s)."),
+    json_out: JsonOutput = False,
+    out: out_option("Write the strain-gauge trace (CSV and Parquet), the metrics and a plot of the incident and reflected waves here.") = None,
+    classical: bool = typer.Option(False, "--classical", help="The textbook case: a uniform piston of d2 and the piston mass on the shank alone, the shank on the rock."),
+) -> None:
+    """One blow of the drill steel as 1-D stress waves, no hydraulics: rebound, energy to the rock, penetration."""
+    from ..wave import blow as strike
+
+    p = load_with(params, set_)
+    b = strike(p, velocity, classical=classical)
+    m = b.metrics()
+    if json_out:
+        typer.echo(json.dumps(m))
+    else:
+        rows = [(label, "n/a" if m.get(k) is None else fmt.format(m[k]), "" if unit == "%" else unit) for label, k, unit, fmt in _BLOW_PEOPLE]
+        kind = "classical: uniform piston on the shank" if classical else "stepped piston on the drill steel"
+        end = "the piston left" if m["separated"] else "the window ended before the piston left"
+        typer.echo(f"{p.name}, one blow at {velocity:g} m/s ({kind}); {m['duration_ms']:.2f} ms, {end}\n" + _table(rows))
+    if out is not None:
+        with writing("--out", out):
+            files = b.write(out)
+        if not json_out:
+            typer.echo(f"wrote {len(files)} files to {out}")
+
+
+@app.command(name="export-fmu")
+def export_fmu(
+    params: ParamsArg = "reference",
+    set_: Sets = [],
+    out: Path = typer.Option(..., "--out", help="The FMU file to write, e.g. DRILL.fmu."),
+    fmi: int = typer.Option(2, "--fmi", help="FMI version: 2 (FMI 2.0) or 3 (FMI 3.0)."),
+) -> None:
+    """Export the drill as a co-simulation FMU (Linux x86-64) for a system model of the rig."""
+    from ..fmu import FmuLibraryMissing, export
+
+    p = load_with(params, set_)
+    try:
+        path = export(p, out, fmi)
+    except FmuLibraryMissing as e:
+        fail(e, FAILED)
+    typer.echo(f"wrote {path}: FMI {fmi}.0 co-simulation FMU of {p.name}")
+
+
+@app.command()
+def params(
+    name: ParamsArg = "reference",
+    json_out: JsonOutput = False,
+    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the README)."),
+    toml: bool = typer.Option(False, "--toml", help="The set as a complete, commented TOML file to edit (print it, or write it with --out)."),
+    set_: Sets = [],
+    out: out_option("With --toml: write the file here instead of printing it.") = None,
+) -> None:
+    """List every parameter with unit, paper symbol, value and provenance; or write them as a TOML file."""
+    p = load_with(name, set_)
+    if out is not None and not toml:
+        raise ParameterError("--out", str(out), "is for --toml (the table goes to stdout)")
+    if toml:
+        text = p.to_toml() + "\n"
+        if out is None:
+            typer.echo(text, nl=False)
+            return
+        from ..files import atomic_write
+
+        if out.is_dir():
+            raise ParameterError("--out", str(out), "is a folder: give the .toml file to write")
+        with writing("--out", out):
+            atomic_write(out, text)
+        typer.echo(f"wrote {out} (every parameter of {p.name}; edit it, or keep only what differs beside `base = \"{name}\"`)")
+        return
+    df = p.table()
+    if json_out:
+        typer.echo(df.to_json(orient="records"))
+        return
+    if markdown:
+        typer.echo(p.markdown())
+        return
+    typer.echo(f"{p.name}: {p.title}")
+    for _, r in df.iterrows():
+        sym = f"({r['symbol']})" if r["symbol"] else ""
+        value = r["value"] if isinstance(r["value"], str) else f"{r['value']:.6g}"
+        typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']:<11} {r['note']}")

@@ -1,0 +1,331 @@
+"""The studies over many designs: sweep, optimize, compare, sensitivity, calibrate-paper."""
+
+import json
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from ..errors import ParameterError, StudyError
+from .app import app
+from .main import FAILED, fail
+from .options import (BaseSet, DesignDuration, Duration, ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout,
+                      PoolWorkers, Progress, SchedulerAddress, Seed, budget, check_options, design_variables, where_kept,
+                      load_with, open_executor, out_option, writing)
+
+
+_SWEEP_COLUMNS = [("impact_velocity_m_s", "v_i m/s", "{:.3f}"), ("frequency_Hz", "f Hz", "{:.2f}"),
+                  ("impact_power_kW", "P kW", "{:.2f}"), ("stroke_mm", "stroke mm", "{:.2f}"),
+                  ("peak_hp_line_flow_L_min", "HP flow L/min", "{:.1f}"),
+                  ("front_peak_time_ms", "front peak ms", "{:.2f}"), ("rear_peak_time_ms", "rear peak ms", "{:.2f}")]
+
+
+def format_study(table, names: list[str]) -> str:
+    head = names + [c[1] for c in _SWEEP_COLUMNS] + ["status"]
+    rows = []
+    for _, r in table.iterrows():
+        cells = [f"{r[n]:g}" if isinstance(r.get(n), float) else str(r.get(n)) for n in names]
+        for key, _, fmt in _SWEEP_COLUMNS:
+            v = r.get(key)
+            cells.append("-" if v is None or v != v else fmt.format(v))
+        cells.append(r["status"] if r["status"] == "ok" else f"failed: {r['error'][:60]}")
+        rows.append(cells)
+    widths = [max(len(h), *(len(c[i]) for c in rows)) for i, h in enumerate(head)]
+    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+    return "\n".join([line(head)] + [line(c) for c in rows])
+
+
+
+@app.command()
+def sweep(
+    specs: List[str] = typer.Argument(..., help="NAME=VALUES: a list (26.5,28.5,30.5 or '6,7,8 MPa'), a range LO:HI:N, or with --lhs a range LO:HI. Several give a full grid."),
+    base: BaseSet = "reference",
+    out: out_option("Parquet file of the rows; finished designs are kept beside it (<out>.d/) and skipped on rerun.") = None,
+    lhs: Optional[int] = typer.Option(None, "--lhs", help="Latin hypercube of N designs over the NAME=LO:HI ranges instead of a grid."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
+    duration: DesignDuration = 3.0,
+    stop_at_steady: bool = typer.Option(False, "--stop-at-steady", help="End each run once its blows stop changing."),
+    json_out: JsonOutput = False,
+    plots: Optional[Path] = typer.Option(None, "--plots", help="Write overlay and metric plots (PNG) to this directory."),
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
+    rtol: Optional[float] = typer.Option(None, "--rtol"),
+    atol: Optional[float] = typer.Option(None, "--atol"),
+    progress: Progress = True,
+    memory_budget: MemoryBudget = None,
+) -> None:
+    """Sweep parameters over lists, ranges, grids or a Latin hypercube; print the steady metrics."""
+    from ..params import load
+    from ..studies import grid, latin_hypercube
+    from ..studies import sweep as run_sweep
+
+    budget(memory_budget)
+    p = load(base)
+    designs = latin_hypercube(specs, lhs, seed) if lhs is not None else grid(specs)
+    options = {"duration": duration, "stop_at_steady": stop_at_steady, "method": method, "rtol": rtol, "atol": atol}
+    check_options(p, options)
+    if plots is not None and plots.exists() and not plots.is_dir():
+        raise ParameterError("--plots", str(plots), "is not a folder")
+    ex = open_executor(executor, workers, scheduler, no_worker_timeout)
+    try:
+        study = run_sweep(designs, p, options, ex, out, progress and not json_out, keep_curves=plots is not None)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: {where_kept(Path(f'{out}.d') if out else None, 'finished designs')}", err=True)
+        raise typer.Exit(130)
+    finally:
+        ex.close()
+    table = study.table
+    if json_out:
+        typer.echo(table.to_json(orient="records"))
+    else:
+        typer.echo(format_study(table, study.names))
+        failed = int((table.status != "ok").sum())
+        if failed:
+            typer.echo(f"{failed} of {len(table)} designs failed (errors recorded in the table)", err=True)
+    if plots is not None:
+        from ..files import output_dir
+        from ..studies.plots import write_study_plots
+
+        with writing("--plots", plots):
+            write_study_plots(study, output_dir(plots, "--plots"))
+
+
+@app.command()
+def optimize(
+    var: List[str] = typer.Option(..., "--var", help="Design variable NAME=LO:HI (the name's unit: mm for S_R, MPa for P_H, SI for canonical names). Repeatable."),
+    metric: str = typer.Option("impact_power_kW", "--metric", help="Metric to optimise (a key of simulate --json)."),
+    minimize: bool = typer.Option(False, "--minimize", help="Minimise instead of maximise."),
+    constraint: List[str] = typer.Option([], "--constraint", help="METRIC<=X, METRIC>=X or METRIC=LO:HI, e.g. stroke_mm<=57, peak_rear_pressure_MPa<=32, frequency_Hz=35:50."),
+    pareto_with: Optional[str] = typer.Option(None, "--pareto", help="Multi-objective (NSGA-II): a second metric to minimise against the first, e.g. peak_rear_pressure_MPa."),
+    base: BaseSet = "reference",
+    popsize: int = typer.Option(8, "--popsize", help="Population per variable (differential evolution) or in all (NSGA-II x 2)."),
+    maxiter: int = typer.Option(15, "--maxiter", help="Generations."),
+    seed: Seed = 0,
+    duration: DesignDuration = 3.0,
+    out: out_option("Directory: evaluated designs (kept for reruns), result JSON, Pareto plot.") = None,
+    json_out: JsonOutput = False,
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    progress: Progress = True,
+    memory_budget: MemoryBudget = None,
+) -> None:
+    """Optimise a design (differential evolution), or trace a Pareto front (NSGA-II)."""
+    budget(memory_budget)
+    from ..files import atomic_write, output_dir
+    from ..params import load
+    from ..result import check_metric
+    from ..studies.optimize import Constraint, check_counts, optimize as run_de, pareto
+
+    p = load(base)
+    variables = design_variables(var)
+    check_metric(metric, "--metric")
+    if pareto_with:
+        check_metric(pareto_with, "--pareto")
+    constraints = [Constraint.parse(c) for c in constraint]
+    check_counts(popsize=popsize, maxiter=maxiter)
+    check_options(p, {"duration": duration, "stop_at_steady": True, "method": "bdf", "rtol": None, "atol": None})
+    if out is not None:
+        output_dir(out)
+    ex = open_executor(executor, workers, scheduler, no_worker_timeout)
+    options = {"duration": duration, "stop_at_steady": True}
+    shown = progress and not json_out
+    try:
+        if pareto_with:
+            res = pareto(p, variables, [(metric, not minimize), (pareto_with, False)], constraints, ex, options,
+                         pop_size=2 * popsize, generations=maxiter, seed=seed, progress=shown)
+            result = {"front": res.front.to_dict(orient="records"), "evaluated": len(res.evaluated)}
+            if out is not None:
+                from ..studies.plots import write_pareto_plot
+
+                write_pareto_plot(res.front, metric, pareto_with, out / "pareto.png")
+        else:
+            res = run_de(p, variables, metric, not minimize, constraints, ex, options, popsize=popsize, maxiter=maxiter,
+                         seed=seed, store_dir=str(out / "designs") if out else None, progress=shown)
+            result = {"best": res.best, "metric": metric, "value": res.best_row.get(metric), "success": res.success,
+                      "message": res.message, "best_metrics": {k: v for k, v in res.best_row.items() if k != "design_id"}}
+    except KeyboardInterrupt:
+        kept = out / "designs" if out is not None and not pareto_with else None
+        typer.echo(f"interrupted: {where_kept(kept)}", err=True)
+        raise typer.Exit(130)
+    except StudyError as e:
+        kept = out / "designs" if out is not None and not pareto_with else None
+        raise StudyError(f"{e}; {where_kept(kept)}") from None
+    finally:
+        ex.close()
+    if out is not None:
+        atomic_write(out / "result.json", json.dumps(result, default=str, indent=2))
+    if json_out:
+        typer.echo(json.dumps(result, default=str))
+    elif pareto_with:
+        typer.echo(f"Pareto front ({len(res.front)} designs, {result['evaluated']} evaluated):")
+        typer.echo(res.front.to_string(index=False))
+    else:
+        typer.echo(f"{'best' if res.success else 'best found (not feasible)'}: " + ", ".join(f"{k}={v:.6g}" for k, v in res.best.items()))
+        typer.echo(f"{metric} = {result['value']}" + ("" if res.success else f"  ({res.message})"))
+
+
+@app.command()
+def compare(
+    base: str = typer.Argument("reference", help="The first design: a parameter set name or TOML file."),
+    other: Optional[str] = typer.Argument(None, help="The second design (default: the first with --set changes)."),
+    set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes applied to the second design."),
+    duration: Duration = 3.0,
+    out: out_option("Write overlay plots (PNG) here.") = None,
+    json_out: JsonOutput = False,
+) -> None:
+    """Compare two designs: change in impact energy, frequency, power and stroke, curves overlaid."""
+    from ..params import load
+    from ..simulation import simulate as run
+
+    a = load(base)
+    b = load_with(other or base, set_)
+    ra = run(a, duration=duration)
+    rb = run(b, duration=duration)
+    ma, mb = ra.metrics(), rb.metrics()
+    keys = ["impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm", "impact_velocity_m_s",
+            "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "mean_supply_pressure_MPa", "efficiency"]
+    diff = {k: {"a": ma[k], "b": mb[k], "change": (mb[k] - ma[k]) if ma[k] is not None and mb[k] is not None else None,
+                "relative": (mb[k] / ma[k] - 1) if ma[k] and mb[k] is not None else None} for k in keys}
+    if json_out:
+        typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff}))
+    else:
+        typer.echo(f"A = {a.name}\nB = {b.name}")
+        shown = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731 - a design without steady blows has no metrics
+        rows = [(k, shown(d["a"]), shown(d["b"]), f"{d['relative']:+.1%}" if d["relative"] is not None else "n/a") for k, d in diff.items()]
+        w = max(len(r[0]) for r in rows)
+        typer.echo(f"  {'metric':<{w}}  {'A':>10}  {'B':>10}  {'B vs A':>8}")
+        for r in rows:
+            typer.echo(f"  {r[0]:<{w}}  {r[1]:>10}  {r[2]:>10}  {r[3]:>8}")
+    if out is not None:
+        from ..files import output_dir
+        from ..plots import write_compare_plots
+
+        with writing("--out", out):
+            write_compare_plots(ra, rb, output_dir(out))
+
+
+@app.command()
+def sensitivity(
+    var: List[str] = typer.Option(..., "--var", help="Parameter NAME=LO:HI. Repeatable."),
+    method: str = typer.Option("morris", "--method", help="morris (screening) or sobol."),
+    metric: List[str] = typer.Option(["impact_power_kW"], "--metric", help="Metric(s) to analyse."),
+    samples: int = typer.Option(8, "--samples", help="Morris trajectories, or Sobol base samples (a power of 2)."),
+    base: BaseSet = "reference",
+    duration: DesignDuration = 3.0,
+    seed: Seed = 0,
+    out: out_option("Directory for the table (CSV) and bar plots (PNG).") = None,
+    json_out: JsonOutput = False,
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    progress: Progress = True,
+    memory_budget: MemoryBudget = None,
+) -> None:
+    """Sensitivity of metrics to parameters: Morris screening or Sobol indices (SALib)."""
+    budget(memory_budget)
+    from ..files import output_dir, write_csv, write_figure
+    from ..params import load
+    from ..studies import sensitivity as sa
+
+    if method not in ("morris", "sobol"):
+        raise ParameterError("--method", method, "must be morris or sobol")
+    p = load(base)
+    variables = design_variables(var)
+    check_options(p, {"duration": duration, "stop_at_steady": True, "method": "bdf", "rtol": None, "atol": None})
+    store = out / "designs" if out is not None else None
+    model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": True},
+                          str(store) if store else None)
+    if out is not None:
+        output_dir(out)
+    ex = open_executor(executor, workers, scheduler, no_worker_timeout)
+    try:
+        if method == "morris":
+            res = sa.morris(model, variables, list(metric), trajectories=samples, executor=ex, seed=seed,
+                            progress=progress and not json_out)
+        else:
+            res = sa.sobol(model, variables, list(metric), base_samples=samples, executor=ex, seed=seed,
+                           progress=progress and not json_out)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: {where_kept(store)}", err=True)
+        raise typer.Exit(130)
+    except StudyError as e:
+        raise StudyError(f"{e}; {where_kept(store)}") from None
+    except ParameterError as e:
+        if e.name != "ranges":
+            raise
+        fail(e, FAILED)
+    finally:
+        ex.close()
+    if json_out:
+        typer.echo(res.table.to_json(orient="records"))
+    else:
+        typer.echo(f"{method}: {res.samples} designs evaluated")
+        typer.echo(res.table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        write_csv(res.table, out / f"{method}.csv", index=False)
+        for m in metric:
+            ax = sa.plot(res, m)
+            ax.figure.tight_layout()
+            write_figure(ax.figure, out / f"{method}_{m}.png", dpi=100)
+            plt.close(ax.figure)
+
+
+@app.command(name="calibrate-paper")
+def calibrate_paper(
+    free: List[str] = typer.Option([], "--free", help="Free setting NAME=LO:HI (default: the undocumented settings of rockdrill.studies.paper.DEFAULT_FREE)."),
+    base: BaseSet = "reference",
+    popsize: int = typer.Option(6, "--popsize"),
+    maxiter: int = typer.Option(30, "--maxiter"),
+    seed: Seed = 1,
+    out: out_option("Directory: every evaluated design (kept for reruns) and the fit (JSON).") = None,
+    executor: ExecutorName = "pool",
+    workers: PoolWorkers = None,
+    scheduler: SchedulerAddress = None,
+    no_worker_timeout: NoWorkerTimeout = 60.0,
+    progress: Progress = True,
+    memory_budget: MemoryBudget = None,
+) -> None:
+    """Fit undocumented settings so that the paper's three S_R cases match (brief.md's table)."""
+    budget(memory_budget)
+    from ..files import atomic_write, output_dir
+    from ..params import load
+    from ..studies import paper
+    from ..studies.optimize import check_counts
+
+    p = load(base)
+    variables = design_variables(free) if free else None
+    check_counts(popsize=popsize, maxiter=maxiter)
+    store = out / "designs" if out is not None else None
+    if out is not None:
+        output_dir(out)
+    ex = open_executor(executor, workers, scheduler, no_worker_timeout)
+    try:
+        res, rows = paper.calibrate(p, variables, ex, popsize, maxiter, seed, str(store) if store else None, progress=progress)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: {where_kept(store)}", err=True)
+        raise typer.Exit(130)
+    except StudyError as e:
+        raise StudyError(f"{e}; {where_kept(store)}") from None
+    finally:
+        ex.close()
+    resid = paper.residuals(rows)
+    fit = {"free": res.best, "residuals_in_tolerances": resid, "matches": paper.matches(rows),
+           "cases": {str(sr): {k: rows[sr][k] for k in ("impact_velocity_m_s", "frequency_Hz", "impact_power_kW", "stroke_mm")}
+                     for sr in paper.PAPER_SR}}
+    if out is not None:
+        atomic_write(out / "fit.json", json.dumps(fit, indent=2))
+    typer.echo("S_R [mm]   v_i model/paper [m/s]   f model/paper [Hz]   P model/paper [kW]")
+    for sr, (v, f, pw) in paper.PAPER_SR.items():
+        r = rows[sr]
+        typer.echo(f"  {sr:5.1f}   {r['impact_velocity_m_s']:7.3f} / {v:5.3f}        {r['frequency_Hz']:6.2f} / {f:4.1f}"
+                   f"        {r['impact_power_kW']:6.2f} / {pw:6.3f}")
+    typer.echo("fitted: " + ", ".join(f"{k}={v:.4g}" for k, v in res.best.items()))
+    typer.echo("all three cases within tolerance and power highest at 28.5 mm: " + ("yes" if fit["matches"] else "NO"))
