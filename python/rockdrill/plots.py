@@ -142,6 +142,8 @@ def save_overview(result: Result, out_dir: Path) -> list[Path]:
         "accumulator_flow": lambda ax: plot_accumulator_flow(result, ax),
         "control_chamber": lambda ax: plot_control_chamber(result, ax),
     }
+    if result.gauge is not None and result.gauge["primary"].any():
+        panels["gauge_waves"] = lambda ax: plot_run_gauge(result, ax)
     for name, draw in panels.items():
         fig, ax = plt.subplots(figsize=(7, 3.2))
         draw(ax)
@@ -154,9 +156,7 @@ def save_overview(result: Result, out_dir: Path) -> list[Path]:
     return paths
 
 
-def plot_gauge_waves(blow, ax=None, label: str = ""):
-    """The strain gauge of one blow: the measured force and its incident and reflected waves."""
-    g = blow.gauge
+def _gauge_panel(g, position_mm: float, ax, label: str):
     ax = _axes(ax, "force at the gauge [kN]")
     ax.set_xlabel("time from impact [ms]")
     t = g["time"] * 1e3
@@ -164,9 +164,6 @@ def plot_gauge_waves(blow, ax=None, label: str = ""):
     ax.plot(t, g["force"] / 1e3, color="k", lw=1.2, label=f"measured{sep}")
     ax.plot(t, g["incident_force"] / 1e3, lw=1, label=f"incident{sep}")
     ax.plot(t, g["reflected_force"] / 1e3, lw=1, label=f"reflected{sep}")
-    m = blow.metrics()
-    ax.set_title(f"gauge at {m['gauge_position_mm']:.0f} mm: incident {m['gauge_incident_energy_J']:.0f} J, "
-                 f"reflected {m['gauge_reflected_energy_J']:.0f} J", fontsize=9)
     ax.legend(fontsize=8)
     return ax
 
@@ -185,3 +182,23 @@ def write_compare_plots(a: Result, b: Result, out_dir: Path) -> Path:
     path = write_figure(fig, Path(out_dir) / "compare.png", dpi=100)
     plt.close(fig)
     return path
+
+
+def plot_gauge_waves(blow, ax=None, label: str = ""):
+    """The strain gauge of one blow: the measured force and its incident and reflected waves."""
+    m = blow.metrics()
+    ax = _gauge_panel(blow.gauge, m["gauge_position_mm"], ax, label)
+    ax.set_title(f"gauge at {m['gauge_position_mm']:.0f} mm: incident {m['gauge_incident_energy_J']:.0f} J, "
+                 f"reflected {m['gauge_reflected_energy_J']:.0f} J", fontsize=9)
+    return ax
+
+
+def plot_run_gauge(result: Result, ax=None, label: str = ""):
+    """The strain gauge through the last primary blow of a run (`simulate(gauge=True)`)."""
+    g = result.gauge
+    last = g[g["primary"]]["impact_time"].max()
+    blow = g[g["impact_time"] == last]
+    position_mm = g.attrs["gauge_position_m"] * 1e3
+    ax = _gauge_panel(blow, position_mm, ax, label)
+    ax.set_title(f"gauge at {position_mm:.0f} mm, blow at {last:.3f} s", fontsize=9)
+    return ax

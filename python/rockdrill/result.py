@@ -20,6 +20,8 @@ METRIC_KEYS = (
     "rebound_velocity_m_s", "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "peak_signal_pressure_MPa",
     "mean_supply_pressure_MPa", "hydraulic_input_power_kW", "efficiency", "valve_switch_impact_ms",
     "valve_switch_return_ms", "energy_balance_error", "steady_blows",
+    "energy_to_rock_J", "transfer_efficiency", "transfer_efficiency_with_rebound", "penetration_mm",
+    "peak_shank_stress_MPa", "contact_time_ms",
 )
 
 # summary key (SI) -> (metric key, factor)
@@ -42,6 +44,15 @@ _METRIC_FROM_SUMMARY = {
     "front_peak_time_s": ("front_peak_time_ms", 1e3),
     "rear_peak_time_s": ("rear_peak_time_ms", 1e3),
     "secondary_impacts_per_blow": ("secondary_impacts_per_blow", 1.0),
+    # the waves' (None with the restitution contact)
+    "energy_to_rock_J": ("energy_to_rock_J", 1.0),
+    "transfer_efficiency": ("transfer_efficiency", 1.0),
+    "transfer_efficiency_with_rebound": ("transfer_efficiency_with_rebound", 1.0),
+    "penetration_m": ("penetration_mm", 1e3),
+    "peak_shank_stress_Pa": ("peak_shank_stress_MPa", 1e-6),
+    "contact_time_s": ("contact_time_ms", 1e3),
+    "blow_hydraulic_work_J": ("blow_hydraulic_work_J", 1.0),
+    "blow_coupling_error_J": ("blow_coupling_error_J", 1.0),
 }
 
 
@@ -158,6 +169,41 @@ class Result:
         df.attrs["units"] = {"time": "s", **{c: u for c, u in cols}}
         return df
 
+    @cached_property
+    def gauge(self):
+        """The virtual strain gauge through every wave blow (None unless `simulate(gauge=True)`):
+        one row per wave step, `impact_time` naming the blow, `time` from its impact, the axial
+        force and strain at the gauge and its forward (incident) and backward (reflected) waves."""
+        import pandas as pd
+
+        if "gauge_values" not in self._raw:
+            return None
+        cols = ["impact_time", "primary", "time", "force", "strain", "incident_force", "reflected_force"]
+        df = pd.DataFrame(self._raw["gauge_values"], columns=cols)
+        df["primary"] = df["primary"].astype(bool)
+        df.attrs["units"] = {"impact_time": "s", "primary": "", "time": "s", "force": "N", "strain": "",
+                             "incident_force": "N", "reflected_force": "N"}
+        df.attrs["gauge_position_m"] = self._raw["gauge_position_m"]
+        df.attrs["impedance_N_s_m"] = self._raw["gauge_impedance_N_s_m"]
+        return df
+
+    def gauge_energy(self):
+        """Per wave blow, the energy its incident and reflected waves carry past the gauge,
+        `(1/Z) int F^2 dt` of each (the stress-wave method of measuring impact energy)."""
+        g = self.gauge
+        if g is None:
+            return None
+        dt = g["time"].groupby(g["impact_time"]).diff().median()
+        z = g.attrs["impedance_N_s_m"]
+        parts = {"incident_energy": g["incident_force"] ** 2 * dt / z, "reflected_energy": g["reflected_force"] ** 2 * dt / z}
+        import pandas as pd
+
+        df = pd.DataFrame(parts).groupby(g["impact_time"]).sum()
+        df.insert(0, "primary", g.groupby("impact_time")["primary"].first())
+        df = df.reset_index()
+        df.attrs["units"] = {"impact_time": "s", "primary": "", "incident_energy": "J", "reflected_energy": "J"}
+        return df
+
     @property
     def steady(self) -> bool:
         return bool(self.summary["steady"])
@@ -197,6 +243,8 @@ class Result:
                       "energy_audit": self.audit.table() if self.audit else self.audit_run.table()}
             if self.series is not None:
                 tables["series"] = self.series
+            if self.gauge is not None:
+                tables["gauge"] = self.gauge
             for name, df in tables.items():
                 h = headed(df)
                 written.append(write_csv(h, out / f"{name}.csv", index=False))

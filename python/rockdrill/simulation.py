@@ -54,6 +54,7 @@ def simulate(
     stop_at_steady: bool = False,
     max_steps: int = 5_000_000,
     max_wall_time: float = 600.0,
+    gauge: bool = False,
     progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Simulates the drill for `duration` seconds (3 s like the paper).
@@ -63,7 +64,8 @@ def simulate(
     dynamics by the constant-pressure theory's valve (it jumps to the impact position at the
     return signal and back at impact). `rtol`/`atol` default to the
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
-    `stop_at_steady` ends the run once the blows have stopped changing. `progress(t)` is called
+    `stop_at_steady` ends the run once the blows have stopped changing. `gauge` keeps the virtual
+    strain gauge's trace of every wave blow (`Result.gauge`). `progress(t)` is called
     every few thousand steps with the simulated time reached; Ctrl-C stops a run there. A failed
     or too long integration raises SimulationError; bad parameters or options raise
     ParameterError."""
@@ -83,10 +85,13 @@ def simulate(
         "stop_at_steady": bool(stop_at_steady),
         "max_steps": _count("max_steps", max_steps),
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
+        "record_gauge": bool(gauge),
     }
     if progress is not None and not callable(progress):
         raise ParameterError("progress", progress, "must be a function of the simulated time, or None")
     check_series_memory(options["duration_s"], options["output_interval_s"])
+    if gauge:
+        check_gauge_memory(ps, options["duration_s"])
     try:
         raw = _core.simulate(ps.vector(), options, progress)
     except _core.CoreParameterError as e:
@@ -107,6 +112,23 @@ def check_series_memory(duration: float, interval: float | None, option: str = "
         return  # the core names the bad value
     samples = duration / interval + 1
     check_series(option, interval, samples, len(layout()["series"]) + 1)
+
+
+# gauge samples kept per second simulated: about 45 blows of at most 6 round trips of the waves
+# through piston and string (the coupled blow's longest window), one sample per wave step
+_BLOWS_PER_S = 60.0
+_GAUGE_COLUMNS = 7
+
+
+def check_gauge_memory(ps: ParameterSet, duration: float) -> None:
+    """Strain-gauge traces that would not fit in the memory budget are refused before the run."""
+    if not (duration > 0 and math.isfinite(duration)):
+        return
+    v = ps
+    string = v["shank_length_m"] + (v["rod_length_m"] + v["coupling_length_m"] if v["rod_length_m"] > 0 else 0.0)
+    piston = v["piston_mass_kg"] / (v["steel_density_kg_m3"] * math.pi / 4 * v["front_rod_diameter_m"] ** 2)
+    samples_per_blow = 6.0 * 2.0 * (piston + string) / v["wave_cell_length_m"]
+    check_series("gauge", duration, duration * _BLOWS_PER_S * samples_per_blow, _GAUGE_COLUMNS)
 
 
 def _number(name: str, value: object) -> float:

@@ -25,6 +25,7 @@ use crate::parts::supply::Supply;
 use crate::parts::valve::{PortAreas, SpoolPressures, Topology, Valve, ValveForces};
 use crate::real::{c, Dual64, Real};
 use crate::sparsity::{COLOURS, N_COLOURS, READS};
+use crate::wave::{Steel, SteelKind};
 use num_dual::{Derivative, DualSVec64};
 use nalgebra::SVector;
 
@@ -100,12 +101,18 @@ pub const P_COMPRESSION: usize = 14;
 /// Below this net rearward force (N) a piston resting on the shank stays there.
 pub const LIFT_THRESHOLD_N: f64 = 1.0;
 
-/// What the piston is doing: flying, held against the shank while the blow's wave travels, or
-/// resting on the shank while the pressures push it forward.
+/// What the piston is doing: flying; held against the shank while the blow's wave travels
+/// (restitution contact: released at a known time with a known rebound); in contact while the
+/// wave model runs the blow; or resting on the shank while the pressures push it forward.
+///
+/// In contact the waves move the piston: the oil sees its centre of mass move at the velocity
+/// `v0 + accel (now - t0)` (rearward positive) that the driver sets after every solver step to
+/// follow the waves, and `now` is the time the equations are evaluated at ([`Mode::at`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PistonMode {
     Free,
     Held { release_time: f64, rebound_velocity: f64 },
+    Contact { t0: f64, v0: f64, accel: f64, now: f64 },
     Resting,
 }
 
@@ -129,6 +136,14 @@ pub struct Mode {
 impl Mode {
     pub fn free() -> Self {
         Mode { piston: PistonMode::Free, valve: ValveMode::Dynamic }
+    }
+
+    /// The mode as evaluated at time `t` (only the wave contact's piston motion depends on it).
+    pub fn at(self, t: f64) -> Mode {
+        match self.piston {
+            PistonMode::Contact { t0, v0, accel, .. } => Mode { piston: PistonMode::Contact { t0, v0, accel, now: t }, ..self },
+            _ => self,
+        }
     }
 }
 
@@ -194,6 +209,8 @@ pub struct Model {
     pub passage: Line,
     pub supply: Supply,
     pub impact: Impact,
+    /// The piston and drill steel in cells, for the wave contact (`contact_model = "wave"`).
+    pub steel: Option<Steel>,
     /// Critical damping of an accumulator contact against its line, `2 sqrt(k I)` (Pa s/m^3).
     pub contact_damping: f64,
 }
@@ -234,6 +251,7 @@ impl Model {
             passage: Line::new(p.passage_diameter_m, p.passage_length_m, p.passage_friction_factor, p.passage_minor_loss, p.oil_density_kg_m3, p.oil_viscosity_Pa_s),
             supply: Supply::new(p.pump_flow_m3_s, p.relief_pressure_Pa, p.relief_override_Pa, p.return_line_drop_Pa, p.return_back_pressure_Pa, &oil),
             impact: Impact::from_params(p),
+            steel: if p.contact_model == 0.0 { Some(Steel::from_params(p, SteelKind::Drill)?) } else { None },
             contact_damping: 2.0 * (screen * line().inertance).sqrt(),
         })
     }
@@ -252,10 +270,14 @@ impl Model {
     #[inline(always)]
     pub fn evaluate<T: Real>(&self, mode: &Mode, y: &[T; N_STATES]) -> Eval<T> {
         let (p, oil) = (&self.params, &self.oil);
-        let frozen = !matches!(mode.piston, PistonMode::Free);
+        let frozen = matches!(mode.piston, PistonMode::Held { .. } | PistonMode::Resting);
         let valve_fixed = mode.valve != ValveMode::Dynamic;
         let x = y[X];
-        let v = if frozen { c(0.0) } else { y[V] };
+        let v = match mode.piston {
+            PistonMode::Free => y[V],
+            PistonMode::Contact { t0, v0, accel, now } => c(v0 + accel * (now - t0)),
+            _ => c(0.0),
+        };
         let (spool_y, w) = (y[Y], y[W]);
         let (ps, pf, pr, pc1, pc2, pt, pa, pb) = (y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT], y[PA], y[PB]);
         let zero: T = c(0.0);
@@ -353,7 +375,10 @@ impl Model {
         let mut dydt = [zero; N_STATES];
         if !frozen {
             dydt[X] = v;
-            dydt[V] = pf_forces.total * (1.0 / self.piston.mass);
+            // in contact the velocity is given: the state V waits for the release
+            if matches!(mode.piston, PistonMode::Free) {
+                dydt[V] = pf_forces.total * (1.0 / self.piston.mass);
+            }
         }
         if !valve_fixed {
             dydt[Y] = w;
@@ -468,6 +493,8 @@ impl Model {
         let piston = match mode.piston {
             PistonMode::Free => (x + 1e-9) * 1e3,
             PistonMode::Held { release_time, .. } => (release_time - t) * 1e3,
+            // the driver ends the wave contact (it steps the waves after every solver step)
+            PistonMode::Contact { .. } => 1.0,
             PistonMode::Resting => (self.lift_force(&unscale(ys)) - LIFT_THRESHOLD_N) * 1e-3,
         };
         let valve = match mode.valve {

@@ -204,6 +204,7 @@ parameters! {
     passage_minor_loss: "", "", "", ge 0.0, 20.0; "Minor-loss coefficient of each valve-to-chamber passage (entry + exit)"
 }
 "impact" {
+    contact_model: "", "", "", ge 0.0, 1.0, ["wave", "restitution"]; "Piston-shank blow: wave (1-D stress waves in piston and drill steel, coupled to the hydraulics; rebound, energy to rock and penetration from the waves) or restitution (the piston held for the wave's round trip and returned with the closed-form coefficient e v_i)"
     steel_youngs_modulus_Pa: "Pa", "GPa", "", gt 1e9, 1e12; "Young's modulus of piston and shank steel"
     steel_density_kg_m3: "kg/m^3", "kg/m^3", "", gt 1000.0, 20000.0; "Density of piston and shank steel"
     shank_diameter_m: "m", "mm", "", gt 0.0, 0.5; "Shank adapter diameter (its wave impedance)"
@@ -360,8 +361,8 @@ pub fn test_drill() -> Params {
         spool_stop_stiffness_N_m: 1e8, spool_stop_damping_s_m: 0.5,
         passage_model: 0.0, passage_diameter_m: 10.0 * mm, passage_length_m: 100.0 * mm, passage_friction_factor: 0.1, passage_minor_loss: 1.0,
         steel_youngs_modulus_Pa: 210e9, steel_density_kg_m3: 7850.0, shank_diameter_m: 50.0 * mm,
-        shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, rock_unloading_factor: 10.0, min_bounce_velocity_m_s: 0.05,
+        contact_model: 0.0, shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, rock_unloading_factor: 10.0, min_bounce_velocity_m_s: 0.05,
         piston_front_rod_length_m: 84.0 * mm, rod_length_m: 0.0, rod_diameter_m: 45.0 * mm, coupling_length_m: 0.2,
-        coupling_diameter_m: 63.0 * mm, bit_mass_kg: 0.0, feed_force_N: 0.0, gauge_position_m: 0.275, wave_cell_length_m: 1.0 * mm,
+        coupling_diameter_m: 63.0 * mm, bit_mass_kg: 0.0, feed_force_N: 0.0, gauge_position_m: 0.275, wave_cell_length_m: 2.0 * mm,
     }
 }

@@ -4,10 +4,12 @@
 use crate::error::{Error, SimulationError};
 use crate::metrics::energy::{Audit, Snapshot};
 use crate::metrics::quadrature::RunningIntegral;
-use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady};
+use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady, WaveBlow};
 use crate::model::{scale, unscale, Coordinate, Mode, Model, PistonMode, ValveMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, W, X, Y};
 use crate::params::Params;
 use crate::solve::{with_integrator, Integrator, Method, SolverSettings, Stats, StepOutcome};
+use crate::wave::gauge::Gauge;
+use crate::wave::CoupledBlow;
 use std::cell::Cell;
 use std::time::Instant;
 
@@ -30,6 +32,8 @@ pub struct Options {
     /// Replace the spool's dynamics by the constant-pressure theory's ideal valve (see
     /// [`ValveMode`]), for comparison with that theory.
     pub ideal_valve: bool,
+    /// Keep the virtual strain gauge's trace of every wave blow ([`Outcome::gauges`]).
+    pub record_gauge: bool,
 }
 
 impl Default for Options {
@@ -46,6 +50,7 @@ impl Default for Options {
             steady_tolerance: 5e-3,
             steady_min_blows: 8,
             ideal_valve: false,
+            record_gauge: false,
         }
     }
 }
@@ -112,6 +117,16 @@ pub struct Summary {
     pub front_peak_time_s: f64,
     pub rear_peak_time_s: f64,
     pub secondary_impacts_per_blow: f64,
+    /// The waves' results averaged over the blows (NaN with the restitution contact).
+    pub wave: WaveBlow,
+}
+
+/// The strain gauge's trace through one wave blow.
+#[derive(Debug, Clone)]
+pub struct BlowGauge {
+    pub impact_time_s: f64,
+    pub primary: bool,
+    pub gauge: Gauge,
 }
 
 #[derive(Debug, Clone)]
@@ -132,6 +147,8 @@ pub struct Outcome {
     /// Over the whole run.
     pub audit_run: Audit,
     pub series: Option<Series>,
+    /// One trace per wave blow, if [`Options::record_gauge`].
+    pub gauges: Vec<BlowGauge>,
     pub stats: Stats,
     pub end_time_s: f64,
     pub wall_time_s: f64,
@@ -151,6 +168,9 @@ pub(crate) struct Run<'m> {
     pub(crate) ys: [f64; N_STATES],
     /// Integrals of the power terms (J).
     pub(crate) energy: RunningIntegral<N_POWERS>,
+    /// The wave blow under way, if any.
+    blow: Option<CoupledBlow<'m>>,
+    gauges: Vec<BlowGauge>,
 }
 
 /// The discrete state a run starts in.
@@ -181,6 +201,8 @@ impl<'m> Run<'m> {
             next_output: 0.0,
             ys: scale(y0),
             energy: RunningIntegral::new(0.0, model.powers(mode, y0)),
+            blow: None,
+            gauges: Vec::new(),
         };
         run.rec.on_sample(0.0, y0);
         run
@@ -196,27 +218,77 @@ impl<'m> Run<'m> {
         let Some(series) = self.series.as_mut() else { return Ok(()) };
         let mut buf = [0.0; N_STATES];
         while self.next_output <= t_limit * (1.0 + 1e-14) {
-            integ.interpolate(self.next_output.min(t_limit), &mut buf)?;
+            let t = self.next_output.min(t_limit);
+            integ.interpolate(t, &mut buf)?;
             series.time_s.push(self.next_output);
-            series.values.extend(series::row(self.model, mode, &unscale(&buf)));
+            series.values.extend(series::row(self.model, &mode.at(t), &unscale(&buf)));
             self.next_output = (series.time_s.len() as f64) * dt;
         }
         Ok(())
     }
 
-    /// The solver accepted a step (in mode `m`): output rows, power integrals, recorder.
+    /// The books at the accepted state `y` at `t` in mode `m`: the power integrals, the oil's
+    /// work on a piston in wave contact (it goes to the blow), the recorder.
+    fn keep_books(&mut self, driven: &Model, t: f64, m: &Mode, y: &[f64; N_STATES]) {
+        let e = driven.evaluate(&m.at(t), y);
+        self.energy.advance(t, e.powers);
+        if let Some(blow) = self.blow.as_mut() {
+            self.rec.held_energy += blow.oil_work_to(y[X], e.piston.total);
+        }
+        self.rec.on_sample(t, y);
+    }
+
+    /// The solver accepted a step: output rows, the books; a piston in wave contact gets its
+    /// motion for the next step.
     /// `driven` is the model being integrated (the stepper changes its inputs between steps).
-    pub(crate) fn accept_step(&mut self, driven: &Model, integ: &dyn Integrator, m: &Mode) -> Result<(), String> {
+    fn accept_step(&mut self, driven: &Model, integ: &dyn Integrator, mode: &Cell<Mode>) -> Result<(), String> {
         let t = integ.t();
-        self.sample(integ, t, m)?;
+        let m = mode.get();
+        self.sample(integ, t, &m)?;
         integ.state(&mut self.ys);
         let y = unscale(&self.ys);
         if y.iter().any(|v| !v.is_finite()) {
             return Err("state became non-finite".into());
         }
-        self.energy.advance(t, driven.powers(m, &y));
-        self.rec.on_sample(t, &y);
+        self.keep_books(driven, t, &m, &y);
+        if let Some(blow) = self.blow.as_mut() {
+            mode.set(Mode { piston: blow.follow(t, &m.piston, y[X]), ..m });
+        }
         Ok(())
+    }
+
+    /// The solver accepted a step: the waves of a blow under way are stepped up to it, and if
+    /// the blow ended on the way the piston is released there instead; at the solver's stop
+    /// time (`at_stop`), which the solver must not be moved back from, at its end.
+    pub(crate) fn on_step(&mut self, driven: &Model, integ: &mut dyn Integrator, mode: &Cell<Mode>, at_stop: bool) -> Result<(), String> {
+        let t = integ.t();
+        match self.advance_blow(driven, &*integ, t, &mode.get())? {
+            Some(t_end) if !at_stop => self.accept_event(driven, integ, t_end, PISTON_EVENT, mode),
+            Some(_) => {
+                self.accept_step(driven, &*integ, mode)?;
+                self.accept_event(driven, integ, t, PISTON_EVENT, mode)
+            }
+            None => self.accept_step(driven, &*integ, mode),
+        }
+    }
+
+    /// Event `index` at `te` inside the last step, after the waves of a blow under way (which
+    /// may end first: then the release comes first, and the solver finds the event again).
+    pub(crate) fn on_event(&mut self, driven: &Model, integ: &mut dyn Integrator, te: f64, index: usize, mode: &Cell<Mode>) -> Result<(), String> {
+        if let Some(t_end) = self.advance_blow(driven, &*integ, te, &mode.get())? {
+            return self.accept_event(driven, integ, t_end, PISTON_EVENT, mode);
+        }
+        self.accept_event(driven, integ, te, index, mode)
+    }
+
+    /// Steps the waves of a blow under way up to `t` (inside the last step), with the oil's
+    /// force on the piston there; the blow's end time if it ended on the way.
+    fn advance_blow(&mut self, driven: &Model, integ: &dyn Integrator, t: f64, m: &Mode) -> Result<Option<f64>, String> {
+        let Some(blow) = self.blow.as_mut() else { return Ok(None) };
+        let mut ys = [0.0; N_STATES];
+        integ.interpolate(t, &mut ys)?;
+        let force = driven.evaluate(&m.at(t), &unscale(&ys)).piston.total;
+        Ok(blow.advance_to(t, force))
     }
 
     /// Event `index` was found at `te` inside the last step: moves the solver back to it,
@@ -227,9 +299,8 @@ impl<'m> Run<'m> {
         integ.move_back_to(te)?;
         integ.state(&mut self.ys);
         let mut y = unscale(&self.ys);
-        self.energy.advance(te, driven.powers(&m, &y));
-        self.rec.on_sample(te, &y);
-        let new_mode = handle_event(driven, self, te, index, m, &mut y);
+        self.keep_books(driven, te, &m, &y);
+        let new_mode = handle_event(driven, self, te, index, m.at(te), &mut y).at(te);
         mode.set(new_mode);
         let ys = scale(&y);
         // the power terms jump with the state and mode: a new smooth piece
@@ -279,10 +350,9 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                 return Err(fail(integ, "interrupted".into()));
             }
             let outcome = integ.step().map_err(|e| fail(integ, format!("solver failed: {e}")))?;
-            let m = mode.get();
             match outcome {
                 StepOutcome::Step | StepOutcome::Done => {
-                    run.accept_step(&model, integ, &m).map_err(|e| fail(integ, e))?;
+                    run.on_step(&model, integ, &mode, outcome == StepOutcome::Done).map_err(|e| fail(integ, e))?;
                     if outcome == StepOutcome::Done {
                         return Ok(());
                     }
@@ -294,7 +364,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                     }
                 }
                 StepOutcome::Event(te, index) => {
-                    run.accept_event(&model, integ, te, index, &mode).map_err(|e| fail(integ, e))?;
+                    run.on_event(&model, integ, te, index, &mode).map_err(|e| fail(integ, e))?;
                 }
             }
         }
@@ -336,6 +406,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
         audit_steady,
         audit_run,
         series: run.series,
+        gauges: run.gauges,
         stats,
         end_time_s: end_time,
         wall_time_s,
@@ -358,9 +429,13 @@ fn absolute_tolerances(model: &Model, atol: f64) -> Vec<f64> {
     a
 }
 
+/// Index of the piston's event function (impact, release, lift-off) and of the ideal valve's.
+const PISTON_EVENT: usize = 0;
+const IDEAL_VALVE_EVENT: usize = 1;
+
 /// Applies event `index` of `mode` at `t` to the SI state `y`; returns the next mode.
 fn handle_event(model: &Model, run: &mut Run, t: f64, index: usize, mode: Mode, y: &mut [f64; N_STATES]) -> Mode {
-    if index == 1 {
+    if index == IDEAL_VALVE_EVENT {
         // the ideal valve reaches the impact position
         y[Y] = model.valve.stroke;
         y[W] = 0.0;
@@ -387,14 +462,25 @@ fn piston_event(model: &Model, run: &mut Run, t: f64, mode: Mode, y: &mut [f64; 
             let snap = run.snapshot(t, &mode, y);
             y[X] = 0.0;
             y[V] = 0.0;
+            run.rec.on_impact(t, v_i, snap);
             if v_i < model.impact.min_bounce_velocity {
-                run.rec.on_impact(t, v_i, 0.0, snap);
+                run.rec.on_rebound(0.0, None, false);
                 rest_or_lift(y)
+            } else if let Some(steel) = run.model.steel.as_ref() {
+                // the waves take the blow; the oil keeps pushing on the piston's rear face
+                let piston = CoupledBlow::first_motion(t, v_i);
+                let oil_force = model.evaluate(&Mode { piston, ..mode }, y).piston.total;
+                run.blow = Some(CoupledBlow::new(steel, v_i, t, y[X], oil_force, run.options.record_gauge));
+                piston
             } else {
                 let v_b = model.impact.rebound_coefficient * v_i;
-                run.rec.on_impact(t, v_i, v_b, snap);
+                run.rec.on_rebound(v_b, None, true);
                 PistonMode::Held { release_time: t + model.impact.hold_time, rebound_velocity: v_b }
             }
+        }
+        PistonMode::Contact { .. } => {
+            let Some(blow) = run.blow.take() else { return rest_or_lift(y) };
+            release_from_waves(blow, run, y).unwrap_or_else(|| rest_or_lift(y))
         }
         PistonMode::Held { rebound_velocity, .. } => {
             run.rec.on_release();
@@ -412,6 +498,43 @@ fn piston_event(model: &Model, run: &mut Run, t: f64, mode: Mode, y: &mut [f64; 
             y[V] = 0.0;
             PistonMode::Free
         }
+    }
+}
+
+/// The waves are done with a blow: the piston's momentum goes back to the rigid body where the
+/// oil has it (behind the impact plane), the blow's results to the recorder. Returns the
+/// piston's mode if it flies off, None if it stays on the shank.
+fn release_from_waves(blow: CoupledBlow, run: &mut Run, y: &mut [f64; N_STATES]) -> Option<PistonMode> {
+    let separated = blow.run.finished == Some(true);
+    let v_b = -blow.run.piston_velocity_m_s;
+    let impact_time_s = blow.start_s;
+    let (hydraulic_work_J, coupling_error_J) = (blow.oil_work_J, blow.coupling_error_J());
+    let o = blow.outcome();
+    let wave = WaveBlow {
+        energy_to_rock_J: o.energy_to_rock_J,
+        transfer_efficiency: o.transfer_efficiency,
+        transfer_efficiency_with_rebound: o.transfer_efficiency_with_rebound,
+        penetration_m: o.penetration_m,
+        peak_shank_stress_Pa: o.peak_shank_stress_Pa,
+        contact_time_s: o.contact_time_s,
+        hydraulic_work_J,
+        coupling_error_J,
+    };
+    let flies = separated && v_b > 0.0;
+    run.rec.on_rebound(if flies { v_b } else { 0.0 }, Some(wave), false);
+    if run.options.record_gauge {
+        let primary = run.rec.impacts.last().is_some_and(|i| i.primary);
+        run.gauges.push(BlowGauge { impact_time_s, primary, gauge: o.gauge });
+    }
+    if flies {
+        // the oil's piston follows the waves' to within microns: off the event surface
+        y[X] = y[X].max(0.0);
+        y[V] = v_b;
+        Some(PistonMode::Free)
+    } else {
+        y[X] = 0.0;
+        y[V] = 0.0;
+        None
     }
 }
 
@@ -453,5 +576,86 @@ fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, audit: Optio
         front_peak_time_s: m(|b| b.front_peak_time_s),
         rear_peak_time_s: m(|b| b.rear_peak_time_s),
         secondary_impacts_per_blow: m(|b| b.secondary_impacts as f64),
+        wave: WaveBlow {
+            energy_to_rock_J: m(|b| b.wave.energy_to_rock_J),
+            transfer_efficiency: m(|b| b.wave.transfer_efficiency),
+            transfer_efficiency_with_rebound: m(|b| b.wave.transfer_efficiency_with_rebound),
+            penetration_m: m(|b| b.wave.penetration_m),
+            peak_shank_stress_Pa: m(|b| b.wave.peak_shank_stress_Pa),
+            contact_time_s: m(|b| b.wave.contact_time_s),
+            hydraulic_work_J: m(|b| b.wave.hydraulic_work_J),
+            coupling_error_J: m(|b| b.wave.coupling_error_J),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::test_drill;
+    use crate::wave::{strike, BlowSettings, Steel, SteelKind};
+
+    fn run(p: &Params, duration_s: f64) -> Outcome {
+        simulate(p, &Options { duration_s, ..Options::default() }).unwrap()
+    }
+
+    #[test]
+    fn the_wave_contact_closes_the_audit_and_gives_each_blow_its_waves() {
+        let o = run(&test_drill(), 0.3);
+        assert!(o.blows.len() >= 5, "{} blows", o.blows.len());
+        assert!(o.audit_run.closure_error < 1e-3, "{:?}", o.audit_run);
+        for b in &o.blows {
+            let w = &b.wave;
+            // the rebound comes out of the waves: the stepped piston on the 50 mm shank returns
+            // about half its velocity (the restitution closed form says 0.20)
+            let e = b.rebound_velocity_m_s / b.impact_velocity_m_s;
+            assert!(e > 0.3 && e < 0.7, "rebound ratio {e}");
+            assert!(w.energy_to_rock_J > 0.2 * b.impact_energy_J && w.energy_to_rock_J < b.impact_energy_J, "{w:?}");
+            assert!(w.penetration_m > 0.0 && w.contact_time_s > 0.0 && w.peak_shank_stress_Pa > 1e8, "{w:?}");
+            // the oil's piston follows the waves': both sides see the same work to 0.2 %
+            assert!(w.coupling_error_J.abs() < 2e-3 * b.impact_energy_J, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn the_oil_keeps_acting_on_the_piston_during_the_blow() {
+        // the same impact with no oil force: the rebound and the rock's share move by far more
+        // than the 0.1 % the issue allows for freezing the hydraulics
+        let p = test_drill();
+        let o = run(&p, 0.3);
+        let b = o.blows.last().unwrap();
+        let steel = Steel::from_params(&p, SteelKind::Drill).unwrap();
+        let alone = strike(&steel, b.impact_velocity_m_s, &BlowSettings { record_gauge: false, ..BlowSettings::default() });
+        let rebound_change = (b.rebound_velocity_m_s - alone.rebound_velocity_m_s) / alone.rebound_velocity_m_s;
+        assert!(rebound_change.abs() > 1e-2, "rebound {} vs {} alone", b.rebound_velocity_m_s, alone.rebound_velocity_m_s);
+        // the oil pushes the piston forward: it returns slower than alone
+        assert!(b.rebound_velocity_m_s < alone.rebound_velocity_m_s);
+        assert!(b.wave.hydraulic_work_J.abs() > 1e-3 * b.impact_energy_J);
+    }
+
+    #[test]
+    fn restitution_stays_a_named_option_with_its_closed_form() {
+        let mut p = test_drill();
+        p.contact_model = 1.0;
+        let o = run(&p, 0.3);
+        let e = Model::new(&p).unwrap().impact.rebound_coefficient;
+        assert!(o.audit_run.closure_error < 1e-3);
+        for b in &o.blows {
+            assert!((b.rebound_velocity_m_s - e * b.impact_velocity_m_s).abs() < 1e-12);
+            assert!(b.wave.energy_to_rock_J.is_nan());
+        }
+        assert!(o.summary.wave.energy_to_rock_J.is_nan());
+    }
+
+    #[test]
+    fn gauge_traces_are_kept_when_asked() {
+        let p = test_drill();
+        let o = simulate(&p, &Options { duration_s: 0.15, record_gauge: true, ..Options::default() }).unwrap();
+        let primary = o.impacts.iter().filter(|i| i.primary).count();
+        assert!(o.gauges.iter().filter(|g| g.primary).count() >= primary - 1);
+        let g = &o.gauges.last().unwrap().gauge;
+        // the incident wave carries at least the energy that reached the rock
+        assert!(g.incident_energy_J() > o.blows.last().unwrap().wave.energy_to_rock_J);
+        assert!(run(&p, 0.15).gauges.is_empty());
     }
 }

@@ -155,19 +155,21 @@ impl<'m> Stepper<'m> {
                     return Err(fail(integ, format!("wall-time limit of {max_wall} s reached within one communication step")));
                 }
                 let outcome = integ.step().map_err(|e| fail(integ, format!("solver failed: {e}")))?;
-                let m = mode.get();
                 match outcome {
                     StepOutcome::Step | StepOutcome::Done => {
-                        run.accept_step(driven, integ, &m).map_err(|e| fail(integ, e))?;
+                        let t_step = integ.t();
+                        run.on_step(driven, integ, &mode, outcome == StepOutcome::Done).map_err(|e| fail(integ, e))?;
                         if outcome == StepOutcome::Done {
                             return Ok(());
                         }
-                        last_step = integ.t() - t_prev;
+                        if integ.t() == t_step {
+                            last_step = integ.t() - t_prev;
+                        }
                         t_prev = integ.t();
                     }
                     StepOutcome::Event(te, index) => {
-                        run.accept_event(driven, integ, te, index, &mode).map_err(|e| fail(integ, e))?;
-                        t_prev = te;
+                        run.on_event(driven, integ, te, index, &mode).map_err(|e| fail(integ, e))?;
+                        t_prev = integ.t();
                     }
                 }
             }

@@ -85,8 +85,9 @@ fn parse_mode(mode: &str) -> PyResult<Mode> {
     let piston = match mode {
         "free" => PistonMode::Free,
         "held" => PistonMode::Held { release_time: 0.0, rebound_velocity: 0.0 },
+        "contact" => PistonMode::Contact { t0: 0.0, v0: 0.0, accel: 0.0, now: 0.0 },
         "resting" => PistonMode::Resting,
-        _ => return Err(PyValueError::new_err(format!("mode '{mode}': must be one of free, held, resting"))),
+        _ => return Err(PyValueError::new_err(format!("mode '{mode}': must be one of free, held, contact, resting"))),
     };
     Ok(Mode { piston, valve: ValveMode::Dynamic })
 }
@@ -164,6 +165,10 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
         ("valve_switch_impact_s", s.valve_switch_impact_s), ("valve_switch_return_s", s.valve_switch_return_s),
         ("peak_hp_line_flow_m3_s", s.peak_hp_line_flow_m3_s), ("front_peak_time_s", s.front_peak_time_s),
         ("rear_peak_time_s", s.rear_peak_time_s), ("secondary_impacts_per_blow", s.secondary_impacts_per_blow),
+        ("energy_to_rock_J", s.wave.energy_to_rock_J), ("transfer_efficiency", s.wave.transfer_efficiency),
+        ("transfer_efficiency_with_rebound", s.wave.transfer_efficiency_with_rebound), ("penetration_m", s.wave.penetration_m),
+        ("peak_shank_stress_Pa", s.wave.peak_shank_stress_Pa), ("contact_time_s", s.wave.contact_time_s),
+        ("blow_hydraulic_work_J", s.wave.hydraulic_work_J), ("blow_coupling_error_J", s.wave.coupling_error_J),
     ] {
         sm.set_item(k, v)?;
     }
@@ -178,6 +183,21 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
         d.set_item("series_time", series.time_s.into_pyarray(py))?;
         d.set_item("series_values", arr)?;
         d.set_item("series_columns", series.columns)?;
+    }
+    if !o.gauges.is_empty() {
+        // one table for all blows: the blow's impact time, then time in the blow and the waves
+        let mut rows: Vec<f64> = Vec::new();
+        for g in &o.gauges {
+            let gauge = &g.gauge;
+            for i in 0..gauge.time_s.len() {
+                rows.extend_from_slice(&[g.impact_time_s, if g.primary { 1.0 } else { 0.0 }, gauge.time_s[i], gauge.force_N(i), gauge.strain(i), gauge.forward_N[i], gauge.backward_N[i]]);
+            }
+        }
+        let n = rows.len() / 7;
+        let arr: Bound<'py, PyArray2<f64>> = rows.into_pyarray(py).reshape([n, 7])?;
+        d.set_item("gauge_values", arr)?;
+        d.set_item("gauge_position_m", o.gauges[0].gauge.position_m)?;
+        d.set_item("gauge_impedance_N_s_m", o.gauges[0].gauge.impedance)?;
     }
     let st = PyDict::new(py);
     st.set_item("steps", o.stats.steps)?;
@@ -213,6 +233,7 @@ fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
             "steady_tolerance" => o.steady_tolerance = v.extract()?,
             "steady_min_blows" => o.steady_min_blows = v.extract()?,
             "ideal_valve" => o.ideal_valve = v.extract()?,
+            "record_gauge" => o.record_gauge = v.extract()?,
             other => return Err(PyValueError::new_err(format!("unknown simulation option '{other}'"))),
         }
     }

@@ -47,6 +47,12 @@ _PEOPLE = [
     ("peak HP line flow", "peak_hp_line_flow_L_min", "L/min", "{:.1f}"),
     ("hydraulic input power", "hydraulic_input_power_kW", "kW", "{:.2f}"),
     ("efficiency (impact/input)", "efficiency", "%", "{:.1%}"),
+    ("energy to rock per blow", "energy_to_rock_J", "J", "{:.1f}"),
+    ("transfer efficiency (rock/impact)", "transfer_efficiency", "%", "{:.1%}"),
+    ("  with the rebound recovered", "transfer_efficiency_with_rebound", "%", "{:.1%}"),
+    ("penetration per blow", "penetration_mm", "mm", "{:.3f}"),
+    ("peak shank stress", "peak_shank_stress_MPa", "MPa", "{:.0f}"),
+    ("contact time", "contact_time_ms", "ms", "{:.3f}"),
     ("energy balance error", "energy_balance_error", "", "{:.1e}"),
 ]
 
@@ -71,7 +77,7 @@ def simulate(
     set_: Sets = [],
     duration: Duration = 3.0,
     json_out: JsonOutput = False,
-    out: out_option("Write blow table, time series (CSV and Parquet), audit, metrics and PNG plots here.") = None,
+    out: out_option("Write blow table, time series and strain-gauge traces (CSV and Parquet), audit, metrics and PNG plots here.") = None,
     output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol", help="Relative tolerance (default: from the convergence study)."),
@@ -91,12 +97,15 @@ def simulate(
         from ..simulation import check_series_memory
 
         check_series_memory(duration, output_interval, "--output-interval")
+        from ..simulation import check_gauge_memory
+
+        check_gauge_memory(p, duration)
         made = not out.exists()
         lock = OutputLock(output_dir(out))
     written = False
     try:
         r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
-                progress=_progress(duration))
+                gauge=out is not None, progress=_progress(duration))
         if sys.stderr.isatty() and duration >= 5.0:
             sys.stderr.write("\r" + " " * 40 + "\r")
         m = r.metrics()

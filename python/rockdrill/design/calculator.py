@@ -41,6 +41,11 @@ class Machine:
 
     @classmethod
     def of(cls, p: ParameterSet) -> "Machine":
+        # The linear theory's blow is the restitution contact's closed form (e = 0.20 on the
+        # reference) whatever the drill's contact model: with the wave contact's rebound (0.41 in
+        # the running drill) the lossless theory returns the piston so fast that its stroke
+        # overshoots S_max (66 mm against the simulator's 41 mm). `sizing` corrects the theory
+        # by simulation, wave contact included.
         d = _core.derived(p.vector())
         return cls(p["piston_mass_kg"], d["front_area_m2"], d["rear_area_m2"], d["middle_area_m2"],
                    p["return_signal_position_m"], p["max_stroke_m"], p["pump_flow_m3_s"],

@@ -22,6 +22,8 @@ IDEAL = dict(
     return_back_pressure_Pa="1.5 MPa", return_line_drop_Pa="1 kPa", lp_precharge_Pa="1 MPa",
     return_signal_position_m="20 mm", shank_length_m="0.21 m", rock_stiffness_N_m="0.1 GN/m",
     spool_overlap_m=0, passage_model="none",
+    # the theory's blow: the piston stops dead at impact (the closed form's e = 0 on this soft rock)
+    contact_model="restitution",
     # a long, rough accumulator line damps the supply node's ringing against it
     acc_line_diameter_m="10 mm", acc_line_length_m="100 mm", acc_line_friction_factor=0.1,
 )

@@ -3,7 +3,7 @@
 //! the quantities move over ms).
 
 use super::energy::Snapshot;
-use super::{Blow, ImpactEvent};
+use super::{Blow, ImpactEvent, WaveBlow};
 use crate::model::{Model, N_STATES, PC1, PC2, PF, PR, PS, QH, X, Y};
 
 
@@ -113,20 +113,19 @@ impl<'m> Recorder<'m> {
         self.last = Some((t, *y));
     }
 
-    /// An impact at `t` with velocity `v_i` that returns the piston at `v_b`. `snapshot` is the
-    /// energy state just before the impact (pre-reset).
-    pub fn on_impact(&mut self, t: f64, v_i: f64, v_b: f64, snapshot: Snapshot) {
+    /// An impact at `t` with velocity `v_i`. `snapshot` is the energy state just before it
+    /// (pre-reset). Until [`Recorder::on_rebound`] the blow holds the piston's kinetic energy.
+    pub fn on_impact(&mut self, t: f64, v_i: f64, snapshot: Snapshot) {
         let mass = self.model.piston.mass;
-        let delivered = 0.5 * mass * (v_i * v_i - v_b * v_b);
         let primary = self.beyond_return_signal;
-        self.impacts.push(ImpactEvent { time_s: t, velocity_m_s: v_i, rebound_velocity_m_s: v_b, delivered_energy_J: delivered, primary });
+        self.impacts.push(ImpactEvent { time_s: t, velocity_m_s: v_i, rebound_velocity_m_s: f64::NAN, delivered_energy_J: f64::NAN, primary });
         if primary {
             if let Some(t_prev) = self.last_primary {
                 let c = self.cycle;
                 let interval = t - t_prev;
                 let energy = 0.5 * mass * v_i * v_i;
                 let mut blow = Blow {
-                    index: self.blows.len(), time_s: t, impact_velocity_m_s: v_i, rebound_velocity_m_s: v_b,
+                    index: self.blows.len(), time_s: t, impact_velocity_m_s: v_i, rebound_velocity_m_s: f64::NAN,
                     impact_energy_J: energy, interval_s: interval, frequency_Hz: 1.0 / interval, impact_power_W: energy / interval,
                     stroke_m: c.stroke, valve_switch_return_s: c.switch_return, valve_switch_impact_s: f64::NAN,
                     peak_front_pressure_Pa: c.peak_f.0, peak_rear_pressure_Pa: c.peak_r.0,
@@ -134,7 +133,7 @@ impl<'m> Recorder<'m> {
                     peak_supply_pressure_Pa: c.peak_s, min_supply_pressure_Pa: c.min_s,
                     front_peak_time_s: c.peak_f.1 - c.start, rear_peak_time_s: c.peak_r.1 - c.start,
                     peak_hp_line_flow_m3_s: c.peak_qh, min_chamber_pressure_Pa: c.min_chamber,
-                    secondary_impacts: 0, secondary_energy_J: 0.0,
+                    secondary_impacts: 0, secondary_energy_J: 0.0, wave: WaveBlow::NONE,
                 };
                 if let Some((ts, d)) = self.pending_reset.take() {
                     if ts < t {
@@ -149,10 +148,32 @@ impl<'m> Recorder<'m> {
             self.last_primary = Some(t);
         } else if let Some(b) = self.blows.last_mut() {
             b.secondary_impacts += 1;
-            b.secondary_energy_J += delivered;
+        }
+        self.held_energy += 0.5 * mass * v_i * v_i;
+    }
+
+    /// The last impact returns the piston at `v_b` (rearward), with what the waves say of it if
+    /// they ran the blow; `held` if the rebound energy stays in the tool until the release.
+    pub fn on_rebound(&mut self, v_b: f64, wave: Option<WaveBlow>, held: bool) {
+        let mass = self.model.piston.mass;
+        let Some(ev) = self.impacts.last_mut() else { return };
+        // the blow held the impact's kinetic energy and, in wave contact, the oil's work since
+        let delivered = self.held_energy - 0.5 * mass * v_b * v_b;
+        ev.rebound_velocity_m_s = v_b;
+        ev.delivered_energy_J = delivered;
+        let (t, primary) = (ev.time_s, ev.primary);
+        if let Some(b) = self.blows.last_mut() {
+            if primary && b.time_s == t {
+                b.rebound_velocity_m_s = v_b;
+                if let Some(w) = wave {
+                    b.wave = w;
+                }
+            } else if !primary {
+                b.secondary_energy_J += delivered;
+            }
         }
         self.tool_energy += delivered;
-        self.held_energy = 0.5 * mass * v_b * v_b;
+        self.held_energy = if held { 0.5 * mass * v_b * v_b } else { 0.0 };
     }
 
     /// The held rebound energy went back to the piston.

@@ -20,11 +20,11 @@ pub fn columns() -> Vec<(&'static str, &'static str)> {
     c
 }
 
-/// Mode as a number: 0 flying, 1 held against the shank, 2 resting on it.
+/// Mode as a number: 0 flying, 1 held against the shank (or in wave contact with it), 2 resting on it.
 pub fn mode_code(mode: &PistonMode) -> f64 {
     match *mode {
         PistonMode::Free => 0.0,
-        PistonMode::Held { .. } => 1.0,
+        PistonMode::Held { .. } | PistonMode::Contact { .. } => 1.0,
         PistonMode::Resting => 2.0,
     }
 }
@@ -33,9 +33,12 @@ pub fn mode_code(mode: &PistonMode) -> f64 {
 pub fn row(model: &Model, mode: &Mode, y: &[f64; N_STATES]) -> Vec<f64> {
     let e = model.evaluate(mode, y);
     let mut r: Vec<f64> = y.to_vec();
-    if !matches!(mode.piston, PistonMode::Free) {
-        r[crate::model::V] = 0.0;
-    }
+    r[crate::model::V] = match mode.piston {
+        PistonMode::Free => y[crate::model::V],
+        // the centre of mass's velocity the oil sees in wave contact
+        PistonMode::Contact { t0, v0, accel, now } => v0 + accel * (now - t0),
+        _ => 0.0,
+    };
     let f = &e.piston;
     r.extend_from_slice(&[
         e.ports.p_to_front, e.ports.front_to_tank, e.ports.p_to_rear, e.ports.rear_to_tank,

@@ -59,7 +59,7 @@ mod tests {
             valve_switch_return_s: 0.0, valve_switch_impact_s: 0.0, peak_front_pressure_Pa: 0.0, peak_rear_pressure_Pa: 0.0,
             peak_return_signal_pressure_Pa: 0.0, peak_stroke_signal_pressure_Pa: 0.0, peak_supply_pressure_Pa: 0.0,
             min_supply_pressure_Pa: 0.0, front_peak_time_s: 0.0, rear_peak_time_s: 0.0, peak_hp_line_flow_m3_s: 0.0,
-            min_chamber_pressure_Pa: 0.0, secondary_impacts: 0, secondary_energy_J: 0.0,
+            min_chamber_pressure_Pa: 0.0, secondary_impacts: 0, secondary_energy_J: 0.0, wave: super::super::WaveBlow::NONE,
         }
     }
 

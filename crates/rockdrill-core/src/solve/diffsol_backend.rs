@@ -155,12 +155,12 @@ pub fn with_integrator_from<R>(
         .rtol(settings.rtol)
         .atol(settings.atol.clone())
         .rhs_implicit(
-            |x: &[f64], _p: &[f64], _t: f64, y: &mut [f64]| {
+            |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| {
                 rhs_calls.set(rhs_calls.get() + 1);
-                model.rhs_scaled(&mode.get(), x, y)
+                model.rhs_scaled(&mode.get().at(t), x, y)
             },
-            |x: &[f64], _p: &[f64], _t: f64, v: &[f64], y: &mut [f64]| {
-                jacobian.borrow_mut().product(model, &mode.get(), x, v, y)
+            |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                jacobian.borrow_mut().product(model, &mode.get().at(t), x, v, y)
             },
         )
         .init(move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init), N_STATES)

@@ -27,6 +27,13 @@ pub struct Wave<'s> {
     /// Force on the piston's rear face (N, forward): the hydraulics, if coupled.
     pub rear_force_N: f64,
     pub external_work_J: f64,
+    /// The part of `external_work_J` done by the rear force (J).
+    pub rear_work_J: f64,
+    /// Momentum of the piston's cells and of the string's (N s, forward), kept step by step:
+    /// inside the line a step only moves momentum between cells, so each changes by the
+    /// forces on its ends times dt.
+    piston_momentum: f64,
+    string_momentum: f64,
     initial_J: f64,
 }
 
@@ -53,11 +60,16 @@ impl<'s> Wave<'s> {
             time_s: 0.0,
             rear_force_N: 0.0,
             external_work_J: 0.0,
+            rear_work_J: 0.0,
+            piston_momentum: 0.0,
+            string_momentum: 0.0,
             initial_J: 0.0,
             a,
             b,
         };
         w.initial_J = steel.line.energy(&w.a, &w.b, 0..n);
+        w.piston_momentum = steel.line.momentum(&w.a, &w.b, steel.piston.clone());
+        w.string_momentum = steel.line.momentum(&w.a, &w.b, steel.string.clone());
         w
     }
 
@@ -69,7 +81,9 @@ impl<'s> Wave<'s> {
         line.shift(&self.a, &self.b, &mut self.na, &mut self.nb);
         // the piston's rear face
         self.na[0] = self.rear_force_N - self.b[0];
-        self.external_work_J += self.rear_force_N * (self.na[0] - self.b[0]) / z[0] * dt;
+        let rear_work = self.rear_force_N * (self.na[0] - self.b[0]) / z[0] * dt;
+        self.rear_work_J += rear_work;
+        self.external_work_J += rear_work;
         // the striking face on the shank
         let c = self.contact.cell;
         let f_feed = self.steel.feed_force_N;
@@ -79,6 +93,9 @@ impl<'s> Wave<'s> {
         self.external_work_J += f_feed * o.v_right * dt;
         // the bit on the rock
         self.nb[n - 1] = self.bit.step(self.a[n - 1], z[n - 1], dt);
+        let face = self.a[c] + o.b_left;
+        self.piston_momentum += (self.rear_force_N - face) * dt;
+        self.string_momentum += (o.a_right + self.b[c + 1] - (self.a[n - 1] + self.nb[n - 1])) * dt;
         std::mem::swap(&mut self.a, &mut self.na);
         std::mem::swap(&mut self.b, &mut self.nb);
         self.time_s += dt;
@@ -86,13 +103,12 @@ impl<'s> Wave<'s> {
 
     /// The piston's mean velocity (forward positive).
     pub fn piston_velocity(&self) -> f64 {
-        self.steel.line.momentum(&self.a, &self.b, self.steel.piston.clone()) / self.steel.piston_mass_kg
+        self.piston_momentum / self.steel.piston_mass_kg
     }
 
     /// The mean velocity of string and bit (forward positive).
     pub fn string_velocity(&self) -> f64 {
-        let p = self.steel.line.momentum(&self.a, &self.b, self.steel.string.clone()) + self.bit.mass_kg * self.bit.velocity_m_s;
-        p / (self.steel.string_mass_kg + self.bit.mass_kg)
+        (self.string_momentum + self.bit.mass_kg * self.bit.velocity_m_s) / (self.steel.string_mass_kg + self.bit.mass_kg)
     }
 
     pub fn account(&self) -> Account {
@@ -102,7 +118,7 @@ impl<'s> Wave<'s> {
             self.initial_J,
             self.external_work_J,
             line.energy(&self.a, &self.b, s.piston.clone()),
-            line.momentum(&self.a, &self.b, s.piston.clone()),
+            self.piston_momentum,
             s.piston_mass_kg,
             line.energy(&self.a, &self.b, s.string.clone()),
             self.bit.kinetic_energy(),
@@ -114,7 +130,12 @@ impl<'s> Wave<'s> {
     pub fn peak_shank_stress(&self) -> f64 {
         // the shank is one bar: one section
         let r = self.steel.shank.clone();
-        let peak = self.a[r.clone()].iter().zip(&self.b[r.clone()]).map(|(a, b)| a + b).fold(0.0, f64::max);
+        let mut peak = 0.0f64;
+        for (a, b) in self.a[r.clone()].iter().zip(&self.b[r.clone()]) {
+            // a select, not f64::max: it vectorises
+            let f = a + b;
+            peak = if f > peak { f } else { peak };
+        }
         peak / self.steel.line.area[r.start]
     }
 }
@@ -159,72 +180,138 @@ pub struct BlowOutcome {
     pub gauge: Gauge,
 }
 
-/// Strikes `steel` once at `v_i` (m/s, > 0).
-pub fn strike(steel: &Steel, v_i: f64, settings: &BlowSettings) -> BlowOutcome {
-    let mut w = Wave::new(steel, v_i);
-    let line = &steel.line;
-    let g = steel.gauge_cell;
-    let mut gauge = Gauge::new(g, steel.gauge_position_m, line.impedance[g], line.area[g], line.material.youngs_modulus_Pa, line.dt);
-    let round_trip = 2.0 * steel.string_length_m() / steel.wave_speed();
-    let start_deepest = w.bit.deepest_m;
-    let (mut peak_rock, mut peak_contact, mut peak_stress, mut contact_time) = (w.bit.force_N, 0.0f64, w.peak_shank_stress(), 0.0);
-    let (mut secondary, mut opened_at, mut was_closed) = (0usize, None::<f64>, true);
-    let tol = 1e-9 * v_i;
-    let separated = loop {
+/// One blow advanced step by step, keeping its peaks, contact time and secondary impacts, and
+/// deciding when it is over ([`strike`] runs one to its end; the coupled run in
+/// [`crate::simulate`] advances one alongside the hydraulics and sets the rear force as it goes).
+#[derive(Debug, Clone)]
+pub struct BlowRun<'s> {
+    pub wave: Wave<'s>,
+    pub gauge: Gauge,
+    settings: BlowSettings,
+    v_i: f64,
+    round_trip_s: f64,
+    start_deepest_m: f64,
+    peak_rock_N: f64,
+    peak_contact_N: f64,
+    peak_stress_Pa: f64,
+    contact_time_s: f64,
+    secondary: usize,
+    opened_at: Option<f64>,
+    was_closed: bool,
+    /// Displacement of the piston's centre of mass since the impact (m, forward positive).
+    pub piston_displacement_m: f64,
+    /// Mean velocity of the piston after the last step (m/s, forward positive).
+    pub piston_velocity_m_s: f64,
+    /// Some(separated) once the blow is over.
+    pub finished: Option<bool>,
+}
+
+impl<'s> BlowRun<'s> {
+    pub fn new(steel: &'s Steel, v_i: f64, settings: &BlowSettings) -> BlowRun<'s> {
+        let wave = Wave::new(steel, v_i);
+        let line = &steel.line;
+        let g = steel.gauge_cell;
+        let mut gauge = Gauge::new(g, steel.gauge_position_m, line.impedance[g], line.area[g], line.material.youngs_modulus_Pa, line.dt);
         if settings.record_gauge {
-            gauge.record(w.time_s, w.a[g], w.b[g]);
+            gauge.record(0.0, wave.a[g], wave.b[g]);
         }
+        BlowRun {
+            gauge,
+            settings: *settings,
+            v_i,
+            round_trip_s: 2.0 * steel.string_length_m() / steel.wave_speed(),
+            start_deepest_m: wave.bit.deepest_m,
+            peak_rock_N: wave.bit.force_N,
+            peak_contact_N: 0.0,
+            peak_stress_Pa: wave.peak_shank_stress(),
+            contact_time_s: 0.0,
+            secondary: 0,
+            opened_at: None,
+            was_closed: true,
+            piston_displacement_m: 0.0,
+            piston_velocity_m_s: v_i,
+            finished: None,
+            wave,
+        }
+    }
+
+    /// One step of the waves; returns true while the blow goes on. The waves may be stepped on
+    /// after the blow is over (the coupled run waits for the piston to clear the impact plane).
+    pub fn step(&mut self) -> bool {
+        let w = &mut self.wave;
+        let dt = w.steel.line.dt;
         w.step();
+        let v_p = w.piston_velocity();
+        self.piston_displacement_m += 0.5 * (self.piston_velocity_m_s + v_p) * dt;
+        self.piston_velocity_m_s = v_p;
         let closed = w.contact.closed;
         if closed && w.contact.force_N > 0.0 {
-            contact_time += line.dt;
+            self.contact_time_s += dt;
         }
-        if closed && !was_closed {
-            secondary += 1;
-            opened_at = None;
+        if closed && !self.was_closed {
+            self.secondary += 1;
+            self.opened_at = None;
         }
-        if !closed && was_closed {
-            opened_at = Some(w.time_s);
+        if !closed && self.was_closed {
+            self.opened_at = Some(w.time_s);
         }
-        was_closed = closed;
-        peak_rock = peak_rock.max(w.bit.force_N);
-        peak_contact = peak_contact.max(w.contact.force_N);
-        peak_stress = peak_stress.max(w.peak_shank_stress());
-        if let Some(t_open) = opened_at {
-            let v_p = w.piston_velocity();
-            if w.time_s - t_open >= round_trip && v_p <= tol && v_p <= w.string_velocity() + tol {
-                break true;
+        self.was_closed = closed;
+        self.peak_rock_N = self.peak_rock_N.max(w.bit.force_N);
+        self.peak_contact_N = self.peak_contact_N.max(w.contact.force_N);
+        self.peak_stress_Pa = self.peak_stress_Pa.max(w.peak_shank_stress());
+        if self.settings.record_gauge {
+            let g = self.gauge.cell;
+            self.gauge.record(w.time_s, w.a[g], w.b[g]);
+        }
+        let tol = 1e-9 * self.v_i;
+        if self.finished.is_some() {
+            return false;
+        }
+        if let Some(t_open) = self.opened_at {
+            if w.time_s - t_open >= self.round_trip_s && v_p <= tol && v_p <= w.string_velocity() + tol {
+                self.finished = Some(true);
             }
         }
-        if w.time_s >= settings.max_window_s {
-            break false;
+        if self.finished.is_none() && w.time_s >= self.settings.max_window_s {
+            self.finished = Some(false);
         }
-    };
-    if settings.record_gauge {
-        gauge.record(w.time_s, w.a[g], w.b[g]);
+        self.finished.is_none()
     }
-    let m = steel.piston_mass_kg;
-    let impact_energy = 0.5 * m * v_i * v_i;
-    let v_b = -w.piston_velocity();
-    let rock = w.bit.work_J;
-    BlowOutcome {
-        impact_velocity_m_s: v_i,
-        impact_energy_J: impact_energy,
-        rebound_velocity_m_s: v_b,
-        energy_to_rock_J: rock,
-        transfer_efficiency: rock / impact_energy,
-        transfer_efficiency_with_rebound: (rock + 0.5 * m * v_b.max(0.0).powi(2)) / impact_energy,
-        penetration_m: steel.rock.permanent(w.bit.deepest_m) - steel.rock.permanent(start_deepest),
-        peak_rock_force_N: peak_rock,
-        peak_contact_force_N: peak_contact,
-        contact_time_s: contact_time,
-        peak_shank_stress_Pa: peak_stress,
-        secondary_impacts: secondary,
-        duration_s: w.time_s,
-        separated,
-        energy: w.account(),
-        gauge,
+
+    /// What the blow gave, so far or at its end.
+    pub fn outcome(self) -> BlowOutcome {
+        let w = &self.wave;
+        let steel = w.steel;
+        let (m, v_i) = (steel.piston_mass_kg, self.v_i);
+        let impact_energy = 0.5 * m * v_i * v_i;
+        let v_b = -w.piston_velocity();
+        let rock = w.bit.work_J;
+        BlowOutcome {
+            impact_velocity_m_s: v_i,
+            impact_energy_J: impact_energy,
+            rebound_velocity_m_s: v_b,
+            energy_to_rock_J: rock,
+            transfer_efficiency: rock / impact_energy,
+            transfer_efficiency_with_rebound: (rock + 0.5 * m * v_b.max(0.0).powi(2)) / impact_energy,
+            penetration_m: steel.rock.permanent(w.bit.deepest_m) - steel.rock.permanent(self.start_deepest_m),
+            peak_rock_force_N: self.peak_rock_N,
+            peak_contact_force_N: self.peak_contact_N,
+            contact_time_s: self.contact_time_s,
+            peak_shank_stress_Pa: self.peak_stress_Pa,
+            secondary_impacts: self.secondary,
+            duration_s: w.time_s,
+            separated: self.finished == Some(true),
+            energy: w.account(),
+            gauge: self.gauge,
+        }
     }
+}
+
+/// Strikes `steel` once at `v_i` (m/s, > 0).
+pub fn strike(steel: &Steel, v_i: f64, settings: &BlowSettings) -> BlowOutcome {
+    let mut run = BlowRun::new(steel, v_i, settings);
+    while run.step() {}
+    run.outcome()
 }
 
 #[cfg(test)]
@@ -415,5 +502,29 @@ mod tests {
         let dp = s.line.momentum(&w.a, &w.b, all) - p0;
         // momentum: F t in, the rock's impulse out (to the rock force's step rule, 1e-3)
         assert!((dp - (11.6e3 * w.time_s - rock_impulse)).abs() < 1e-3 * rock_impulse, "{dp}");
+    }
+}
+
+#[cfg(test)]
+mod momentum_tests {
+    use super::*;
+
+    #[test]
+    fn momentum_kept_step_by_step_equals_the_sum_over_the_cells() {
+        let mut p = crate::params::test_drill();
+        p.bit_mass_kg = 3.0;
+        p.feed_force_N = 12e3;
+        let s = Steel::from_params(&p, crate::wave::SteelKind::Drill).unwrap();
+        let mut w = Wave::new(&s, 7.0);
+        w.rear_force_N = 11e3;
+        for _ in 0..6000 {
+            w.step();
+        }
+        let line = &s.line;
+        let p_sum = line.momentum(&w.a, &w.b, s.piston.clone());
+        let s_sum = line.momentum(&w.a, &w.b, s.string.clone());
+        let scale = s.piston_mass_kg * 7.0;
+        assert!((w.piston_momentum - p_sum).abs() < 1e-10 * scale, "{} {p_sum}", w.piston_momentum);
+        assert!((w.string_momentum - s_sum).abs() < 1e-10 * scale, "{} {s_sum}", w.string_momentum);
     }
 }

@@ -48,8 +48,9 @@ pub struct Line {
     pub area: Vec<f64>,
     /// First cell of each bar, and one past the last cell at the end.
     pub bar_start: Vec<usize>,
-    /// Per interface k|k+1: (t1, t2 - 1, t1 - 1, t2).
-    coefficients: Vec<[f64; 4]>,
+    /// The joints between cells of different impedance: interface `k | k+1` and its
+    /// `(t1, t2 - 1, t1 - 1, t2)`. Everywhere else a step is an exact shift.
+    joints: Vec<(usize, [f64; 4])>,
 }
 
 impl Line {
@@ -68,8 +69,8 @@ impl Line {
             }
         }
         bar_start.push(impedance.len());
-        let coefficients = impedance.windows(2).map(|z| welded_coefficients(z[0], z[1])).collect();
-        Line { material, cell_m, dt: cell_m / c, impedance, area, bar_start, coefficients }
+        let joints = impedance.windows(2).enumerate().filter(|(_, z)| z[0] != z[1]).map(|(k, z)| (k, welded_coefficients(z[0], z[1]))).collect();
+        Line { material, cell_m, dt: cell_m / c, impedance, area, bar_start, joints }
     }
 
     pub fn len(&self) -> usize {
@@ -94,11 +95,12 @@ impl Line {
     /// and ..n-1 of `nb`; the two ends and any contact are left to their own rules).
     pub fn shift(&self, a: &[f64], b: &[f64], na: &mut [f64], nb: &mut [f64]) {
         let n = a.len();
-        // slices and zips rather than indices: no bounds checks, so the loop vectorises
-        let cells = self.coefficients.iter().zip(&a[..n - 1]).zip(&b[1..]).zip(&mut na[1..]).zip(&mut nb[..n - 1]);
-        for ((((t, &ak), &bk), nak), nbk) in cells {
-            *nak = t[0] * ak + t[1] * bk;
-            *nbk = t[2] * ak + t[3] * bk;
+        // inside a bar the waves move on unchanged (a copy); the joints scatter them
+        na[1..].copy_from_slice(&a[..n - 1]);
+        nb[..n - 1].copy_from_slice(&b[1..]);
+        for &(k, t) in &self.joints {
+            na[k + 1] = t[0] * a[k] + t[1] * b[k + 1];
+            nb[k] = t[2] * a[k] + t[3] * b[k + 1];
         }
     }
 

@@ -12,11 +12,13 @@
 
 pub mod blow;
 pub mod contact;
+pub mod coupled;
 pub mod drill;
 pub mod energy;
 pub mod gauge;
 pub mod line;
 pub mod rock;
 
-pub use blow::{strike, BlowOutcome, BlowSettings, Wave};
+pub use blow::{strike, BlowOutcome, BlowRun, BlowSettings, Wave};
+pub use coupled::CoupledBlow;
 pub use drill::{Steel, SteelKind};
