@@ -134,6 +134,9 @@ impl Steel {
     }
 }
 
+/// Most cells a wave model may have (about 40 MB of waves and coefficients; the reference has 425).
+pub const MAX_CELLS: f64 = 1e6;
+
 /// The rules of the wave parameters that tie several together (checked where the wave model is
 /// built, not for every parameter set: the hydraulic model does not use them).
 pub fn check(p: &Params) -> Result<(), ParamError> {
@@ -157,6 +160,13 @@ pub fn check(p: &Params) -> Result<(), ParamError> {
             format!("must exceed the mass of the piston's front rod and collars ({sections:.3} kg) so that the rear rod (d4) can close it")));
     }
     let string = p.shank_length_m + if p.rod_length_m > 0.0 { p.rod_length_m + p.coupling_length_m } else { 0.0 };
+    // counted before anything is allocated: the rear rod closes the mass at d4
+    let rear_rod = (p.piston_mass_kg - sections) / (rho * area(p.rear_rod_diameter_m));
+    let cells = (lengths.iter().map(|(_, l)| l).sum::<f64>() + rear_rod) / dx;
+    if !(cells <= MAX_CELLS) {
+        return Err(ParamError::new("wave_cell_length_m", dx,
+            format!("gives {cells:.3e} cells in piston and drill steel ({:.3} m of steel): at most {MAX_CELLS:.0e}; take longer cells or a shorter string", cells * dx)));
+    }
     if p.gauge_position_m >= string {
         return Err(ParamError::new("gauge_position_m", p.gauge_position_m,
             format!("must lie inside the drill steel: less than its length from the shank's striking face ({string} m)")));
@@ -208,6 +218,10 @@ mod tests {
         assert_eq!(check(&p).unwrap_err().name, "gauge_position_m");
         p.rod_length_m = 1.0;
         assert!(check(&p).is_ok());
+        // a string of a million cells and more is refused before anything is allocated
+        let mut q = test_drill();
+        q.rod_length_m = 5000.0;
+        assert_eq!(check(&q).unwrap_err().name, "wave_cell_length_m");
         assert_eq!(Steel::from_params(&p, SteelKind::Classical).unwrap_err().name, "gauge_position_m");
     }
 }
