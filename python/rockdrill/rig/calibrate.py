@@ -2,18 +2,22 @@
 to a recording: scipy least squares on the blow metrics, each residual in units of the rig's
 blow-to-blow spread (with a floor), optionally also on the mean cycles of the traces. Reports the
 fitted values with standard uncertainties from the Jacobian, the residuals before and after,
-and the calibrated parameter set with its provenance."""
+and the calibrated parameter set with its provenance. With a folder for its runs (`RunStore`), an
+interrupted fit keeps every finished model run and a rerun goes on where it stopped."""
 
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import ParameterError, SimulationError
 from ..params import Entry, ParameterSet, convert, resolve_name
 from .analysis import analyze
-from .compare import mean_cycle, model_recording, settings_for
+from .compare import check_memory, mean_cycle, model_recording, settings_for
 from .recording import Recording
 
 METRICS = ("impact_velocity_m_s", "frequency_Hz", "stroke_mm", "peak_front_pressure_MPa", "peak_rear_pressure_MPa",
@@ -46,6 +50,59 @@ class Free:
         return cls(canonical, lo, hi, min(max(start, lo), hi))
 
 
+class RunStore:
+    """The model runs of a fit, kept under a key of everything a run's result depends on (the
+    base set, the free values, `context`: the recording's targets, the options, the version): in
+    memory, and with `directory` on disk through the studies' Store (one JSON file per run,
+    written atomically; the folder locked while the fit runs). Least squares is deterministic, so
+    a rerun of an interrupted fit retraces its path from the kept runs and goes on where it
+    stopped. `replayed` counts the runs read back from disk."""
+
+    def __init__(self, base: ParameterSet, context: dict, directory: str | Path | None = None, option: str = "--out"):
+        from .. import __version__
+        from ..studies.store import Store
+
+        self._base = base.vector()
+        self._context = {**context, "rockdrill": __version__}
+        self._memory: dict[str, dict] = {}
+        self.store = Store(directory, option).lock() if directory is not None else None
+        self.replayed = 0
+
+    def key(self, values: dict[str, float]) -> str:
+        from ..studies.store import design_key
+
+        return design_key(self._base, values, self._context)
+
+    def get(self, key: str) -> dict | None:
+        if key in self._memory:
+            return self._memory[key]
+        row = self.store.get(key) if self.store is not None else None
+        if row is not None:
+            self.replayed += 1
+            self._memory[key] = row
+        return row
+
+    def put(self, key: str, row: dict) -> None:
+        self._memory[key] = row
+        if self.store is not None:
+            self.store.put(key, row)
+
+    def close(self) -> None:
+        if self.store is not None:
+            self.store.unlock()
+
+
+def digest(*parts) -> str:
+    """A short hash of numbers and arrays (the targets a recording gives a fit)."""
+    h = hashlib.sha1()
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            h.update(np.ascontiguousarray(part, dtype=float).tobytes())
+        else:
+            h.update(json.dumps(part, sort_keys=True, default=repr).encode())
+    return h.hexdigest()[:16]
+
+
 @dataclass
 class Fit:
     values: dict[str, float]
@@ -57,6 +114,7 @@ class Fit:
     params: ParameterSet
     evaluations: int
     failed_runs: int = 0  # model runs that failed (simulator or analysis)
+    replayed_runs: int = 0  # model runs read back from the runs folder of an earlier, interrupted fit
     problems: tuple[str, ...] = ()  # why the fit cannot be trusted; empty when it can
 
     @property
@@ -65,11 +123,13 @@ class Fit:
 
 
 def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool = False, max_evaluations: int = 60,
-              anti_alias: float | None = None) -> Fit:
+              anti_alias: float | None = None, runs_dir: str | Path | None = None) -> Fit:
+    """The fit; with `runs_dir`, every model run is kept there (see RunStore) and a rerun replays them."""
     from scipy.optimize import least_squares
 
     if not free:
         raise ParameterError("--free", None, "give at least one parameter to fit")
+    check_memory(rec, anti_alias=anti_alias)
     s = settings_for(base, anti_alias)
     _, rig = analyze(rec, base["piston_mass_kg"], s)
     metrics = [m for m in METRICS if rig.get(m) is not None]
@@ -79,6 +139,10 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
     span = np.array([f.hi - f.lo for f in free])
     evaluations = 0
     failures = 0
+    targets = digest(metrics, [rig[m] for m in metrics], [scales[m] for m in metrics],
+                     *(a for c in sorted(rig_cycles) for a in rig_cycles[c]))
+    runs = RunStore(base, {"targets": targets, "rate": rec.rate, "anti_alias": anti_alias, "settings": repr(s),
+                           "traces": sorted(rig_cycles), "failed": FAILED}, runs_dir)
 
     def params_at(z):
         return base.replace({f.name: float(v) for f, v in zip(free, z)})
@@ -86,13 +150,21 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
     def residuals(z):
         nonlocal evaluations, failures
         evaluations += 1
+        key = runs.key({f.name: float(v) for f, v in zip(free, z)})
+        kept = runs.get(key)
+        if kept is None:
+            kept = model_residuals(z)
+            runs.put(key, kept)
+        failures += kept["failed"]
+        return np.array(kept["residuals"], dtype=float)
+
+    def model_residuals(z) -> dict:
         try:
             p = params_at(z)
             mrec = model_recording(p, rec.rate, anti_alias=anti_alias)
             _, model = analyze(mrec, p["piston_mass_kg"], s)
         except (ParameterError, SimulationError):
-            failures += 1
-            return np.full(len(metrics) + 40 * len(rig_cycles), FAILED)
+            return {"residuals": [FAILED] * (len(metrics) + 40 * len(rig_cycles)), "failed": True}
         r = [((model[m] if model.get(m) is not None else 0.0) - rig[m]) / scales[m] for m in metrics]
         for c, (g, mean, sd) in rig_cycles.items():
             mc = mean_cycle(mrec, c)
@@ -103,14 +175,17 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
             model_on = np.interp(g[idx], mc[0], mc[1])
             scale = max(float(np.ptp(mean)) * 0.02, 1e-12)
             r.extend((model_on - mean[idx]) / scale)
-        return np.array(r)
+        return {"residuals": [float(v) for v in r], "failed": False}
 
-    r0 = residuals(x0)
-    # The finite-difference step must stand well above the simulator's own scatter (its
-    # adaptive steps move the metrics by about 1e-4 relative): at 1e-3 the derivatives were
-    # noisy enough to stall the fit 8 % from the truth; at 1e-2 it recovers it to 0.1 %.
-    sol = least_squares(residuals, x0, bounds=([f.lo for f in free], [f.hi for f in free]), x_scale=span,
-                        diff_step=1e-2, max_nfev=max_evaluations)
+    try:
+        r0 = residuals(x0)
+        # The finite-difference step must stand well above the simulator's own scatter (its
+        # adaptive steps move the metrics by about 1e-4 relative): at 1e-3 the derivatives were
+        # noisy enough to stall the fit 8 % from the truth; at 1e-2 it recovers it to 0.1 %.
+        sol = least_squares(residuals, x0, bounds=([f.lo for f in free], [f.hi for f in free]), x_scale=span,
+                            diff_step=1e-2, max_nfev=max_evaluations)
+    finally:
+        runs.close()
     J = sol.jac
     try:
         cov = np.linalg.inv(J.T @ J)
@@ -140,4 +215,4 @@ def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool
     calibrated = ParameterSet(f"{base.name}+calibrated", entries, base.title, base.description, base.source)
     return Fit(fitted, {f.name: float(sd) for f, sd in zip(free, sigma)},
                dict(zip(metrics, r0[: len(metrics)].tolist())), dict(zip(metrics, r1[: len(metrics)].tolist())),
-               cost0, cost1, calibrated, evaluations, failures, tuple(problems))
+               cost0, cost1, calibrated, evaluations, failures, runs.replayed, tuple(problems))
