@@ -12,6 +12,7 @@ with a StudyError (the caller keeps what finished)."""
 from __future__ import annotations
 
 import os
+import sys
 import time
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -54,17 +55,39 @@ class SerialExecutor:
         self.close()
 
 
-def _die_with_parent() -> None:
-    """Pool worker initializer: the kernel kills this worker when its parent dies (Linux), so a
-    killed study leaves no worker running on (holding the terminal's output open)."""
-    import ctypes
-    import signal
+# Pool workers end when the process that started them dies (a killed study leaves no worker
+# running on, holding the terminal's output open). On Linux the kernel kills them at once
+# (PR_SET_PDEATHSIG), even inside a long simulation; elsewhere, and as a second guard, a watchdog
+# thread in each worker ends it once its parent has changed (the orphan is re-parented), within
+# WATCHDOG_INTERVAL_S. The watchdog needs the interpreter: the core releases it while it
+# integrates, so it acts during a run too.
+PARENT_DEATH_SIGNAL = True  # tests turn it off to see the watchdog work alone
+WATCHDOG_INTERVAL_S = 0.5
 
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # not Linux: workers end when their task queue closes
-        return
+
+def _die_with_parent() -> None:
+    """Pool worker initializer: the two guards above."""
+    import signal
+    import threading
+
+    parent = os.getppid()
+    if PARENT_DEATH_SIGNAL and sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before the guards were set
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_INTERVAL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="rockdrill-parent-watchdog", daemon=True).start()
 
 
 class PoolExecutor(SerialExecutor):
