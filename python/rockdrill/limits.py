@@ -23,6 +23,16 @@ BYTES_PER_SERIES_VALUE = 40
 # line of the table. Measured 3.2 kB per design (10^5 designs of a one-parameter grid, rows and
 # table); 8 kB leaves room for the store's copy of the rows and the Parquet writes.
 BYTES_PER_DESIGN = 8_000
+# Peak memory of reading a recording, per byte of its file, by format (`rig.read`, above the
+# interpreter with its libraries; measured on one 0.6 s recording at 1 MHz, 5 channels, written
+# by `generate.write`): CSV 8.9 (pandas' parser: 60 MB file, 536 MB), MAT v5 2.8, TDMS 3.6,
+# MDF4 4.9, UFF 58b 4.3, and MAT v7.3 (HDF5, compressed 3.8 to 1) 12.7. A compressed file can
+# hold more per byte than this one did; the estimate then reads low (the budget is a guard
+# against orders of magnitude, see above).
+BYTES_READ_PER_FILE_BYTE = {"csv": 12, "mat": 16, "tdms": 6, "mdf": 8, "uff": 6}
+# Peak memory per value (one channel, one sample) of a recording in memory, added by its blow
+# analysis (`rig.analyze`: filters, velocity, per-blow fits): measured 9 B (3.6e6 values, 32 MB).
+BYTES_PER_ANALYSED_VALUE = 16
 
 _budget: int | None = None
 
@@ -85,3 +95,17 @@ def check_designs(option: str, value: object, n: float) -> None:
 def check_series(option: str, value: object, samples: float, columns: int) -> None:
     check(option, value, f"a time series of {samples:.4g} samples x {columns} columns",
           samples * columns * BYTES_PER_SERIES_VALUE)
+
+
+def check_recording_file(path, fmt: str, file_bytes: int) -> None:
+    """Reading a recording file whose estimated need exceeds the budget is refused before it starts."""
+    check("file", str(path), f"reading this {size_text(file_bytes)} {fmt.upper()} file",
+          file_bytes * BYTES_READ_PER_FILE_BYTE.get(fmt, max(BYTES_READ_PER_FILE_BYTE.values())))
+
+
+def check_rig_work(source: str, values: int, model_samples: float = 0.0, model_columns: int = 0, model_what: str = "") -> None:
+    """A recording's analysis (`values` = samples x channels) and, for a comparison or a fit, the
+    model's run sampled like it (`model_samples` x `model_columns`), checked before either starts."""
+    what = f"the analysis of its {values:.4g} values" + (f" and {model_what} ({model_samples:.4g} samples x {model_columns} "
+                                                           "columns)" if model_samples else "")
+    check("recording", source, what, values * BYTES_PER_ANALYSED_VALUE + model_samples * model_columns * BYTES_PER_SERIES_VALUE)

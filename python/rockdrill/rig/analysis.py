@@ -156,11 +156,19 @@ def impacts(rec: Recording, s: Settings = Settings()) -> list[dict]:
     return out
 
 
+def recording_values(rec: Recording) -> int:
+    """Samples x channels (the time counted as a channel)."""
+    return len(rec.time) * (len(rec.channels) + 1)
+
+
 def analyze(rec: Recording, mass: float, s: Settings = Settings()):
     """(blows DataFrame in the simulator's fields, summary dict in its metric keys)."""
     import pandas as pd
 
+    from ..limits import check_rig_work
     from ..simulation import layout
+
+    check_rig_work(rec.source, recording_values(rec))
 
     BLOW_FIELDS = [tuple(f) for f in layout()["blow_fields"]]
     warnings = list(rec.meta.get("warnings", []))

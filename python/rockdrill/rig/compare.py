@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..params import ParameterSet
-from .analysis import Settings, analyze, impacts, velocity
+from .analysis import Settings, analyze, impacts, recording_values, velocity
 from .generate import Degradation, clean, degrade
 from .recording import Recording
 
@@ -30,6 +30,19 @@ def model_recording(params: ParameterSet, rate: float, duration: float = 0.6, se
     return out
 
 
+def check_memory(rec: Recording, duration: float = 0.6, settle: float = 0.4, anti_alias: float | None = None) -> None:
+    """The recording's analysis and the model's run sampled like it (`model_recording`), checked
+    against the memory budget before either starts: at 1 MHz the model's curves, not the
+    recording, need the memory."""
+    from ..limits import check_rig_work
+    from ..simulation import layout
+
+    rate = rec.rate * (5 if anti_alias is not None else 1)
+    what = (f"the model's run of {settle + duration:g} s at {rate:.6g} Hz"
+            + (" (5 times the recording's rate, for its anti-alias filter)" if anti_alias is not None else ""))
+    check_rig_work(rec.source, recording_values(rec), (settle + duration) * rate + 1, len(layout()["series"]) + 1, what)
+
+
 def settings_for(params: ParameterSet, anti_alias: float | None = None) -> Settings:
     return Settings(stroke_signal_position=params["stroke_signal_position_m"], anti_alias=anti_alias, max_stroke=params["max_stroke_m"])
 
@@ -38,6 +51,7 @@ def compare(rec: Recording, params: ParameterSet, duration: float = 0.6, anti_al
     """(table, rig summary, model summary, model recording)."""
     import pandas as pd
 
+    check_memory(rec, duration, anti_alias=anti_alias)
     s = settings_for(params, anti_alias)
     _, rig = analyze(rec, params["piston_mass_kg"], s)
     model_rec = model_recording(params, rec.rate, duration, anti_alias=anti_alias)

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..limits import check_recording_file
 from .recording import ChannelMap, Recording, assemble
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".tdms": "tdms", ".uff": "uff", ".unv": "uff", ".mf4": "mdf",
@@ -51,6 +52,7 @@ def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = Fa
     if fmt is None:
         raise ParameterError("file", str(p), f"has an unknown format '{p.suffix}': one of {', '.join(sorted(FORMATS))}")
     cmap = cmap or ChannelMap.default()
+    check_recording_file(p, fmt, p.stat().st_size)
     try:
         raw = _READERS[fmt](p)
         if not raw.channels:
@@ -211,8 +213,9 @@ def _csv(p: Path) -> Raw:
 
 
 def _mat(p: Path) -> Raw:
-    head = p.read_bytes()[:128]
-    if b"MATLAB 7.3" in head or head[:8] == b"\x89HDF\r\n\x1a\n" or head[512:520] == b"\x89HDF\r\n\x1a\n":
+    with open(p, "rb") as f:
+        head = f.read(520)
+    if b"MATLAB 7.3" in head[:128] or head[:8] == b"\x89HDF\r\n\x1a\n" or head[512:520] == b"\x89HDF\r\n\x1a\n":
         from pymatreader import read_mat
 
         data = read_mat(str(p))
