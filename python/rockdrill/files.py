@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import os
 import tempfile
-from contextlib import suppress
+from contextlib import contextmanager, suppress
 from pathlib import Path
-from typing import BinaryIO, Callable
+from typing import BinaryIO, Callable, Iterator
 
 from .errors import ParameterError
 
@@ -40,6 +40,24 @@ def atomic_write(path: str | Path, data: bytes | str | Callable[[BinaryIO], None
             os.unlink(tmp)
         raise
     return path
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """For a library that writes to a path of its own (scipy's savemat, asammdf, npTDMS, ...): a
+    unique temporary path in the same folder, with `path`'s suffix (some libraries choose the
+    format by it), renamed over `path` when the block ends without error and removed otherwise.
+    It exists (empty, created exclusively) when the block starts."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        with suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 def write_figure(fig, path: str | Path, dpi: int = 100) -> Path:
@@ -73,6 +91,18 @@ def own_dir(path: str | Path, option: str = "--out") -> Path:
     if path.is_symlink():
         raise ParameterError(option, str(path), "is a symbolic link rockdrill did not make; remove it or choose another output")
     return output_dir(path, option)
+
+
+@contextmanager
+def locked_output(path: str | Path, option: str = "--out") -> Iterator[Path]:
+    """The output folder `path` (made if missing), locked while the block writes into it; an
+    unwritable folder is bad input (ParameterError naming `option`)."""
+    directory = output_dir(path, option)
+    with OutputLock(directory, option):
+        try:
+            yield directory
+        except OSError as e:
+            raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
 
 
 class OutputLock:

@@ -14,6 +14,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from .errors import ParameterError
+from .files import atomic_write
 from .params import ParameterSet
 
 LIBRARY = "librockdrill_fmu.so"
@@ -70,12 +71,17 @@ def export(params: ParameterSet, out: str | Path, fmi: int = 2) -> Path:
         "resources/parameters.txt": _file("parameters.txt", fmi, params),
     }
     binary = f"binaries/{PLATFORM_DIR[fmi]}/{MODEL_IDENTIFIER}.so"
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+    library = library_path()
+
+    def write_zip(f) -> None:
+        with zipfile.ZipFile(f, "w", compression=zipfile.ZIP_DEFLATED) as zf:
             for name, text in files.items():
                 zf.writestr(name, text)
-            zf.write(library_path(), binary)
+            zf.write(library, binary)
+
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(out, write_zip)  # whole or not at all, never through a planted link
     except OSError as e:
         raise ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}") from e
     return out

@@ -60,28 +60,27 @@ PA_S_M3_TO_MPA_MIN_L = 1e-6 / 6e4
 
 
 def plot_bode(dyn: AccumulatorDynamics, directory, f_hz=None) -> list:
-    """One PNG per response (magnitude and phase); the paths written."""
-    from pathlib import Path
-
+    """One PNG per response (magnitude and phase), each written whole into the folder (made if
+    missing, locked while it is written: `files.locked_output`); the paths written."""
     import matplotlib.pyplot as plt
 
+    from ..files import locked_output, write_figure
+
     f = np.logspace(0, 4, 400) if f_hz is None else np.asarray(f_hz)
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, (label, h) in dyn.bode_curves(f).items():
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
-        a1.loglog(f, np.abs(h))
-        a1.set_ylabel(f"|{label}|")
-        a2.semilogx(f, np.degrees(np.angle(h)))
-        a2.set_ylabel("phase [deg]")
-        a2.set_xlabel("frequency [Hz]")
-        for a in (a1, a2):
-            a.grid(True, which="both", alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(directory / f"{name}.png", dpi=100)
-        plt.close(fig)
-        paths.append(directory / f"{name}.png")
+    with locked_output(directory) as folder:
+        for name, (label, h) in dyn.bode_curves(f).items():
+            fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
+            a1.loglog(f, np.abs(h))
+            a1.set_ylabel(f"|{label}|")
+            a2.semilogx(f, np.degrees(np.angle(h)))
+            a2.set_ylabel("phase [deg]")
+            a2.set_xlabel("frequency [Hz]")
+            for a in (a1, a2):
+                a.grid(True, which="both", alpha=0.3)
+            fig.tight_layout()
+            paths.append(write_figure(fig, folder / f"{name}.png", dpi=100))
+            plt.close(fig)
     return paths
 
 

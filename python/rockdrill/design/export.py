@@ -22,8 +22,7 @@ def toml_text(p: ParameterSet, title: str = "") -> str:
 
 
 def write_toml(p: ParameterSet, path: str | Path, title: str = "") -> Path:
-    path = Path(path)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(toml_text(p, title))
-    tmp.replace(path)
-    return path
+    """Whole or not at all, never through a link planted at `path` (`files.atomic_write`)."""
+    from ..files import atomic_write
+
+    return atomic_write(path, toml_text(p, title))

@@ -78,13 +78,27 @@ def degrade(rec: Recording, d: Degradation = Degradation()) -> Recording:
 
 
 def write(rec: Recording, path: str | Path) -> Path:
-    """Writes `rec` in the format of `path`'s suffix, in the rig's units (mm, bar)."""
+    """Writes `rec` in the format of `path`'s suffix, in the rig's units (mm, bar): by the format's
+    library into a unique temporary file, renamed over the final name (`files.atomic_path`)."""
+    from ..files import atomic_path
+
+    final = _generated_name(path)
+    suffix = final.suffix.lower()
+    if suffix not in (".csv", ".mat", ".tdms", ".uff", ".unv", ".mf4", ".mdf"):
+        raise ValueError(f"unknown format {suffix}")
+    with atomic_path(final) as p:
+        _write_as(rec, p, suffix)
+    return final
+
+
+def _generated_name(path: str | Path) -> Path:
     p = Path(path)
-    if "generated" not in p.name:
-        p = p.with_name(f"{p.stem}.generated{p.suffix}")
+    return p if "generated" in p.name else p.with_name(f"{p.stem}.generated{p.suffix}")
+
+
+def _write_as(rec: Recording, p: Path, suffix: str) -> None:
     data = {name: x * FILE_UNITS[name][1] for name, x in rec.channels.items()}
     units = {name: FILE_UNITS[name][0] for name in rec.channels}
-    suffix = p.suffix.lower()
     if suffix == ".csv":
         import pandas as pd
 
@@ -106,7 +120,7 @@ def write(rec: Recording, path: str | Path) -> Path:
     elif suffix in (".uff", ".unv"):
         import pyuff
 
-        p.unlink(missing_ok=True)  # pyuff appends ("add" mode)
+        p.unlink()  # pyuff appends ("add" mode) to a file it makes itself
         # a UFF function holds no missing values (pyuff writes NaN as 0): the recorder fills them
         data = {n: np.interp(rec.time, rec.time[np.isfinite(v)], v[np.isfinite(v)]) for n, v in data.items()}
         uff = pyuff.UFF(str(p))
@@ -129,20 +143,19 @@ def write(rec: Recording, path: str | Path) -> Path:
         mdf.append([Signal(v, rec.time, name=n, unit=units[n]) for n, v in data.items()])
         mdf.save(p, overwrite=True)
         mdf.close()
-    else:
-        raise ValueError(f"unknown format {suffix}")
-    return p
 
 
 def write_mat73(rec: Recording, path: str | Path) -> Path:
     """MATLAB v7.3 (HDF5) through hdf5storage."""
     import hdf5storage
 
-    p = Path(path)
-    if "generated" not in p.name:
-        p = p.with_name(f"{p.stem}.generated{p.suffix}")
+    from ..files import atomic_path
+
+    final = _generated_name(path)
     data = {name: x * FILE_UNITS[name][1] for name, x in rec.channels.items()}
     units = {"time": "s", **{name: FILE_UNITS[name][0] for name in rec.channels}}
-    hdf5storage.savemat(str(p), {"time": rec.time, **data, "units": units, "label": "generated"}, format="7.3",
-                        matlab_compatible=True)
-    return p
+    with atomic_path(final) as p:
+        p.unlink()  # hdf5storage writes the MATLAB header only into a file it makes itself
+        hdf5storage.savemat(str(p), {"time": rec.time, **data, "units": units, "label": "generated"}, format="7.3",
+                            matlab_compatible=True)
+    return final
