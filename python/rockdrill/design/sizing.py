@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -159,17 +160,23 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
 def size_checked(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
                  max_pressure: float | None = None, return_pressure: float | None = None,
                  switching_time: float = calc.DEFAULT_REVERSAL, ratios=(0.9, 1.0, 1.1, 1.2, 1.35, 1.5),
-                 tolerance: float = TOLERANCE, corrections: int = CORRECTIONS) -> list[Checked]:
+                 tolerance: float = TOLERANCE, corrections: int = CORRECTIONS,
+                 on_design: Callable[[int, Checked], None] | None = None) -> list[Checked]:
     """One design per rear/front area ratio, sized by the linear theory, run through the
     simulator and corrected until it meets the targets within `tolerance` (or reported as not
     reachable). `max_pressure` is the relief setting the designs are written with (default:
-    the base set's)."""
+    the base set's). `on_design(i, design)` is called as each design is done (to keep it, or
+    show progress: an interrupted sizing keeps the designs done before it)."""
     m0 = calc.Machine.of(base)
     v_t = calc.target_velocity(base, frequency, energy, velocity)
     p_max = base["relief_pressure_Pa"] if max_pressure is None else max_pressure
     p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
-    return [_check(base, m0, r, v_t, frequency, p0, switching_time, p_max, tolerance, corrections, energy is not None)
-            for r in ratios]
+    designs = []
+    for i, r in enumerate(ratios):
+        designs.append(_check(base, m0, r, v_t, frequency, p0, switching_time, p_max, tolerance, corrections, energy is not None))
+        if on_design is not None:
+            on_design(i, designs[-1])
+    return designs
 
 
 def target_energy(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None) -> float:
