@@ -78,11 +78,18 @@ def _alive(pid):
     return state != "Z"  # a zombie has ended; only its entry waits to be reaped
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal is Linux's")
-def test_pool_workers_die_with_a_killed_parent():
-    script = ("import time\nfrom rockdrill.studies.executor import PoolExecutor\nex = PoolExecutor(2)\n"
-              "print('ready', flush=True)\nfor _ in ex.as_completed(time.sleep, [120, 120]):\n    pass\n")
+@pytest.mark.parametrize("guard", [
+    pytest.param("signal", marks=pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal is Linux's")),
+    "watchdog",  # the portable guard alone, with the workers inside a simulation
+])
+def test_pool_workers_die_with_a_killed_parent(guard):
+    task = ("import time\ndef task(s):\n    time.sleep(s)\n" if guard == "signal" else
+            "import rockdrill\ndef task(s):\n    rockdrill.simulate('reference', duration=s, output_interval=None)\n")
+    script = (task + "import rockdrill.studies.executor as executor\n"
+              f"executor.PARENT_DEATH_SIGNAL = {guard == 'signal'}\nex = executor.PoolExecutor(2)\n"
+              "print('ready', flush=True)\nfor _ in ex.as_completed(task, [120, 120]):\n    pass\n")
     parent = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    workers = []
     try:
         assert parent.stdout.readline().strip() == "ready"
         deadline = time.time() + 60
@@ -90,6 +97,7 @@ def test_pool_workers_die_with_a_killed_parent():
             time.sleep(0.1)
         workers = _children(parent.pid)
         assert len(workers) >= 2
+        time.sleep(1.0)  # the tasks are running
         parent.kill()
         parent.wait(10)
         deadline = time.time() + 15
@@ -98,6 +106,9 @@ def test_pool_workers_die_with_a_killed_parent():
         assert not any(_alive(w) for w in workers), "workers outlived their killed parent"
     finally:
         parent.kill()
+        for w in workers:  # a failed test leaves no worker behind
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
 
 
 def test_a_task_that_kills_its_pool_worker_is_handed_to_lost_and_the_rest_finish():
@@ -167,6 +178,38 @@ def test_writes_never_follow_planted_symbolic_links(tmp_path, capsys):
     code, _, err = cli(capsys, "sweep", "S_R=28.5", "--out", out, "--executor", "serial", "--duration", "0.2")
     assert code == 2 and "symbolic link" in err
     assert sorted(os.listdir(victims)) == sorted(["metrics.json", "overview.png", "blows.csv", "blows.csv.tmp", "series.parquet"])
+
+
+def test_design_and_rig_outputs_never_follow_planted_links(tmp_path, reference):
+    from rockdrill import fmu
+    from rockdrill.design import accumulator as acc
+    from rockdrill.design.export import write_toml
+    from rockdrill.rig import generate, read
+
+    dyn = acc.dynamics(reference, 18e6)
+    recordings = ["r.generated.csv", "r.generated.mat", "r.generated.tdms", "r.generated.uff", "r.generated.mf4"]
+    names = ["set.toml", "drill.fmu", "r73.generated.mat", *recordings, *(f"{n}.png" for n in dyn.bode_curves([10.0]))]
+    victims, out = tmp_path / "victims", tmp_path / "out"
+    victims.mkdir()
+    out.mkdir()
+    for name in names:
+        (victims / name).write_text("precious")
+        (out / name).symlink_to(victims / name)
+    write_toml(reference, out / "set.toml")
+    assert rd.load_params(out / "set.toml").vector() == reference.vector()
+    rec = generate.clean(reference, duration=0.05, settle=0.05, rate=20_000)
+    for name in recordings:
+        assert generate.write(rec, out / name) == out / name
+        assert read(out / name, allow_gaps=True)["piston_position"] == pytest.approx(rec["piston_position"], abs=1e-5)
+    generate.write_mat73(rec, out / "r73.generated.mat")
+    assert len(read(out / "r73.generated.mat").time) == len(rec.time)
+    assert len(acc.plot_bode(dyn, out)) == len(dyn.bode_curves([10.0]))
+    fmu.export(reference, out / "drill.fmu")
+    assert all((victims / n).read_text() == "precious" for n in names), "a write went through a planted link"
+    assert not any((out / n).is_symlink() for n in names)
+    assert sorted(os.listdir(out)) == sorted(names + [".rockdrill.lock"]), "no temporary file left"
+    with OutputLock(out), pytest.raises(ParameterError, match="in use by another rockdrill run"):
+        acc.plot_bode(dyn, out)
 
 
 def test_atomic_writes_use_unique_temporary_names(tmp_path):
@@ -364,3 +407,35 @@ def test_a_failed_simulate_leaves_no_output_folder_it_made(tmp_path, capsys, mon
     out = tmp_path / "run"
     code, _, err = cli(capsys, "simulate", "--duration", "0.2", "--out", out)
     assert code == 1 and "step size too small" in err and not out.exists()
+
+
+def test_an_interrupted_calibration_keeps_its_model_runs_and_a_rerun_goes_on(tmp_path, reference):
+    from rockdrill.rig import generate, read
+    from rockdrill.rig.calibrate import Free, calibrate
+    from rockdrill.simulation import counting_runs
+
+    truth = reference.replace(rock_stiffness_N_m="2.2 GN/m")
+    rec = read(generate.write(generate.degrade(generate.clean(truth, 0.3, 0.4)), tmp_path / "cal.generated.csv"))
+    free = [Free("rock_stiffness_N_m", 0.8e9, 3e9, 1.5e9)]
+    runs = []
+
+    def counted(interrupt_at=None):
+        def observe():
+            runs.append(1)
+            if len(runs) == interrupt_at:
+                raise KeyboardInterrupt
+        return counting_runs(observe)
+
+    with counted():
+        whole = calibrate(rec, reference, free, max_evaluations=3)
+    whole_runs, runs[:] = len(runs), []
+    folder = tmp_path / "fit.toml.d"
+    with pytest.raises(KeyboardInterrupt), counted(interrupt_at=3):
+        calibrate(rec, reference, free, max_evaluations=3, runs_dir=folder)
+    assert len(list((folder / "rows").glob("*.json"))) == 2, "the third run was interrupted before it finished"
+    runs[:] = []
+    with counted():  # the folder's lock was released: the rerun takes it
+        again = calibrate(rec, reference, free, max_evaluations=3, runs_dir=folder)
+    assert again.replayed_runs == 2 and len(runs) == whole_runs - 2
+    assert again.values == whole.values and again.cost_after == whole.cost_after
+    assert whole_runs > 3 and whole.replayed_runs == 0

@@ -100,6 +100,51 @@ def test_memory_limits_refuse_before_any_work_with_the_estimate(capsys, tmp_path
         rd.simulate(rd.load_params(), duration=100.0, output_interval=1e-7)
 
 
+@pytest.fixture(scope="module")
+def recording_csv(tmp_path_factory):
+    """0.3 s of the reference drill as a 20 kHz rig records it (about 0.5 MB of CSV)."""
+    from rockdrill.rig import generate
+
+    rec = generate.degrade(generate.clean(rd.load_params(), 0.3, 0.4), generate.Degradation(missing=0))
+    return generate.write(rec, tmp_path_factory.mktemp("rec") / "r.csv")
+
+
+def test_a_recording_beyond_the_memory_budget_is_refused_before_any_work(capsys, recording_csv, monkeypatch):
+    from rockdrill.limits import BYTES_READ_PER_FILE_BYTE, set_budget
+    from rockdrill.rig import read
+    from rockdrill.rig import readers
+    from rockdrill.rig.calibrate import Free, calibrate
+    from rockdrill.rig.compare import compare
+    from rockdrill.simulation import counting_runs
+
+    reading = recording_csv.stat().st_size * BYTES_READ_PER_FILE_BYTE["csv"]
+    set_budget(int(0.9 * reading))
+    monkeypatch.setattr(readers, "_READERS", {})  # not even opened
+    with pytest.raises(ParameterError, match=r"reading this .* CSV file needs about .* more than the budget"):
+        read(recording_csv)
+    monkeypatch.undo()
+    set_budget(int(1.1 * reading))
+    rec = read(recording_csv)
+    # the model's run at the recording's 20 kHz for 1 s: 2e4 samples x its columns x 40 B, about 35 MB
+    set_budget("20 MB")
+    runs = []
+    with counting_runs(lambda: runs.append(1)):
+        with pytest.raises(ParameterError, match=r"recording = .*r.generated.csv.*the model's run of 1 s at \d+ Hz"):
+            compare(rec, rd.load_params())
+        with pytest.raises(ParameterError, match=r"5 times the recording's rate"):
+            compare(rec, rd.load_params(), anti_alias=8000)
+        with pytest.raises(ParameterError, match="the model's run"):
+            calibrate(rec, rd.load_params(), [Free("rock_stiffness_N_m", 1e9, 2e9, 1.5e9)])
+    assert runs == [], "refused before any model run"
+    set_budget(None)
+    monkeypatch.setenv("ROCKDRILL_MEMORY_BUDGET", "20 MB")
+    for command in (["compare-rig", recording_csv],):
+        err = bad(capsys, *command, fragment="more than the budget of 20 MB")
+        assert "MB of memory" in err
+    monkeypatch.setenv("ROCKDRILL_MEMORY_BUDGET", f"{int(0.9 * reading)} B")
+    bad(capsys, "analyze", recording_csv, fragment="reading this")
+
+
 def test_unwritable_or_odd_outputs_are_bad_input_and_nothing_is_written(capsys, tmp_path):
     f = tmp_path / "file"
     f.write_text("x")
