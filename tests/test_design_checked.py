@@ -69,7 +69,7 @@ def test_size_cli_writes_only_reachable_designs_and_shows_target_linear_simulate
 
 def test_unreachable_targets_are_one_line_errors():
     # 5000 J at 41 Hz is 205 kW of impact power from a 140 L/min pump at 20 MPa (47 kW): out of reach
-    bad = rd_cli("size", "--energy", "5000", "--frequency", "41", code=2)
+    bad = rd_cli("size", "--energy", "5000", "--frequency", "41", "--no-progress", code=2)
     assert bad.stderr.startswith("error: ") and len(bad.stderr.strip().splitlines()) == 1
     bad = rd_cli("size", "--energy", "-345", "--frequency", "41", code=2)
     assert "--energy" in bad.stderr and "-345 J" in bad.stderr

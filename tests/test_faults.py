@@ -439,3 +439,70 @@ def test_an_interrupted_calibration_keeps_its_model_runs_and_a_rerun_goes_on(tmp
     assert again.replayed_runs == 2 and len(runs) == whole_runs - 2
     assert again.values == whole.values and again.cost_after == whole.cost_after
     assert whole_runs > 3 and whole.replayed_runs == 0
+
+
+@pytest.fixture(scope="module")
+def small_recording(tmp_path_factory):
+    from rockdrill.rig import generate
+
+    rec = generate.degrade(generate.clean(rd.load_params(), 0.3, 0.4), generate.Degradation(missing=0))
+    return generate.write(rec, tmp_path_factory.mktemp("rec") / "r.csv")
+
+
+def test_ctrl_c_in_calibrate_and_size_keeps_what_is_done_and_says_where(capsys, monkeypatch, tmp_path, small_recording):
+    import rockdrill.rig.calibrate as rig_calibrate
+    from rockdrill.design import sizing
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rig_calibrate, "calibrate", interrupted)
+    out = tmp_path / "fitted.toml"
+    code, _, err = cli(capsys, "calibrate", small_recording, "--free", "rock_stiffness_N_m", "--out", out)
+    assert code == 130 and f"model runs are kept in {out}.d; rerun" in err and not out.exists()
+    code, _, err = cli(capsys, "calibrate", small_recording, "--free", "rock_stiffness_N_m")
+    assert code == 130 and "give --out to keep them" in err
+    # size: the first design is done (and written, when reachable), the second interrupted
+    real, calls = sizing._check, []
+
+    def second_interrupted(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(sizing, "_check", second_interrupted)
+    monkeypatch.setattr(sizing, "RATIOS", (1.2, 1.35))
+    designs = tmp_path / "designs"
+    code, _, err = cli(capsys, "size", "--energy", "200", "--frequency", "40", "--out", designs)
+    written = sorted(f.name for f in designs.glob("*.toml"))
+    assert code == 130 and "designs:" in err and "1/2" in err, err  # the progress bar
+    assert f"interrupted after 1 of 2 designs: the {len(written)} reachable design(s) done are written to {designs}" in err
+    assert written in ([], ["design_0.toml"])
+
+
+def test_rig_and_design_commands_write_through_files(capsys, tmp_path, small_recording):
+    victims, out = tmp_path / "victims", tmp_path / "out"
+    victims.mkdir()
+    out.mkdir()
+    names = ["blows.csv", "blows.parquet", "summary.json", "compare.csv", "overlay.png"]
+    for name in names:
+        (victims / name).write_text("precious")
+        (out / name).symlink_to(victims / name)
+    code, _, err = cli(capsys, "analyze", small_recording, "--out", out)
+    assert code == 0, err
+    code, _, err = cli(capsys, "compare-rig", small_recording, "--out", out)
+    assert code == 0, err
+    assert all((victims / n).read_text() == "precious" for n in names)
+    assert sorted(os.listdir(out)) == sorted(names + [".rockdrill.lock"]) and not any((out / n).is_symlink() for n in names)
+    assert json.loads((out / "summary.json").read_text())["blows"] >= 8
+    with OutputLock(out):
+        code, _, err = cli(capsys, "analyze", small_recording, "--out", out)
+        assert code == 2 and "in use by another rockdrill run" in err
+    blocked = tmp_path / "a_file"
+    blocked.write_text("")
+    for command in (["analyze", small_recording], ["compare-rig", small_recording], ["linear-vs-nonlinear"], ["accumulator"]):
+        code, _, err = cli(capsys, *command, "--out", blocked / "sub")
+        assert code == 2 and "--out" in err and err.count("\n") == 1, (command, err)
+    code, _, err = cli(capsys, "calibrate", small_recording, "--free", "rock_stiffness_N_m", "--out", blocked / "f.toml")
+    assert code == 2 and "--out" in err and err.count("\n") == 1, err

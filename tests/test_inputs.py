@@ -138,7 +138,7 @@ def test_a_recording_beyond_the_memory_budget_is_refused_before_any_work(capsys,
     assert runs == [], "refused before any model run"
     set_budget(None)
     monkeypatch.setenv("ROCKDRILL_MEMORY_BUDGET", "20 MB")
-    for command in (["compare-rig", recording_csv],):
+    for command in (["compare-rig", recording_csv], ["calibrate", recording_csv, "--free", "rock_stiffness_N_m"]):
         err = bad(capsys, *command, fragment="more than the budget of 20 MB")
         assert "MB of memory" in err
     monkeypatch.setenv("ROCKDRILL_MEMORY_BUDGET", f"{int(0.9 * reading)} B")

@@ -84,6 +84,25 @@ def output_dir(path: str | Path, option: str = "--out") -> Path:
     return path
 
 
+def check_writable_dir(path: str | Path, option: str = "--out") -> Path:
+    """ParameterError unless `path` is a folder that can be written, or can be made (its nearest
+    existing ancestor is a writable folder); nothing is made, so bad input found later leaves
+    nothing behind."""
+    path = Path(path)
+    if path.exists():
+        if not path.is_dir():
+            raise ParameterError(option, str(path), "is not a folder")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise ParameterError(option, str(path), "cannot be written: Permission denied")
+        return path
+    parent = next((a for a in path.absolute().parents if a.exists()), None)
+    if parent is None or not parent.is_dir():
+        raise ParameterError(option, str(path), f"cannot be written: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ParameterError(option, str(path), f"cannot be written: {parent} is not writable")
+    return path
+
+
 def own_dir(path: str | Path, option: str = "--out") -> Path:
     """A folder rockdrill makes inside (or beside) an output: refused if something planted a
     symbolic link there."""

@@ -7,7 +7,7 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
-from .options import Duration, JsonOutput, ParamsArg, Sets, load_with, out_option, writing
+from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, out_option, writing
 
 
 @app.command()
@@ -79,13 +79,16 @@ def size(
     return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure (MPa); default: the LP pre-charge."),
     switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time (ms), signal to the forces reversing."),
     tolerance: float = typer.Option(5.0, "--tolerance", help="How close (%) the simulated energy and frequency must come to the targets."),
-    out: out_option("Write each reachable design as a TOML parameter set here.") = None,
+    out: out_option("Write each reachable design as a TOML parameter set here, as soon as it is done.") = None,
     json_out: JsonOutput = False,
+    progress: Progress = True,
 ) -> None:
     """Inverse sizing: areas, S_R and stroke signal for a target blow, each design checked (and corrected) by the simulator."""
     from ..design import sizing
     from ..design.export import write_toml
     from ..design.inputs import checked
+    from ..files import OutputLock, output_dir
+    from ..studies.sweep import progress_bar
 
     energy = checked("--energy", energy, "J")
     velocity = checked("--velocity", velocity, "m/s", hi=30)
@@ -95,9 +98,32 @@ def size(
     t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
     tol = checked("--tolerance", tolerance, "%", hi=50, factor=1e-2)
     p = load_with(base, set_)
-    designs = sizing.size_checked(p, frequency, energy=energy, velocity=velocity, max_pressure=max_p, return_pressure=p_ret,
-                                  switching_time=t_v, tolerance=tol)
     e_t = sizing.target_energy(p, frequency, energy, velocity)
+    lock = OutputLock(output_dir(out)) if out is not None else None  # refused before any run if in use
+    written: dict[int, str] = {}
+    ratios = sizing.RATIOS
+    bar = progress_bar(len(ratios), 0, progress and not json_out, "designs")
+
+    def keep(i: int, c) -> None:  # each reachable design written as soon as it is done
+        if out is not None and c.reachable:
+            with writing("--out", out):
+                written[i] = str(write_toml(c.proposal.params, out / f"design_{i}.toml", f"sized by rockdrill size: "
+                                            f"{c.simulated.energy:.1f} J at {c.simulated.frequency:.2f} Hz simulated, design {i}"))
+        bar.update(1)
+
+    try:
+        designs = sizing.size_checked(p, frequency, energy=energy, velocity=velocity, max_pressure=max_p, return_pressure=p_ret,
+                                      switching_time=t_v, tolerance=tol, ratios=ratios, on_design=keep)
+    except KeyboardInterrupt:
+        bar.close()
+        kept = (f"the {len(written)} reachable design(s) done are written to {out}" if out is not None
+                else "the designs done are lost (give --out to keep the reachable ones)")
+        typer.echo(f"interrupted after {bar.n} of {len(ratios)} designs: {kept}", err=True)
+        raise typer.Exit(130)
+    finally:
+        bar.close()
+        if lock is not None:
+            lock.release()
     rows = []
     for i, c in enumerate(designs):
         q, s = c.proposal, c.simulated
@@ -113,12 +139,8 @@ def size(
                         "stroke_signal_mm": q.params["stroke_signal_position_m"] * 1e3, "stroke_linear_mm": q.design.stroke * 1e3,
                         "stroke_simulated_mm": s.stroke * 1e3 if s else None, "ideal_flow_L_min": q.design.ideal_flow * 6e4,
                         "relief_MPa": q.params["relief_pressure_Pa"] / 1e6})
-        if out is not None and c.reachable:
-            with writing("--out", out):
-                out.mkdir(parents=True, exist_ok=True)
-                path = out / f"design_{i}.toml"
-                write_toml(q.params, path, f"sized by rockdrill size: {s.energy:.1f} J at {s.frequency:.2f} Hz simulated, design {i}")
-            row["file"] = str(path)
+        if i in written:
+            row["file"] = written[i]
         rows.append(row)
     if json_out:
         typer.echo(json.dumps(rows))
@@ -171,6 +193,10 @@ def accumulator(
     dp = checked("--ripple", ripple, "MPa", hi=100, factor=1e6)
     t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
     p = load_with(params, set_)
+    if out is not None:
+        from ..files import check_writable_dir
+
+        check_writable_dir(out)  # before the runs
     dyn = acc.dynamics(p, ps, q_amp)
     m = calc.Machine.of(p)
     d = calc.forward(m, ps, p["lp_precharge_Pa"], t_v, friction=calc.estimated_friction(p, ps, p["lp_precharge_Pa"], 4.0),
@@ -220,10 +246,21 @@ def linear_vs_nonlinear(
 ) -> None:
     """The design through the full model and the linear theory, side by side; and the ideal limit."""
     from ..design import versus
+    from ..files import check_writable_dir, locked_output, write_figure
 
     p = load_with(params, set_)
+    if out is not None:
+        check_writable_dir(out)  # an unwritable --out is refused before the runs
     table, assumptions = versus.side_by_side(p, duration)
     limit = versus.ideal_limit(p) if out is not None or json_out else None
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        with locked_output(out) as folder:
+            ax = versus.plot_limit(limit)
+            ax.figure.tight_layout()
+            write_figure(ax.figure, folder / "ideal_limit.png", dpi=100)
+            plt.close(ax.figure)
     if json_out:
         typer.echo(json.dumps({"side_by_side": table.to_dict(orient="records"), "assumptions": assumptions,
                                "ideal_limit": limit.to_dict(orient="records") if limit is not None else None}, default=float))
@@ -231,12 +268,5 @@ def linear_vs_nonlinear(
     typer.echo("linear theory at the full model's pressures: " + ", ".join(f"{k} {v:.4g}" for k, v in assumptions.items()))
     typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     if out is not None:
-        import matplotlib.pyplot as plt
-
-        out.mkdir(parents=True, exist_ok=True)
-        ax = versus.plot_limit(limit)
-        ax.figure.tight_layout()
-        ax.figure.savefig(out / "ideal_limit.png", dpi=100)
-        plt.close(ax.figure)
         typer.echo("ideal limit (full model with ideal valve vs three-stage model):")
         typer.echo(limit[["level", "bulk_modulus_MPa", "worst_error"]].to_string(index=False))

@@ -8,7 +8,7 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
-from .options import JsonOutput, Seed, Sets, load_with, out_option, writing
+from .options import JsonOutput, MemoryBudget, Progress, Seed, Sets, budget, load_with, out_option, where_kept, writing
 
 
 # The options every command reading a recording shares.
@@ -61,26 +61,30 @@ def analyze(
     allow_gaps: AllowGaps = False,
     json_out: JsonOutput = False,
     out: out_option("Write the blow table (CSV, Parquet) and the summary (JSON) here.") = None,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Analyse a rig recording's blows into the simulator's per-blow fields."""
     from ..design.inputs import checked
+    from ..files import atomic_write, check_writable_dir, locked_output, write_csv, write_parquet
     from ..params import load
     from ..result import headed
     from ..rig import Settings
     from ..rig import analyze as run
 
+    budget(memory_budget)
     bandwidth = checked("--bandwidth", bandwidth, "Hz", hi=1e7)
+    if out is not None:
+        check_writable_dir(out)
     p = load(params)
     rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     blows, summary = run(rec, p["piston_mass_kg"], Settings(bandwidth=bandwidth, stroke_signal_position=p["stroke_signal_position_m"],
                                                             max_stroke=p["max_stroke_m"]))
     _warn(summary["warnings"])
     if out is not None:
-        with writing("--out", out):
-            out.mkdir(parents=True, exist_ok=True)
-            headed(blows).to_csv(out / "blows.csv", index=False)
-            headed(blows).to_parquet(out / "blows.parquet", index=False)
-            (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        with locked_output(out) as folder:
+            write_csv(headed(blows), folder / "blows.csv", index=False)
+            write_parquet(headed(blows), folder / "blows.parquet", index=False)
+            atomic_write(folder / "summary.json", json.dumps(summary, indent=2))
     if json_out:
         typer.echo(json.dumps(summary))
         return
@@ -102,13 +106,18 @@ def compare_rig(
     allow_gaps: AllowGaps = False,
     out: out_option("Write the overlay plot (PNG) and the table (CSV) here.") = None,
     json_out: JsonOutput = False,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Model against recording: metric differences beside the rig's spread, curves overlaid on the impacts."""
     from ..design.inputs import checked
+    from ..files import check_writable_dir, locked_output, write_csv, write_figure
     from ..params import load
     from ..rig.compare import compare, plot_overlays
 
+    budget(memory_budget)
     anti_alias = checked("--anti-alias", anti_alias, "Hz", hi=1e7)
+    if out is not None:
+        check_writable_dir(out)  # an unwritable --out is refused before the model runs
     p = load(params)
     rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     table, rig, model, model_rec = compare(rec, p, anti_alias=anti_alias)
@@ -121,11 +130,10 @@ def compare_rig(
     if out is not None:
         import matplotlib.pyplot as plt
 
-        with writing("--out", out):
-            out.mkdir(parents=True, exist_ok=True)
-            table.to_csv(out / "compare.csv", index=False)
+        with locked_output(out) as folder:
+            write_csv(table, folder / "compare.csv", index=False)
             fig = plot_overlays(rec, model_rec)
-            fig.savefig(out / "overlay.png", dpi=100)
+            write_figure(fig, folder / "overlay.png", dpi=100)
             plt.close(fig)
 
 
@@ -141,37 +149,49 @@ def calibrate(
     traces: bool = typer.Option(False, "--traces", help="Fit the mean cycles of displacement and pressures too."),
     max_evaluations: int = typer.Option(60, "--max-evaluations", help="Model runs at most."),
     allow_gaps: AllowGaps = False,
-    out: out_option("Write the calibrated parameter set (TOML) here (only when the fit succeeded).") = None,
+    out: out_option("Write the calibrated parameter set (TOML) here (only when the fit succeeded); its model runs are kept in <out>.d/ and replayed on a rerun.") = None,
     json_out: JsonOutput = False,
+    progress: Progress = True,
+    memory_budget: MemoryBudget = None,
 ) -> None:
     """Fit uncertain parameters to a recording (least squares); report values, uncertainty, residuals."""
     from ..design.export import write_toml
     from ..design.inputs import checked
+    from ..files import check_writable_dir
     from ..params import load
     from ..rig.calibrate import Free, calibrate as run
-
+    from ..rig.compare import check_memory
     from ..simulation import counting_runs
+    from ..studies.optimize import check_counts
     from ..studies.sweep import progress_bar
 
+    budget(memory_budget)
     anti_alias = checked("--anti-alias", anti_alias, "Hz", hi=1e7)
-    if max_evaluations < 1:
-        raise ParameterError("--max-evaluations", max_evaluations, "must be at least 1")
+    check_counts(**{"max-evaluations": max_evaluations})
+    if out is not None and out.is_dir():
+        raise ParameterError("--out", str(out), "is a folder: give the .toml file to write")
     p = load(params)
-    rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     fixed = [Free.parse(f, p) for f in free]
+    rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
+    check_memory(rec, anti_alias=anti_alias)  # before the progress bar: a refusal is one line
+    runs = Path(f"{out}.d") if out is not None else None
+    if out is not None:
+        check_writable_dir(out.parent)
     # least squares runs the model once per evaluation and once per free parameter for its Jacobian
-    bar = progress_bar((max_evaluations + 1) * (len(fixed) + 1), 0, not json_out, "model runs (at most)", "run")
+    bar = progress_bar((max_evaluations + 1) * (len(fixed) + 1), 0, progress and not json_out, "model runs (at most)", "run")
     try:
         with counting_runs(lambda: bar.update(1)):
-            fit = run(rec, p, fixed, traces, max_evaluations, anti_alias)
+            fit = run(rec, p, fixed, traces, max_evaluations, anti_alias, runs_dir=runs)
     except KeyboardInterrupt:
-        typer.echo(f"interrupted after {bar.n} model runs: a fit keeps nothing part-way; --out is written at its end", err=True)
+        bar.close()
+        typer.echo(f"interrupted after {bar.n} model runs: {where_kept(runs, 'finished model runs')}", err=True)
         raise typer.Exit(130)
     finally:
         bar.close()
     result = {"values": fit.values, "uncertainty": fit.uncertainty, "residuals_before": fit.residuals_before,
               "residuals_after": fit.residuals_after, "cost_before": fit.cost_before, "cost_after": fit.cost_after,
-              "evaluations": fit.evaluations, "failed_runs": fit.failed_runs, "problems": list(fit.problems)}
+              "evaluations": fit.evaluations, "failed_runs": fit.failed_runs, "replayed_runs": fit.replayed_runs,
+              "problems": list(fit.problems)}
     if not fit.ok:
         if json_out:
             typer.echo(json.dumps(result, default=float))
@@ -187,7 +207,7 @@ def calibrate(
     for k, v in fit.values.items():
         typer.echo(f"  {k:<32} {v:12.5g}  +- {fit.uncertainty[k]:.3g}")
     typer.echo(f"cost (half the sum of squared residuals in rig spreads): {fit.cost_before:.4g} -> {fit.cost_after:.4g} "
-               f"after {fit.evaluations} model runs")
+               f"after {fit.evaluations} model runs" + (f" ({fit.replayed_runs} replayed from {runs})" if fit.replayed_runs else ""))
     for k in fit.residuals_before:
         typer.echo(f"  residual {k:<28} {fit.residuals_before[k]:+9.3f} -> {fit.residuals_after[k]:+9.3f}")
 
@@ -208,10 +228,14 @@ def generate_recording(
 
     duration = checked("--duration", duration, "s", hi=60)
     rate = checked("--rate", rate, "Hz", lo=100, hi=1e6)
+    if out.suffix.lower() not in g.WRITTEN or (mat73 and out.suffix.lower() != ".mat"):
+        raise ParameterError("out", str(out), "must end in " + (".mat with --mat73" if mat73 else ", ".join(g.WRITTEN)))
+    if out.is_dir():
+        raise ParameterError("out", str(out), "is a folder: give the recording file to write")
+    p = load_with(params, set_)
+    rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
     try:
-        p = load_with(params, set_)
-        rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
         path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
     except (OSError, ValueError) as e:
-        raise ParameterError("out", str(out), str(e)) from e
+        raise ParameterError("out", str(out), f"cannot be written: {getattr(e, 'strerror', None) or e}") from e
     typer.echo(f"wrote {path} (generated from {p.name}; units mm and bar)")

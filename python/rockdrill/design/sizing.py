@@ -157,9 +157,12 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
     return Checked(label, r, q, sim, corrections, False, why)
 
 
+RATIOS = (0.9, 1.0, 1.1, 1.2, 1.35, 1.5)  # the rear/front area ratios `size_checked` sizes a design for
+
+
 def size_checked(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
                  max_pressure: float | None = None, return_pressure: float | None = None,
-                 switching_time: float = calc.DEFAULT_REVERSAL, ratios=(0.9, 1.0, 1.1, 1.2, 1.35, 1.5),
+                 switching_time: float = calc.DEFAULT_REVERSAL, ratios=RATIOS,
                  tolerance: float = TOLERANCE, corrections: int = CORRECTIONS,
                  on_design: Callable[[int, Checked], None] | None = None) -> list[Checked]:
     """One design per rear/front area ratio, sized by the linear theory, run through the

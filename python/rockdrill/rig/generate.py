@@ -77,6 +77,9 @@ def degrade(rec: Recording, d: Degradation = Degradation()) -> Recording:
     return Recording(t_out - t_out[0], chans, rec.source, rec.format, "generated", {**rec.meta, "degradation": d.__dict__})
 
 
+WRITTEN = (".csv", ".mat", ".tdms", ".uff", ".unv", ".mf4", ".mdf")  # the suffixes `write` knows
+
+
 def write(rec: Recording, path: str | Path) -> Path:
     """Writes `rec` in the format of `path`'s suffix, in the rig's units (mm, bar): by the format's
     library into a unique temporary file, renamed over the final name (`files.atomic_path`)."""
@@ -84,7 +87,7 @@ def write(rec: Recording, path: str | Path) -> Path:
 
     final = _generated_name(path)
     suffix = final.suffix.lower()
-    if suffix not in (".csv", ".mat", ".tdms", ".uff", ".unv", ".mf4", ".mdf"):
+    if suffix not in WRITTEN:
         raise ValueError(f"unknown format {suffix}")
     with atomic_path(final) as p:
         _write_as(rec, p, suffix)
