@@ -69,6 +69,19 @@ BIG = "1" + "0" * 400
     (["sweep", "S_R=26,27", "--lhs", "0"], "--lhs"),
     (["sweep", "valve_topology=double_pilot", "--lhs", "3"], "choice parameter"),
     (["params", "--toml", "--set", "valve_topology=1"], "valve_topology"),
+    (["size", "--energy", "1e9", "--frequency", "40"], "more than the pump's 140 L/min can deliver"),
+    (["analyze", "nope.csv", "--map", "."], "map = '.': is a folder"),
+    (["calibrate", "nope.csv", "--free", "S_R", "--free", "return_signal_position_m"], "given twice"),
+    (["calibrate", "nope.csv", "--free", "S_R", "--max-evaluations", "0"], "--max-evaluations"),
+    (["blow", "--velocity", "-5"], "--velocity = '-5 m/s': must be positive"),
+    (["blow", "--velocity", "nan"], "--velocity"),
+    (["blow", "--velocity", "abc"], "--velocity"),
+    (["blow", "--velocity", "10", "--set", "S_R=abc"], "return_signal_position_m"),
+    (["export-fmu", "--out", "x.zip"], "--out"),
+    (["export-fmu", "--out", "x.fmu", "--fmi", "4"], "--fmi"),
+    (["generate-recording", "x.csv", "--set", "S_R=abc"], "return_signal_position_m"),
+    (["generate-recording", "x.xyz"], "must end in .csv"),
+    (["generate-recording", "x.csv", "--mat73"], ".mat with --mat73"),
 ])
 def test_bad_input_is_one_line_with_exit_code_2(capsys, args, fragment):
     bad(capsys, *args, fragment=fragment)
@@ -310,3 +323,16 @@ def test_fuzz_cli_option_values_exit_2_in_one_line(capsys):
             else cli(capsys, command, option, value, "--duration", "-1")
         assert code == 2, (command, option, value, code, err)
         assert "Traceback" not in err and err.strip().count("\n") == 0, err
+    # the design, rig, wave and FMU commands; each with a later bad option, so that nothing runs
+    later = {"blow": ["--set", "S_R=abc"], "size": ["--frequency", "40", "--tolerance", "-1"], "accumulator": ["--ripple", "-1"],
+             "export-fmu": ["--out", "x.zip"], "analyze": ["nope.csv"], "design": ["--set", "S_R=abc"]}
+    options = [("blow", "--velocity"), ("size", "--energy"), ("size", "--switching-time"), ("accumulator", "--pressure"),
+               ("accumulator", "--flow-amplitude"), ("export-fmu", "--fmi"), ("analyze", "--bandwidth"), ("analyze", "--rate"),
+               ("design", "--kv"), ("design", "--friction")]
+    for _ in range(40):
+        command, option = rng.choice(options)
+        value = rng.choice(["", "nan", "-1", "abc", "1e999", "-1e999", "--", "true", "1 mm", _random_text(rng)])
+        code, out, err = cli(capsys, command, option, value, *later[command])
+        assert code == 2, (command, option, value, code, err)
+        assert "Traceback" not in err and err.startswith("error: ") and err.strip().count("\n") == 0, (command, option, value, err)
+        assert option in err or later[command][-1].split("=")[0] in err, (command, option, value, err)

@@ -99,6 +99,7 @@ def size(
     tol = checked("--tolerance", tolerance, "%", hi=50, factor=1e-2)
     p = load_with(base, set_)
     e_t = sizing.target_energy(p, frequency, energy, velocity)
+    sizing.check_power(p, frequency, energy, velocity, max_p, p_ret)
     lock = OutputLock(output_dir(out)) if out is not None else None  # refused before any run if in use
     written: dict[int, str] = {}
     ratios = sizing.RATIOS

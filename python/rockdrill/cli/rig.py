@@ -159,7 +159,7 @@ def calibrate(
     from ..design.inputs import checked
     from ..files import check_writable_dir
     from ..params import load
-    from ..rig.calibrate import Free, calibrate as run
+    from ..rig.calibrate import Free, calibrate as run, check_free
     from ..rig.compare import check_memory
     from ..simulation import counting_runs
     from ..studies.optimize import check_counts
@@ -172,6 +172,7 @@ def calibrate(
         raise ParameterError("--out", str(out), "is a folder: give the .toml file to write")
     p = load(params)
     fixed = [Free.parse(f, p) for f in free]
+    check_free(fixed)
     rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     check_memory(rec, anti_alias=anti_alias)  # before the progress bar: a refusal is one line
     runs = Path(f"{out}.d") if out is not None else None

@@ -154,6 +154,9 @@ def blow(
     """One blow of the drill steel as 1-D stress waves, no hydraulics: rebound, energy to the rock, penetration."""
     from ..wave import blow as strike
 
+    from ..design.inputs import checked
+
+    checked("--velocity", velocity, "m/s", hi=100)  # the option named, before the set is loaded (wave.blow's range)
     p = load_with(params, set_)
     b = strike(p, velocity, classical=classical)
     m = b.metrics()

@@ -160,6 +160,21 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
 RATIOS = (0.9, 1.0, 1.1, 1.2, 1.35, 1.5)  # the rear/front area ratios `size_checked` sizes a design for
 
 
+def check_power(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None,
+                max_pressure: float | None = None, return_pressure: float | None = None) -> None:
+    """Energy conservation, before any run: the blows cannot carry more power than the pump
+    delivers across the pressure limit (its flow times the limit less the return pressure)."""
+    m0 = calc.Machine.of(base)
+    v_t = calc.target_velocity(base, frequency, energy, velocity)
+    p_max = base["relief_pressure_Pa"] if max_pressure is None else max_pressure
+    p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
+    impact_power, supplied = 0.5 * m0.mass * v_t**2 * frequency, m0.pump_flow * (p_max - p0)
+    if impact_power > supplied:
+        raise ParameterError("targets", f"{0.5 * m0.mass * v_t**2:.4g} J at {frequency:g} Hz",
+                             f"need {impact_power / 1e3:.4g} kW of impact power, more than the pump's "
+                             f"{m0.pump_flow * 6e4:.0f} L/min can deliver at {p_max / 1e6:g} MPa ({supplied / 1e3:.3g} kW)")
+
+
 def size_checked(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
                  max_pressure: float | None = None, return_pressure: float | None = None,
                  switching_time: float = calc.DEFAULT_REVERSAL, ratios=RATIOS,
@@ -174,6 +189,7 @@ def size_checked(base: ParameterSet, frequency: float, energy: float | None = No
     v_t = calc.target_velocity(base, frequency, energy, velocity)
     p_max = base["relief_pressure_Pa"] if max_pressure is None else max_pressure
     p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
+    check_power(base, frequency, energy, velocity, p_max, p0)
     designs = []
     for i, r in enumerate(ratios):
         designs.append(_check(base, m0, r, v_t, frequency, p0, switching_time, p_max, tolerance, corrections, energy is not None))

@@ -122,13 +122,22 @@ class Fit:
         return not self.problems
 
 
+def check_free(free: list[Free]) -> None:
+    """At least one free parameter, none twice (by name or by symbol)."""
+    if not free:
+        raise ParameterError("--free", None, "give at least one parameter to fit")
+    names = [f.name for f in free]
+    twice = next((n for n in names if names.count(n) > 1), None)
+    if twice is not None:
+        raise ParameterError("--free", twice, "given twice (by name or by symbol)")
+
+
 def calibrate(rec: Recording, base: ParameterSet, free: list[Free], traces: bool = False, max_evaluations: int = 60,
               anti_alias: float | None = None, runs_dir: str | Path | None = None) -> Fit:
     """The fit; with `runs_dir`, every model run is kept there (see RunStore) and a rerun replays them."""
     from scipy.optimize import least_squares
 
-    if not free:
-        raise ParameterError("--free", None, "give at least one parameter to fit")
+    check_free(free)
     check_memory(rec, anti_alias=anti_alias)
     s = settings_for(base, anti_alias)
     _, rig = analyze(rec, base["piston_mass_kg"], s)

@@ -68,6 +68,10 @@ class ChannelMap:
             raw = tomllib.loads(p.read_text())
         except FileNotFoundError:
             raise ParameterError("map", str(p), "does not exist") from None
+        except IsADirectoryError:
+            raise ParameterError("map", str(p), "is a folder, not a channel map (TOML)") from None
+        except OSError as e:
+            raise ParameterError("map", str(p), f"cannot be read: {e.strerror or e}") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
             raise ParameterError("map", str(p), f"is not valid TOML: {e}") from None
         return cls.from_dict(raw, str(p))
