@@ -118,6 +118,12 @@ def test_mismatched_lengths_and_truncated_binary_files(tmp_path, degraded):
     with pytest.raises(ParameterError) as e:
         read(cut)
     assert str(cut) in str(e.value)
+    # a truncated MDF4: one line, and no traceback from asammdf's half-made object when it is collected
+    good = generate.write(degraded, tmp_path / "t.mf4")
+    cut = tmp_path / "cut.generated.mf4"
+    cut.write_bytes(good.read_bytes()[: len(good.read_bytes()) // 2])
+    p = subprocess.run([sys.executable, "-m", "rockdrill.cli", "analyze", str(cut)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2 and p.stderr.startswith("error: file = ") and p.stderr.strip().count("\n") == 0, p.stderr
 
 
 def test_compare_with_the_model_that_made_the_recording(tmp_path, degraded, reference):

@@ -343,11 +343,34 @@ def _uff(p: Path) -> Raw:
 _FORMULA_CONVERSIONS = (2, 3)  # rational, algebraic
 
 
-def _mdf(p: Path) -> Raw:
+def _open_mdf(p: Path):
+    """asammdf's MDF of `p`. On a truncated file its half-made object would print a traceback
+    from its `__del__` when collected (at exit, kept alive by the exception's frames): the
+    error is re-raised as its text alone, after collecting that object quietly."""
+    import gc
+    import sys
+
     from asammdf import MDF
 
+    try:
+        return MDF(str(p))
+    except Exception as e:  # noqa: BLE001 - asammdf fails in many ways on a bad file
+        try:
+            error = type(e)(*e.args)
+        except Exception:  # noqa: BLE001 - an exception type that will not be remade from its args
+            error = RuntimeError(f"{type(e).__name__}: {e}")
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    raise error
+
+
+def _mdf(p: Path) -> Raw:
     raw = Raw({})
-    with MDF(str(p)) as mdf:
+    with _open_mdf(p) as mdf:
         names: dict[str, int] = {}
         for group in mdf.groups:
             for ch in group.channels:
