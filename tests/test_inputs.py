@@ -69,6 +69,19 @@ BIG = "1" + "0" * 400
     (["sweep", "S_R=26,27", "--lhs", "0"], "--lhs"),
     (["sweep", "valve_topology=double_pilot", "--lhs", "3"], "choice parameter"),
     (["params", "--toml", "--set", "valve_topology=1"], "valve_topology"),
+    (["size", "--energy", "1e9", "--frequency", "40"], "more than the pump's 140 L/min can deliver"),
+    (["analyze", "nope.csv", "--map", "."], "map = '.': is a folder"),
+    (["calibrate", "nope.csv", "--free", "S_R", "--free", "return_signal_position_m"], "given twice"),
+    (["calibrate", "nope.csv", "--free", "S_R", "--max-evaluations", "0"], "--max-evaluations"),
+    (["blow", "--velocity", "-5"], "--velocity = '-5 m/s': must be positive"),
+    (["blow", "--velocity", "nan"], "--velocity"),
+    (["blow", "--velocity", "abc"], "--velocity"),
+    (["blow", "--velocity", "10", "--set", "S_R=abc"], "return_signal_position_m"),
+    (["export-fmu", "--out", "x.zip"], "--out"),
+    (["export-fmu", "--out", "x.fmu", "--fmi", "4"], "--fmi"),
+    (["generate-recording", "x.csv", "--set", "S_R=abc"], "return_signal_position_m"),
+    (["generate-recording", "x.xyz"], "must end in .csv"),
+    (["generate-recording", "x.csv", "--mat73"], ".mat with --mat73"),
 ])
 def test_bad_input_is_one_line_with_exit_code_2(capsys, args, fragment):
     bad(capsys, *args, fragment=fragment)
@@ -98,6 +111,51 @@ def test_memory_limits_refuse_before_any_work_with_the_estimate(capsys, tmp_path
     bad(capsys, "optimize", "--var", "S_R=26:30", "--maxiter", "1000000000", fragment="designs needs about")
     with pytest.raises(ParameterError, match="samples"):
         rd.simulate(rd.load_params(), duration=100.0, output_interval=1e-7)
+
+
+@pytest.fixture(scope="module")
+def recording_csv(tmp_path_factory):
+    """0.3 s of the reference drill as a 20 kHz rig records it (about 0.5 MB of CSV)."""
+    from rockdrill.rig import generate
+
+    rec = generate.degrade(generate.clean(rd.load_params(), 0.3, 0.4), generate.Degradation(missing=0))
+    return generate.write(rec, tmp_path_factory.mktemp("rec") / "r.csv")
+
+
+def test_a_recording_beyond_the_memory_budget_is_refused_before_any_work(capsys, recording_csv, monkeypatch):
+    from rockdrill.limits import BYTES_READ_PER_FILE_BYTE, set_budget
+    from rockdrill.rig import read
+    from rockdrill.rig import readers
+    from rockdrill.rig.calibrate import Free, calibrate
+    from rockdrill.rig.compare import compare
+    from rockdrill.simulation import counting_runs
+
+    reading = recording_csv.stat().st_size * BYTES_READ_PER_FILE_BYTE["csv"]
+    set_budget(int(0.9 * reading))
+    monkeypatch.setattr(readers, "_READERS", {})  # not even opened
+    with pytest.raises(ParameterError, match=r"reading this .* CSV file needs about .* more than the budget"):
+        read(recording_csv)
+    monkeypatch.undo()
+    set_budget(int(1.1 * reading))
+    rec = read(recording_csv)
+    # the model's run at the recording's 20 kHz for 1 s: 2e4 samples x its columns x 40 B, about 35 MB
+    set_budget("20 MB")
+    runs = []
+    with counting_runs(lambda: runs.append(1)):
+        with pytest.raises(ParameterError, match=r"recording = .*r.generated.csv.*the model's run of 1 s at \d+ Hz"):
+            compare(rec, rd.load_params())
+        with pytest.raises(ParameterError, match=r"5 times the recording's rate"):
+            compare(rec, rd.load_params(), anti_alias=8000)
+        with pytest.raises(ParameterError, match="the model's run"):
+            calibrate(rec, rd.load_params(), [Free("rock_stiffness_N_m", 1e9, 2e9, 1.5e9)])
+    assert runs == [], "refused before any model run"
+    set_budget(None)
+    monkeypatch.setenv("ROCKDRILL_MEMORY_BUDGET", "20 MB")
+    for command in (["compare-rig", recording_csv], ["calibrate", recording_csv, "--free", "rock_stiffness_N_m"]):
+        err = bad(capsys, *command, fragment="more than the budget of 20 MB")
+        assert "MB of memory" in err
+    monkeypatch.setenv("ROCKDRILL_MEMORY_BUDGET", f"{int(0.9 * reading)} B")
+    bad(capsys, "analyze", recording_csv, fragment="reading this")
 
 
 def test_unwritable_or_odd_outputs_are_bad_input_and_nothing_is_written(capsys, tmp_path):
@@ -265,3 +323,16 @@ def test_fuzz_cli_option_values_exit_2_in_one_line(capsys):
             else cli(capsys, command, option, value, "--duration", "-1")
         assert code == 2, (command, option, value, code, err)
         assert "Traceback" not in err and err.strip().count("\n") == 0, err
+    # the design, rig, wave and FMU commands; each with a later bad option, so that nothing runs
+    later = {"blow": ["--set", "S_R=abc"], "size": ["--frequency", "40", "--tolerance", "-1"], "accumulator": ["--ripple", "-1"],
+             "export-fmu": ["--out", "x.zip"], "analyze": ["nope.csv"], "design": ["--set", "S_R=abc"]}
+    options = [("blow", "--velocity"), ("size", "--energy"), ("size", "--switching-time"), ("accumulator", "--pressure"),
+               ("accumulator", "--flow-amplitude"), ("export-fmu", "--fmi"), ("analyze", "--bandwidth"), ("analyze", "--rate"),
+               ("design", "--kv"), ("design", "--friction")]
+    for _ in range(40):
+        command, option = rng.choice(options)
+        value = rng.choice(["", "nan", "-1", "abc", "1e999", "-1e999", "--", "true", "1 mm", _random_text(rng)])
+        code, out, err = cli(capsys, command, option, value, *later[command])
+        assert code == 2, (command, option, value, code, err)
+        assert "Traceback" not in err and err.startswith("error: ") and err.strip().count("\n") == 0, (command, option, value, err)
+        assert option in err or later[command][-1].split("=")[0] in err, (command, option, value, err)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -156,20 +157,45 @@ def _check(base, m0, r, v_t, f_t, p0, t_v, p_max, tolerance, corrections, by_ene
     return Checked(label, r, q, sim, corrections, False, why)
 
 
-def size_checked(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
-                 max_pressure: float | None = None, return_pressure: float | None = None,
-                 switching_time: float = calc.DEFAULT_REVERSAL, ratios=(0.9, 1.0, 1.1, 1.2, 1.35, 1.5),
-                 tolerance: float = TOLERANCE, corrections: int = CORRECTIONS) -> list[Checked]:
-    """One design per rear/front area ratio, sized by the linear theory, run through the
-    simulator and corrected until it meets the targets within `tolerance` (or reported as not
-    reachable). `max_pressure` is the relief setting the designs are written with (default:
-    the base set's)."""
+RATIOS = (0.9, 1.0, 1.1, 1.2, 1.35, 1.5)  # the rear/front area ratios `size_checked` sizes a design for
+
+
+def check_power(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None,
+                max_pressure: float | None = None, return_pressure: float | None = None) -> None:
+    """Energy conservation, before any run: the blows cannot carry more power than the pump
+    delivers across the pressure limit (its flow times the limit less the return pressure)."""
     m0 = calc.Machine.of(base)
     v_t = calc.target_velocity(base, frequency, energy, velocity)
     p_max = base["relief_pressure_Pa"] if max_pressure is None else max_pressure
     p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
-    return [_check(base, m0, r, v_t, frequency, p0, switching_time, p_max, tolerance, corrections, energy is not None)
-            for r in ratios]
+    impact_power, supplied = 0.5 * m0.mass * v_t**2 * frequency, m0.pump_flow * (p_max - p0)
+    if impact_power > supplied:
+        raise ParameterError("targets", f"{0.5 * m0.mass * v_t**2:.4g} J at {frequency:g} Hz",
+                             f"need {impact_power / 1e3:.4g} kW of impact power, more than the pump's "
+                             f"{m0.pump_flow * 6e4:.0f} L/min can deliver at {p_max / 1e6:g} MPa ({supplied / 1e3:.3g} kW)")
+
+
+def size_checked(base: ParameterSet, frequency: float, energy: float | None = None, velocity: float | None = None,
+                 max_pressure: float | None = None, return_pressure: float | None = None,
+                 switching_time: float = calc.DEFAULT_REVERSAL, ratios=RATIOS,
+                 tolerance: float = TOLERANCE, corrections: int = CORRECTIONS,
+                 on_design: Callable[[int, Checked], None] | None = None) -> list[Checked]:
+    """One design per rear/front area ratio, sized by the linear theory, run through the
+    simulator and corrected until it meets the targets within `tolerance` (or reported as not
+    reachable). `max_pressure` is the relief setting the designs are written with (default:
+    the base set's). `on_design(i, design)` is called as each design is done (to keep it, or
+    show progress: an interrupted sizing keeps the designs done before it)."""
+    m0 = calc.Machine.of(base)
+    v_t = calc.target_velocity(base, frequency, energy, velocity)
+    p_max = base["relief_pressure_Pa"] if max_pressure is None else max_pressure
+    p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
+    check_power(base, frequency, energy, velocity, p_max, p0)
+    designs = []
+    for i, r in enumerate(ratios):
+        designs.append(_check(base, m0, r, v_t, frequency, p0, switching_time, p_max, tolerance, corrections, energy is not None))
+        if on_design is not None:
+            on_design(i, designs[-1])
+    return designs
 
 
 def target_energy(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None) -> float:

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..limits import check_recording_file
 from .recording import ChannelMap, Recording, assemble
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".tdms": "tdms", ".uff": "uff", ".unv": "uff", ".mf4": "mdf",
@@ -51,6 +52,7 @@ def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = Fa
     if fmt is None:
         raise ParameterError("file", str(p), f"has an unknown format '{p.suffix}': one of {', '.join(sorted(FORMATS))}")
     cmap = cmap or ChannelMap.default()
+    check_recording_file(p, fmt, p.stat().st_size)
     try:
         raw = _READERS[fmt](p)
         if not raw.channels:
@@ -211,8 +213,9 @@ def _csv(p: Path) -> Raw:
 
 
 def _mat(p: Path) -> Raw:
-    head = p.read_bytes()[:128]
-    if b"MATLAB 7.3" in head or head[:8] == b"\x89HDF\r\n\x1a\n" or head[512:520] == b"\x89HDF\r\n\x1a\n":
+    with open(p, "rb") as f:
+        head = f.read(520)
+    if b"MATLAB 7.3" in head[:128] or head[:8] == b"\x89HDF\r\n\x1a\n" or head[512:520] == b"\x89HDF\r\n\x1a\n":
         from pymatreader import read_mat
 
         data = read_mat(str(p))
@@ -340,11 +343,34 @@ def _uff(p: Path) -> Raw:
 _FORMULA_CONVERSIONS = (2, 3)  # rational, algebraic
 
 
-def _mdf(p: Path) -> Raw:
+def _open_mdf(p: Path):
+    """asammdf's MDF of `p`. On a truncated file its half-made object would print a traceback
+    from its `__del__` when collected (at exit, kept alive by the exception's frames): the
+    error is re-raised as its text alone, after collecting that object quietly."""
+    import gc
+    import sys
+
     from asammdf import MDF
 
+    try:
+        return MDF(str(p))
+    except Exception as e:  # noqa: BLE001 - asammdf fails in many ways on a bad file
+        try:
+            error = type(e)(*e.args)
+        except Exception:  # noqa: BLE001 - an exception type that will not be remade from its args
+            error = RuntimeError(f"{type(e).__name__}: {e}")
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    raise error
+
+
+def _mdf(p: Path) -> Raw:
     raw = Raw({})
-    with MDF(str(p)) as mdf:
+    with _open_mdf(p) as mdf:
         names: dict[str, int] = {}
         for group in mdf.groups:
             for ch in group.channels:
