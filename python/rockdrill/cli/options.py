@@ -32,27 +32,13 @@ def out_option(help: str):
     return Annotated[Optional[Path], typer.Option("--out", help=help)]
 
 
-def parse_sets(items: List[str]) -> dict[str, str]:
-    """NAME=VALUE pairs (NAME a canonical name or a paper symbol; VALUE may carry a unit)."""
-    out = {}
-    for item in items:
-        if "=" not in item:
-            raise ParameterError("--set", item, "must be NAME=VALUE, e.g. S_R=28.5 or relief_pressure_Pa='18 MPa'")
-        k, v = item.split("=", 1)
-        if not k.strip():
-            raise ParameterError("--set", item, "needs a parameter name before '='")
-        if k.strip() in out:
-            raise ParameterError(k.strip(), v.strip(), "given twice (in --set)")
-        out[k.strip()] = v.strip()
-    return out
-
-
 def load_with(params_name: str, set_: List[str]):
-    """The parameter set `params_name` with the --set changes applied."""
+    """The parameter set `params_name` with the --set changes (`rockdrill.assignments`) applied."""
+    from ..assignments import assignments
     from ..params import load
 
     p = load(params_name)
-    changes = parse_sets(set_)
+    changes = assignments(set_, "--set")
     return p.replace(changes) if changes else p
 
 

@@ -10,8 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import assignments as assign
 from ..errors import ParameterError, SimulationError
-from ..params import Entry, ParameterSet, convert, resolve_name
+from ..params import Entry, ParameterSet, resolve_name
 from .analysis import analyze
 from .compare import mean_cycle, model_recording, settings_for
 from .recording import Recording
@@ -31,19 +32,18 @@ class Free:
 
     @classmethod
     def parse(cls, spec: str, base: ParameterSet) -> "Free":
-        name, _, rng = spec.partition("=")
-        canonical = resolve_name(name.strip(), "calibrate")
-        start = base[canonical]
-        if rng:
-            lo_s, _, hi_s = rng.partition(":")
-            if not hi_s:
-                raise ParameterError("--free", spec, "bounds are NAME=LO:HI (in the name's unit)")
-            lo, hi = convert(name.strip(), lo_s, "calibrate"), convert(name.strip(), hi_s, "calibrate")
-        else:
-            lo, hi = start / 2, start * 2
-        if not lo < hi:
-            raise ParameterError("--free", spec, "needs LO < HI")
-        return cls(canonical, lo, hi, min(max(start, lo), hi))
+        """NAME (bounds half to twice its value) or NAME=LO:HI by the unit rule of `rockdrill.assignments`."""
+        if "=" not in spec:
+            canonical = resolve_name(spec.strip(), "calibrate")
+            start = base[canonical]
+            lo, hi = sorted((start / 2, start * 2))
+            if not lo < hi:
+                raise ParameterError("--free", spec, "is zero in the base set: give bounds NAME=LO:HI")
+            return cls(canonical, lo, hi, start)
+        name, rng = assign.split(spec, "--free", "NAME or NAME=LO:HI", "rock_stiffness_N_m=1e9:3e9")
+        canonical = resolve_name(name, "calibrate")
+        lo, hi = assign.bounds(name, rng, "calibrate")
+        return cls(canonical, lo, hi, min(max(base[canonical], lo), hi))
 
 
 @dataclass

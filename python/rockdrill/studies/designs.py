@@ -1,6 +1,7 @@
-"""Design specifications: `NAME=VALUES` with lists (`26.5,28.5,30.5`, a trailing unit applies
-to all: `6,7,8 MPa`), evenly spaced ranges (`LO:HI:N`), full grids over several names, and
-Latin hypercube samples over ranges (`NAME=LO:HI`, scipy.stats.qmc)."""
+"""Design specifications: full grids over `NAME=VALUES` (lists `26.5,28.5,30.5` or evenly spaced
+ranges `LO:HI:N`, read with the unit rule of `rockdrill.assignments`), and Latin hypercube
+samples over ranges (`NAME=LO:HI`, scipy.stats.qmc). From Python a specification may also be a
+mapping {NAME: VALUES}, the values a list of numbers, strings or pint quantities (or a range text)."""
 
 from __future__ import annotations
 
@@ -9,124 +10,57 @@ import math
 
 import numpy as np
 
+from .. import assignments as assign
 from ..errors import ParameterError
 from ..limits import check_designs
-from ..params import convert, resolve_name, specs as _specs
-
-
-def _split_unit(text: str) -> tuple[str, str]:
-    """'6,7,8 MPa' -> ('6,7,8', 'MPa'); '26:31:6' -> ('26:31:6', '')."""
-    parts = text.strip().rsplit(None, 1)
-    if len(parts) == 2 and not _is_number_list(parts[1]):
-        return parts[0], parts[1]
-    return text.strip(), ""
-
-
-def _is_number_list(s: str) -> bool:
-    try:
-        [float(x) for x in s.replace(":", ",").split(",") if x]
-        return True
-    except ValueError:
-        return False
 
 
 def parse_spec(spec: str) -> tuple[str, str]:
-    if "=" not in spec:
-        raise ParameterError("design", spec, "must be NAME=VALUES, e.g. S_R=26.5,28.5,30.5 or P_H=6:8:3")
-    name, values = spec.split("=", 1)
-    name = name.strip()
-    resolve_name(name, "sweep")
-    return name, values.strip()
+    name, values = assign.split(spec, "design", "NAME=VALUES", "S_R=26.5,28.5,30.5 or P_H=6:8:3")
+    assign.once(name, values, {}, "sweep")  # a known name
+    return name, values
 
 
-def parse_values(name: str, text: str) -> list[str]:
-    """The values of one `NAME=VALUES` as strings a parameter accepts (with their unit); a choice
-    parameter's values are its options' names."""
-    if specs_of(name).options:
-        values = [v.strip() for v in text.split(",") if v.strip()]
-        if not values:
-            raise ParameterError(name, text, "needs at least one option")
-        for v in values:
-            convert(name, v, "sweep")
-        return values
-    body, unit = _split_unit(text)
-    suffix = f" {unit}" if unit else ""
-    if ":" in body:
-        parts = body.split(":")
-        if len(parts) != 3:
-            raise ParameterError(name, text, "a range is LO:HI:N (N evenly spaced values, ends included)")
-        try:
-            lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
-        except ValueError:
-            raise ParameterError(name, text, "a range is LO:HI:N with numbers LO, HI and a whole N") from None
-        if n < 1:
-            raise ParameterError(name, text, "N must be at least 1")
-        check_designs(name, text, n)
-        values = [repr(float(v)) for v in np.linspace(lo, hi, n)]
-    else:
-        values = [v.strip() for v in body.split(",") if v.strip()]
-        if not values:
-            raise ParameterError(name, text, "needs at least one value")
-    out = [v + suffix for v in values]
-    for v in out:
-        convert(name, v, "sweep")  # every value must be valid before anything runs
-    return out
+def parse_values(name: str, values) -> list:
+    """The values of one `NAME=VALUES`, each as the parameter set accepts it (`assignments.values`)."""
+    return assign.values(name, values, "sweep")
 
 
-def grid(specs: list[str]) -> list[dict[str, str]]:
-    """The full grid over every `NAME=VALUES`."""
+def _items(specs) -> list[tuple[str, object]]:
+    """(NAME, VALUES) of `NAME=VALUES` texts, or of a mapping."""
+    if isinstance(specs, dict):
+        return list(specs.items())
+    return [parse_spec(s) for s in specs]
+
+
+def grid(specs) -> list[dict[str, str]]:
+    """The full grid over every `NAME=VALUES` (or {NAME: VALUES})."""
     names, columns = [], []
     seen: dict[str, str] = {}
-    for spec in specs:
-        name, values = parse_spec(spec)
-        _once(name, values, seen)
+    items = _items(specs)
+    for name, values in items:
+        assign.once(name, values, seen, "sweep")
         names.append(name)
         columns.append(parse_values(name, values))
-    check_designs("designs", " ".join(specs), math.prod(len(c) for c in columns))
+    check_designs("designs", " ".join(f"{n}={v}" for n, v in items), math.prod(len(c) for c in columns))
     return [dict(zip(names, combo)) for combo in itertools.product(*columns)]
 
 
-def _once(name: str, values: str, seen: dict[str, str]) -> None:
-    """A parameter given twice, by name or by paper symbol, is refused."""
-    canonical = resolve_name(name, "sweep")
-    if canonical in seen:
-        raise ParameterError(name, values, f"given twice (also as {seen[canonical]})", "sweep")
-    seen[canonical] = name
-
-
-def latin_hypercube(specs: list[str], n: int, seed: int = 0) -> list[dict[str, str]]:
-    """`n` Latin hypercube samples over `NAME=LO:HI` ranges (optionally with a unit)."""
+def latin_hypercube(specs, n: int, seed: int = 0) -> list[dict[str, str]]:
+    """`n` Latin hypercube samples over `NAME=LO:HI` ranges (or {NAME: (LO, HI)}), each value a
+    bare number in NAME's unit."""
     from scipy.stats import qmc
 
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ParameterError("--lhs", n, "must be a whole number of at least 1")
     check_designs("--lhs", n, n)
-    names, bounds, units = [], [], []
+    names, bounds = [], []
     seen: dict[str, str] = {}
-    for spec in specs:
-        name, values = parse_spec(spec)
-        _once(name, values, seen)
-        if specs_of(name).options:
-            raise ParameterError(name, values, "is a choice parameter: a Latin hypercube samples numbers; sweep its options as a list")
-        body, unit = _split_unit(values)
-        parts = body.split(":")
-        try:
-            lo, hi = float(parts[0]), float(parts[1])
-        except (ValueError, IndexError):
-            raise ParameterError(name, values, "a Latin hypercube range is LO:HI") from None
-        if len(parts) != 2 or not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ParameterError(name, values, "a Latin hypercube range is LO:HI with LO < HI")
-        for v in (lo, hi):
-            convert(name, f"{v} {unit}".strip(), "sweep")
+    for name, values in _items(specs):
+        assign.once(name, values, seen, "sweep")
+        lo, hi = assign.bounds(name, values, "sweep", "LO:HI (a Latin hypercube range)")
         names.append(name)
-        bounds.append((lo, hi))
-        units.append(f" {unit}" if unit else "")
+        bounds.append((assign.in_bare_unit(name, lo), assign.in_bare_unit(name, hi)))
     sample = qmc.LatinHypercube(d=len(names), seed=seed).random(n)
-    lo = np.array([b[0] for b in bounds])
-    hi = np.array([b[1] for b in bounds])
-    points = qmc.scale(sample, lo, hi)
-    return [{name: repr(float(x)) + u for name, x, u in zip(names, row, units)} for row in points]
-
-
-def specs_of(name: str):
-    return _specs()[resolve_name(name)]
+    points = qmc.scale(sample, np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))
+    return [{name: repr(float(x)) for name, x in zip(names, row)} for row in points]

@@ -15,9 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from .. import assignments as assign
 from ..errors import ParameterError
 from ..limits import check_designs
-from ..params import ParameterSet, convert, resolve_name, specs
+from ..params import ParameterSet
 from ..result import check_metric
 from .store import Store
 from .sweep import evaluate, lost_row, progress_bar, tasks_for
@@ -35,35 +36,25 @@ class Variable:
 
     @classmethod
     def parse(cls, spec: str) -> "Variable":
-        if "=" not in spec:
-            raise ParameterError("--var", spec, "must be NAME=LO:HI, e.g. S_R=26:31")
-        name, rng = spec.split("=", 1)
-        canonical = resolve_name(name.strip(), "optimize")
-        if specs()[canonical].options:
-            raise ParameterError(name.strip(), rng, "is a choice parameter (one of "
-                                 f"{', '.join(specs()[canonical].options)}); sweep it by name instead")
-        try:
-            lo, hi = (float(v) for v in rng.split(":"))
-        except ValueError:
-            raise ParameterError(name.strip(), rng, "bounds are LO:HI (numbers in the name's unit)") from None
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ParameterError(name.strip(), rng, "needs finite LO < HI")
-        for bound in (lo, hi):
-            convert(name.strip(), bound, "--var")  # both bounds must be valid values
-        return cls(name.strip(), lo, hi)
+        name, rng = assign.split(spec, "--var", "NAME=LO:HI", "S_R=26:31")
+        return cls.of(name, rng)
+
+    @classmethod
+    def of(cls, name: str, bounds: object) -> "Variable":
+        """NAME with bounds `LO:HI` (or a (LO, HI) pair, pint quantities too) by the unit rule of
+        `rockdrill.assignments`; kept as bare numbers in NAME's unit."""
+        lo, hi = assign.bounds(name, bounds, "--var")
+        return cls(name, assign.in_bare_unit(name, lo), assign.in_bare_unit(name, hi))
 
 
-def parse_variables(items: list[str]) -> list[Variable]:
-    """`NAME=LO:HI` each; a parameter given twice (by name or by symbol) is refused."""
-    out: list[Variable] = []
+def parse_variables(items) -> list[Variable]:
+    """`NAME=LO:HI` each (or {NAME: (LO, HI)}); a parameter given twice (by name or by symbol) is refused."""
+    pairs = list(items.items()) if isinstance(items, dict) else [assign.split(i, "--var", "NAME=LO:HI", "S_R=26:31") for i in items]
     seen: dict[str, str] = {}
-    for item in items:
-        v = Variable.parse(item)
-        canonical = resolve_name(v.name)
-        if canonical in seen:
-            raise ParameterError(v.name, item, f"given twice (also as {seen[canonical]})", "--var")
-        seen[canonical] = v.name
-        out.append(v)
+    out: list[Variable] = []
+    for name, bounds in pairs:
+        assign.once(name, bounds, seen, "--var")
+        out.append(Variable.of(name, bounds))
     return out
 
 

@@ -14,7 +14,6 @@ from ..errors import ParameterError, SimulationError, StudyError
 from ..files import write_parquet
 from ..params import ParameterSet, convert, load, resolve_name, specs
 from ..simulation import simulate
-from ..units import from_si
 from .executor import SerialExecutor, make_executor
 from .store import Store, design_key
 
@@ -35,14 +34,13 @@ class Task:
 def given_value(name: str, raw: str) -> float | str:
     """The value as a number in the unit its name implies (display unit for symbols, SI else);
     a choice parameter's option by name."""
+    from ..assignments import in_bare_unit
+
     si = convert(name, raw)
     canonical = resolve_name(name)
     if specs()[canonical].options:
         return specs()[canonical].options[int(si)]
-    if name == canonical:
-        return si
-    s = specs()[canonical]
-    return from_si(si, s.unit, s.display_unit)
+    return in_bare_unit(name, si)
 
 
 def evaluate(task: Task) -> dict[str, Any]:
