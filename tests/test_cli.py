@@ -8,6 +8,7 @@ import sys
 import pandas as pd
 import pytest
 
+import rockdrill as rd
 from rockdrill.params import specs
 from rockdrill.result import METRIC_KEYS
 
@@ -33,7 +34,11 @@ def test_json_contract():
         assert isinstance(m[k], (int, float)) and math.isfinite(m[k]), k
     assert isinstance(m["steady_blows"], int) and m["steady_blows"] > 0
     assert 0 < m["efficiency"] < 1 and 0 <= m["energy_balance_error"] < 5e-3
-    assert m["impact_power_kW"] == pytest.approx(m["impact_energy_J"] * m["frequency_Hz"] / 1e3, rel=1e-9)
+    # the command prints what the library computes (the power itself is checked from the impact
+    # table in test_physics)
+    api = rd.simulate(rd.load_params("reference"), duration=1.0, output_interval=None).metrics()
+    for k in METRIC_KEYS:
+        assert m[k] == pytest.approx(api[k], rel=1e-12), k
 
 
 def test_set_with_aliases_and_units_changes_the_run():

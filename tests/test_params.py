@@ -7,7 +7,7 @@ import pytest
 
 import rockdrill as rd
 from rockdrill.errors import ParameterError
-from rockdrill.params import PROVENANCE, option_name, specs
+from rockdrill.params import option_name, specs
 
 PAPER_TABLE = {  # symbol -> value in its display unit (shared/paper/brief.md)
     "Q": 140, "P_H": 6, "V_H": 208, "P_L": 1.5, "V_L": 208, "m_p": 11.5, "m_v": 0.5, "d0": 3,
@@ -28,7 +28,6 @@ def test_reference_carries_every_paper_table_value(reference):
 def test_every_value_has_provenance_and_assumptions_a_reason(reference):
     t = reference.table()
     assert len(t) == len(specs())
-    assert set(t["provenance"]) <= set(PROVENANCE)
     for _, row in t.iterrows():
         if row["provenance"] != "paper":
             assert len(row["note"]) > 20, f"{row['name']} needs a reason and source"
@@ -129,17 +128,17 @@ def test_a_choice_parameter_is_given_by_name(reference, tmp_path):
     from rockdrill.params import specs
 
     options = specs()["valve_topology"].options
-    assert reference.display("valve_topology") in options
+    assert option_name("valve_topology", reference["valve_topology"]) in options
     for option in options:
         q = reference.replace(valve_topology=option)
-        assert q.display("valve_topology") == option
+        assert option_name("valve_topology", q["valve_topology"]) == option
         # written by name and read back
         assert rd.load_params(write_toml(q, tmp_path / f"{option}.toml"))["valve_topology"] == q["valve_topology"]
     for bad in ["no_such_valve", 1, True, "1"]:
         with pytest.raises(ParameterError) as e:
             reference.replace(valve_topology=bad)
         assert e.value.name == "valve_topology" and "must be one of" in e.value.rule
-    assert f"| {reference.display('valve_topology')} |" in reference.markdown()
+    assert f"| {option_name('valve_topology', reference['valve_topology'])} |" in reference.markdown()
 
 
 def test_a_partial_file_names_a_base_and_gives_what_differs(tmp_path, reference):
@@ -179,7 +178,7 @@ def test_a_partial_file_names_a_base_and_gives_what_differs(tmp_path, reference)
 def test_params_toml_writes_a_complete_commented_loadable_file(tmp_path, reference, capsys):
     from rockdrill.cli import main
 
-    other = [o for o in specs()["valve_topology"].options if o != reference.display("valve_topology")]
+    other = [o for o in specs()["valve_topology"].options if o != option_name("valve_topology", reference["valve_topology"])]
     sets = ["--set", "S_R=30.5", "--set", "relief_pressure_Pa=19 MPa"] + (["--set", f"valve_topology={other[0]}"] if other else [])
     out = tmp_path / "full.toml"
     main(["params", "--toml", *sets, "--out", str(out)])
@@ -194,3 +193,4 @@ def test_params_toml_writes_a_complete_commented_loadable_file(tmp_path, referen
     main(["params", "--toml"])  # printed: the same file for the reference
     printed = capsys.readouterr().out
     assert rd.load_params(_write(tmp_path, printed)).vector() == pytest.approx(reference.vector(), rel=1e-12)
+

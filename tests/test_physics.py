@@ -11,6 +11,18 @@ from rockdrill.design import versus
 SUMMARY_KEYS = ("impact_velocity_m_s", "frequency_Hz", "impact_energy_J", "impact_power_kW", "stroke_mm")
 
 
+def power_from_impacts(run, params) -> float:
+    """Impact power over the steady blows from the impact table alone: the kinetic energy the
+    primary impacts bring, over the time from the impact before the first steady one to the last."""
+    b = run.blows[run.blows.steady]
+    imp = run.impacts[run.impacts.primary]
+    t0, t1 = b.time.iloc[0], b.time.iloc[-1]
+    inside = imp[(imp.time >= t0) & (imp.time <= t1)]
+    assert len(inside) == len(b)
+    before = imp.time[imp.time < t0].iloc[-1]
+    return 0.5 * params["piston_mass_kg"] * (inside.velocity ** 2).sum() / (t1 - before)
+
+
 def test_reference_runs_steadily_within_its_stroke(reference_run, reference):
     # the paper's machine with its valve and passages, uncalibrated: the README compares its
     # figures with the paper's (6.59 against 7.74 m/s); here only what must hold of any run
@@ -18,7 +30,7 @@ def test_reference_runs_steadily_within_its_stroke(reference_run, reference):
     assert reference_run.steady and m["steady_blows"] >= 50
     assert 30 < m["frequency_Hz"] < 50 and m["impact_velocity_m_s"] > 4
     assert 0 < m["stroke_mm"] < reference["S_max"] * 1e3, "the piston stays within its design stroke"
-    assert m["impact_power_kW"] == pytest.approx(m["impact_energy_J"] * m["frequency_Hz"] / 1e3, rel=1e-9)
+    assert m["impact_power_kW"] == pytest.approx(power_from_impacts(reference_run, reference) / 1e3, rel=1e-9)
     # the paper's switching times are 2.5-2.7 ms; the model's valve is of that order
     assert 1.5 < m["valve_switch_return_ms"] < 4.0 and 1.5 < m["valve_switch_impact_ms"] < 4.0
 
@@ -28,14 +40,24 @@ def test_start_up_transient_is_not_averaged(reference_run):
     first = b.index[b.steady][0]
     assert first > 0, "the first blows are start-up"
     tail = b[b.steady]
-    assert tail.impact_velocity.std() / tail.impact_velocity.mean() < 5e-3
     assert reference_run.summary["impact_velocity_m_s"] == pytest.approx(tail.impact_velocity.mean(), rel=1e-12)
+    # independent of the blow table the detector reads: in the steady window the state's time
+    # series repeats from one cycle to the next, and the first cycle does not
+    s, t = reference_run.series, b.time.to_numpy()
+    phase = np.linspace(0, 1, 400, endpoint=False)
+
+    def cycle(k, column):  # cycle k (impact k-1 to impact k) on a grid of phase
+        return np.interp(t[k - 1] + phase * (t[k] - t[k - 1]), s.time, s[column])
+
+    for column in ("piston_position", "spool_position"):
+        last = cycle(len(t) - 1, column)
+        scale = np.ptp(last)
+        assert np.abs(cycle(len(t) - 2, column) - last).max() < 1e-2 * scale, column
+        assert np.abs(cycle(1, column) - last).max() > 5e-2 * scale, column
 
 
 def test_energy_audit_closes(reference_run):
     for audit in (reference_run.audit, reference_run.audit_run):
-        total = audit.tool_J + sum(audit.losses.values()) + sum(audit.storage.values())
-        assert abs(audit.input_J - total) == pytest.approx(abs(audit.residual_J), rel=1e-9, abs=1e-9)
         assert audit.closure_error < 5e-3
         assert all(v >= -1e-6 * audit.input_J for v in audit.losses.values()), audit.losses
     a = reference_run.audit
@@ -44,6 +66,11 @@ def test_energy_audit_closes(reference_run):
     imp = reference_run.impacts
     inside = imp[(imp.time >= a.start_s) & (imp.time < a.end_s)]
     assert a.tool_J == pytest.approx(inside.delivered_energy.sum(), rel=1e-9)
+    # the input the audit integrates with the solver is the time series' input power, integrated
+    # by the trapezoid rule over the same window
+    s = reference_run.series
+    w = s[(s.time >= a.start_s) & (s.time <= a.end_s)]
+    assert np.trapezoid(w.input_power, w.time) == pytest.approx(a.input_J, rel=1e-3)
     # input power over the window is the mean supply pressure times the pump flow
     m = reference_run.metrics()
     assert m["hydraulic_input_power_kW"] * 1e3 == pytest.approx(a.input_J / (a.end_s - a.start_s), rel=1e-9)

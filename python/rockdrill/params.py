@@ -27,7 +27,7 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from os import PathLike
-from typing import Any, Iterator, Literal, Mapping
+from typing import Any, Iterator, Literal, Mapping, get_args
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
@@ -35,8 +35,8 @@ from . import _core
 from .errors import ParameterError
 from .units import from_si, to_si
 
-PROVENANCE = ("paper", "paper-text", "assumed", "calibrated", "derived", "user")
 Provenance = Literal["paper", "paper-text", "assumed", "calibrated", "derived", "user"]
+PROVENANCE = get_args(Provenance)
 
 
 @dataclass(frozen=True)
@@ -151,10 +151,6 @@ class ParameterSet(Mapping[str, float]):
             spec = specs().get(name)
             shown = value if spec is None else _shown(value, spec)
             raise ParameterError(name, shown, rule, self.source or self.name) from None
-
-    def display(self, name: str) -> str:
-        spec = specs()[name]
-        return _shown(self.entries[name].value, spec)
 
     def markdown(self) -> str:
         """The parameter table as Markdown (the README's table is this, for the reference set)."""

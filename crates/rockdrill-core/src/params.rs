@@ -80,7 +80,7 @@ macro_rules! parameters {
         }, )* )* ];
 
         impl Params {
-            /// Values in the order of [`SPECS`].
+            /// Values in the order of [`SPECS`] (the inverse of [`Params::from_slice`]).
             pub fn to_vec(&self) -> Vec<f64> { vec![ $( $( self.$field, )* )* ] }
 
             /// Builds from values in the order of [`SPECS`], checking each range and the geometry.
@@ -94,11 +94,6 @@ macro_rules! parameters {
                 let p = Params { $( $( $field: it.next().unwrap(), )* )* };
                 p.validate()?;
                 Ok(p)
-            }
-
-            /// Value by canonical name.
-            pub fn get(&self, name: &str) -> Option<f64> {
-                match name { $( $( stringify!($field) => Some(self.$field), )* )* _ => None }
             }
         }
     };

@@ -12,7 +12,7 @@ acceleration follow under `p A_r - p0 (A_f - A_m) -/+ F`. The blow returns the p
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 from .. import _core
 from ..errors import ParameterError
@@ -235,10 +235,6 @@ def classical(p: ParameterSet, supply_pressure: float, return_pressure: float, c
     m = Machine.of(p)
     return three_stage.forward(m.mass, m.area_front, m.area_rear, supply_pressure, return_pressure, m.return_signal,
                                contact_time=contact_time, area_middle=m.area_middle)
-
-
-def as_dict(d: Design) -> dict:
-    return asdict(d)
 
 
 @dataclass(frozen=True)

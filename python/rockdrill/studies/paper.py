@@ -20,7 +20,6 @@ PAPER_SR = {26.5: (7.507, 43.0, 13.933), 28.5: (7.740, 41.0, 14.123), 30.5: (7.7
 TOLERANCE = {"impact_velocity_m_s": ("rel", 0.03), "frequency_Hz": ("abs", 2.0), "impact_power_kW": ("rel", 0.05)}
 
 # the studies of the paper, one command each: rockdrill sweep <spec> --plots DIR
-STUDIES = {"S_R": "S_R=26.5,28.5,30.5", "P_H": "P_H=6,7,8"}
 
 # undocumented settings that may be fitted, with physically plausible bounds
 DEFAULT_FREE = [
