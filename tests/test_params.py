@@ -194,3 +194,10 @@ def test_params_toml_writes_a_complete_commented_loadable_file(tmp_path, referen
     printed = capsys.readouterr().out
     assert rd.load_params(_write(tmp_path, printed)).vector() == pytest.approx(reference.vector(), rel=1e-12)
 
+
+def test_the_cores_test_drill_is_the_shipped_reference(reference):
+    # the Rust unit tests run on `params::test_drill()`; it must be the drill reference.toml describes
+    from rockdrill import _core
+
+    for (name, core), shipped in zip(zip(specs(), _core.test_drill()), reference.vector()):
+        assert core == pytest.approx(shipped, rel=1e-12, abs=0), name

@@ -125,6 +125,13 @@ fn derived(py: Python<'_>, values: Vec<f64>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("hold_time_s", m.impact.hold_time)?;
     d.set_item("rock_beta", m.impact.beta)?;
     d.set_item("line_inertance_kg_m4", m.hp_line.inertance)?;
+    // the HP accumulator line's loss dp = turbulent Q|Q| + laminar Q
+    d.set_item("line_turbulent_Pa_s2_m6", m.hp_line.turbulent)?;
+    d.set_item("line_laminar_Pa_s_m3", m.hp_line.laminar)?;
+    // the piston's four fits (front rod, front collar, rear collar, rear rod) and two rod seals
+    d.set_item("fit_shear_N_s_m", m.piston.fits.iter().map(|f| f.shear).collect::<Vec<_>>())?;
+    d.set_item("fit_clamped_area_m2", m.piston.fits.iter().map(|f| f.clamped_area).collect::<Vec<_>>())?;
+    d.set_item("seal_area_m2", m.piston.seal_areas.to_vec())?;
     d.set_item("initial_state", m.initial_state().to_vec())?;
     Ok(d)
 }
@@ -322,6 +329,30 @@ fn blow<'py>(py: Python<'py>, values: Vec<f64>, velocity_m_s: f64, classical: bo
     Ok(d)
 }
 
+/// The model's fixed smoothing and modelling constants (SI), for the NumPy reference model.
+#[pyfunction]
+fn constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use rockdrill_core::{fluid, parts};
+    let d = PyDict::new(py);
+    d.set_item("cavity_pressure_Pa", fluid::bulk::P_CAVITY)?;
+    d.set_item("min_air_fraction", fluid::bulk::MIN_AIR)?;
+    d.set_item("edge_smoothing_m", parts::EDGE_SMOOTHING)?;
+    d.set_item("relief_corner_Pa", parts::supply::RELIEF_CORNER)?;
+    d.set_item("contact_ramp_pressure_Pa", parts::accumulator::CONTACT_RAMP_PRESSURE)?;
+    d.set_item("cushion_chamfer", parts::valve::CUSHION_CHAMFER)?;
+    d.set_item("jet_velocity_coefficient", parts::valve::JET_VELOCITY_COEFFICIENT)?;
+    d.set_item("signal_min_land_m", parts::control::MIN_LAND)?;
+    d.set_item("lift_threshold_N", model::LIFT_THRESHOLD_N)?;
+    Ok(d)
+}
+
+/// The core's own test drill (`params::test_drill`), in the order of the parameter specs: the
+/// tests check it against the shipped reference.toml.
+#[pyfunction]
+fn test_drill() -> Vec<f64> {
+    rockdrill_core::params::test_drill().to_vec()
+}
+
 /// Default solver accuracy (for docs and tests).
 #[pyfunction]
 fn default_tolerances() -> (f64, f64) {
@@ -340,5 +371,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
     m.add_function(wrap_pyfunction!(blow, m)?)?;
+    m.add_function(wrap_pyfunction!(constants, m)?)?;
+    m.add_function(wrap_pyfunction!(test_drill, m)?)?;
     Ok(())
 }

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _core
 from ..errors import ParameterError
 from ..params import ParameterSet
 
@@ -95,11 +96,10 @@ def dynamics(p: ParameterSet, pressure: float, flow_amplitude: float = 0.0, node
         raise ParameterError("pressure", pressure, f"must exceed the HP pre-charge ({p0 / 1e6:g} MPa): below it the diaphragm rests on its screen")
     vg = v0 * (p0 / pressure) ** (1 / kappa)
     c = vg / (kappa * pressure)
-    d, l, rho = p["acc_line_diameter_m"], p["acc_line_length_m"], p["oil_density_kg_m3"]
-    area = math.pi / 4 * d * d
-    inertance = rho * l / area
-    k_turb = (p["acc_line_friction_factor"] * l / d + p["acc_line_minor_loss"]) * rho / (2 * area * area)
-    r = 128 * p["oil_viscosity_Pa_s"] * l / (math.pi * d ** 4) + 8 / (3 * math.pi) * 2 * k_turb * abs(flow_amplitude)
+    line = _core.derived(p.vector())  # the core's line: dp = turbulent Q|Q| + laminar Q, inertance rho l / A
+    inertance, k_turb = line["line_inertance_kg_m4"], line["line_turbulent_Pa_s2_m6"]
+    # the turbulent loss linearised by its describing function at the flow amplitude
+    r = line["line_laminar_Pa_s_m3"] + 8 / (3 * math.pi) * 2 * k_turb * abs(flow_amplitude)
     wn = 1 / math.sqrt(inertance * c)
     zeta = 0.5 * r * math.sqrt(c / inertance)
     cs = (p["supply_volume_m3"] if node_volume is None else node_volume) / p["oil_bulk_modulus_Pa"]

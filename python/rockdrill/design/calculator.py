@@ -217,15 +217,13 @@ def matching_pressure(m: Machine, return_pressure: float, switching_time: float 
 def estimated_friction(p: ParameterSet, supply_pressure: float, return_pressure: float, velocity: float) -> float:
     """A constant friction for the linear theory: the viscous shear of the four fits at `velocity`,
     plus seal and clamping friction with one chamber at supply and one at return pressure."""
-    mu, ecc, f = p["oil_viscosity_Pa_s"], p["eccentricity"], p["friction_coefficient"]
-    fits = [(p["front_rod_diameter_m"], p["front_rod_fit_length_m"], p["front_rod_clearance_m"]),
-            (p["front_collar_diameter_m"], p["front_collar_length_m"], p["front_collar_clearance_m"]),
-            (p["rear_collar_diameter_m"], p["rear_collar_length_m"], p["rear_collar_clearance_m"]),
-            (p["rear_rod_diameter_m"], p["rear_rod_fit_length_m"], p["rear_rod_clearance_m"])]
-    viscous = sum(mu * math.pi * d * l / (h * math.sqrt(1 - ecc ** 2)) for d, l, h in fits) * velocity
+    d = _core.derived(p.vector())  # the core's fits and seals
+    f = p["friction_coefficient"]
+    viscous = sum(d["fit_shear_N_s_m"]) * velocity
     dp = supply_pressure - return_pressure
-    clamp = f * p["piston_clamping_coefficient"] * dp * 0.5 * sum(d * l for d, l, _ in fits)
-    seal = f * math.pi * p["seal_width_m"] * (p["front_rod_diameter_m"] + p["rear_rod_diameter_m"]) * (
+    # half the lands' projected area sees the pressure difference across them
+    clamp = f * p["piston_clamping_coefficient"] * dp * 0.5 * sum(d["fit_clamped_area_m2"])
+    seal = f * sum(d["seal_area_m2"]) * (
         p["seal_preload_pressure_Pa"] + p["seal_pressure_coefficient"] * 0.5 * (supply_pressure + return_pressure))
     return viscous + clamp + seal
 

@@ -12,20 +12,25 @@ import math
 
 import numpy as np
 
+from .. import _core
+
 P_ATM = 101_325.0
 G = 9.80665
-P_CAVITY = 1e4  # free air stops expanding isothermally below this absolute pressure
-MIN_AIR = 1e-5  # dissolved air always present
-EDGE_SMOOTHING = 5e-6  # valve edge opening smoothing (m)
-RELIEF_CORNER = 2e4  # relief valve corner width (Pa)
-CONTACT_RAMP_PRESSURE = 1e5  # accumulator contact stiffness ramp (Pa)
-CUSHION_CHAMFER = 0.1  # cushion entry chamfer, fraction of the cushion travel
-LIFT_THRESHOLD_N = 1.0
+# The core's smoothing and modelling constants, read from it (not the equations: those are
+# written here independently).
+_CONSTANTS = _core.constants()
+P_CAVITY = _CONSTANTS["cavity_pressure_Pa"]  # free air stops expanding isothermally below this absolute pressure
+MIN_AIR = _CONSTANTS["min_air_fraction"]  # dissolved air always present
+EDGE_SMOOTHING = _CONSTANTS["edge_smoothing_m"]  # metering edge opening smoothing (m)
+RELIEF_CORNER = _CONSTANTS["relief_corner_Pa"]  # relief valve corner width (Pa)
+CONTACT_RAMP_PRESSURE = _CONSTANTS["contact_ramp_pressure_Pa"]  # accumulator contact stiffness ramp (Pa)
+CUSHION_CHAMFER = _CONSTANTS["cushion_chamfer"]  # cushion entry chamfer, fraction of the cushion travel
+LIFT_THRESHOLD_N = _CONSTANTS["lift_threshold_N"]
 
 X, V, Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB, VH, QH, VL, QL, QA, QB = range(18)
 N_STATES = 18
-JET_CV = 0.98  # velocity coefficient of a metering edge's jet
-SIGNAL_MIN_LAND = 0.5e-3  # shortest leaking land of a control-chamber signal port (m)
+JET_CV = _CONSTANTS["jet_velocity_coefficient"]  # velocity coefficient of a metering edge's jet
+SIGNAL_MIN_LAND = _CONSTANTS["signal_min_land_m"]  # shortest leaking land of a control-chamber signal port (m)
 
 
 def smax0(x, eps):

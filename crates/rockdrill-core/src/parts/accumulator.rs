@@ -13,7 +13,7 @@
 use crate::real::{c, step01, Real};
 
 /// Pressure over which a contact's stiffness ramps to its full value (Pa).
-const CONTACT_RAMP_PRESSURE: f64 = 1e5;
+pub const CONTACT_RAMP_PRESSURE: f64 = 1e5;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Accumulator {

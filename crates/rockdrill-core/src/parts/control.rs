@@ -25,10 +25,9 @@
 use crate::fluid::annulus::Annulus;
 use crate::params::Params;
 use crate::real::{smax0, Real};
+use super::EDGE_SMOOTHING;
 use std::f64::consts::PI;
 
-/// Opening smoothing of a groove edge (m), as for the valve's metering edges.
-const EDGE_SMOOTHING: f64 = 5e-6;
 /// Shortest leaking land (m): the land is gone once the edge reaches the groove.
 pub const MIN_LAND: f64 = 0.5e-3;
 

@@ -9,3 +9,7 @@ pub mod signal;
 pub mod stop;
 pub mod supply;
 pub mod valve;
+
+/// Opening smoothing of a metering edge (m), the valve's and the control ports': the closed-edge
+/// leak it implies stands in for the leakage across an overlapped land.
+pub const EDGE_SMOOTHING: f64 = 5e-6;

@@ -19,7 +19,7 @@ pub struct Supply {
 }
 
 /// Width of the relief valve's smoothed corner (Pa).
-const RELIEF_CORNER: f64 = 2e4;
+pub const RELIEF_CORNER: f64 = 2e4;
 
 impl Supply {
     pub fn new(pump_flow: f64, relief_pressure: f64, relief_override: f64, return_drop: f64, back_pressure: f64, oil: &Oil) -> Self {

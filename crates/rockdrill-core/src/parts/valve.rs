@@ -25,14 +25,12 @@
 //! Hunt-Crossley end stops behind the cushions.
 
 use super::stop::Stop;
+use super::EDGE_SMOOTHING;
 use crate::fluid::annulus::{Annulus, Gap};
 use crate::params::Params;
 use crate::real::{smax0, smin, ssign, step01, Real};
 use std::f64::consts::PI;
 
-/// Opening smoothing of the metering edges (m): the closed-edge leak it implies stands in for
-/// the leakage across the overlapped land.
-const EDGE_SMOOTHING: f64 = 5e-6;
 /// Entry chamfer of a cushion pocket as a fraction of the cushion travel.
 pub const CUSHION_CHAMFER: f64 = 0.1;
 /// Velocity coefficient of the jet at a metering edge (Merritt 1967).
