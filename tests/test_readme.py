@@ -1,4 +1,4 @@
-"""The README's parameter table is generated from the shipped reference set."""
+"""The README's parameter and output tables are generated from their declarations; its examples run."""
 
 from pathlib import Path
 
@@ -9,6 +9,14 @@ def test_readme_parameter_table_is_current():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     table = readme.split("<!-- parameter-table:start -->\n", 1)[1].split("\n<!-- parameter-table:end -->", 1)[0]
     assert table == rd.load_params("reference").markdown(), "run: rockdrill params --markdown, and paste it"
+
+
+def test_readme_output_table_is_current():
+    from rockdrill.outputs import markdown
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    table = readme.split("<!-- output-table:start -->\n", 1)[1].split("\n<!-- output-table:end -->", 1)[0]
+    assert table == markdown(), "run: rockdrill outputs --markdown, and paste it"
 
 
 def test_readme_fmu_example_runs_and_writes_its_plot(tmp_path, monkeypatch, reference):

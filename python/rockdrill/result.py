@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from .outputs import summary_metrics
 from .params import ParameterSet
 
 # The metrics contract of `rockdrill simulate --json` (display units in the names).
@@ -22,31 +23,11 @@ METRIC_KEYS = (
     "valve_switch_return_ms", "energy_balance_error", "steady_blows",
 )
 
-# summary key (SI) -> (metric key, factor)
-_METRIC_FROM_SUMMARY = {
-    "impact_velocity_m_s": ("impact_velocity_m_s", 1.0),
-    "impact_energy_J": ("impact_energy_J", 1.0),
-    "frequency_Hz": ("frequency_Hz", 1.0),
-    "impact_power_W": ("impact_power_kW", 1e-3),
-    "stroke_m": ("stroke_mm", 1e3),
-    "rebound_velocity_m_s": ("rebound_velocity_m_s", 1.0),
-    "peak_front_pressure_Pa": ("peak_front_pressure_MPa", 1e-6),
-    "peak_rear_pressure_Pa": ("peak_rear_pressure_MPa", 1e-6),
-    "peak_signal_pressure_Pa": ("peak_signal_pressure_MPa", 1e-6),
-    "mean_supply_pressure_Pa": ("mean_supply_pressure_MPa", 1e-6),
-    "hydraulic_input_power_W": ("hydraulic_input_power_kW", 1e-3),
-    "efficiency": ("efficiency", 1.0),
-    "valve_switch_impact_s": ("valve_switch_impact_ms", 1e3),
-    "valve_switch_return_s": ("valve_switch_return_ms", 1e3),
-    "peak_hp_line_flow_m3_s": ("peak_hp_line_flow_L_min", 6e4),
-    "front_peak_time_s": ("front_peak_time_ms", 1e3),
-    "rear_peak_time_s": ("rear_peak_time_ms", 1e3),
-    "secondary_impacts_per_blow": ("secondary_impacts_per_blow", 1.0),
-}
-
+# the steady metrics as the core declares them: summary key (SI) -> its output
+_SUMMARY_METRICS = {o.name: o for o in summary_metrics()}
 
 # every number `metrics()` gives (what studies can optimise, constrain or analyse)
-METRIC_NAMES = tuple(name for name, _ in _METRIC_FROM_SUMMARY.values()) + (
+METRIC_NAMES = tuple(o.key for o in _SUMMARY_METRICS.values()) + (
     "energy_balance_error", "steady_blows", "period", "blows", "simulated_s", "wall_time_s")
 
 
@@ -165,9 +146,8 @@ class Result:
     def metrics(self) -> dict[str, Any]:
         """The steady-state metrics in display units (the `--json` contract and more)."""
         m: dict[str, Any] = {}
-        for key, (name, factor) in _METRIC_FROM_SUMMARY.items():
-            v = self.summary[key]
-            m[name] = v * factor if v is not None and math.isfinite(v) else None
+        for name, o in _SUMMARY_METRICS.items():
+            m[o.key] = o.display(self.summary[name])
         m["energy_balance_error"] = self.audit.closure_error if self.audit else self.audit_run.closure_error
         m["steady_blows"] = int(self.summary["averaged"]) if self.steady else 0
         m["steady_state"] = self.steady

@@ -9,6 +9,7 @@ pub mod error;
 pub mod fluid;
 pub mod metrics;
 pub mod model;
+pub mod outputs;
 pub mod params;
 pub mod parts;
 pub mod real;

@@ -14,6 +14,7 @@ use crate::error::ParamError;
 use crate::fluid::bulk::log_pressure_rate;
 use crate::fluid::orifice::{orifice_flow, slot_flow};
 use crate::fluid::{Oil, P_ATM};
+use crate::outputs::power_terms;
 use crate::params::Params;
 use crate::parts::accumulator::Accumulator;
 use crate::parts::contact::Impact;
@@ -86,16 +87,23 @@ pub const COORDINATES: [Coordinate; N_STATES] = {
 /// Reference pressure of the log-pressure coordinate (Pa, absolute).
 pub const P_REF: f64 = 1e6;
 
-/// Power terms integrated for the energy audit (W). Index 0 is the input, the last is the
-/// compression storage; all others are losses.
-pub const POWER_NAMES: [&str; N_POWERS] = [
-    "hydraulic_input", "relief_valve", "valve_ports", "signal_holes", "piston_fits",
-    "piston_seals", "piston_clamping", "rear_stop", "spool_friction", "spool_cushions_and_stops",
-    "valve_leakage", "accumulator_lines", "return_line", "passages", "oil_compression",
-];
-pub const N_POWERS: usize = 15;
-pub const P_INPUT: usize = 0;
-pub const P_COMPRESSION: usize = 14;
+power_terms! {
+    P_INPUT = "hydraulic_input", Input; "Pump power: supply pressure x pump flow"
+    P_RELIEF_VALVE = "relief_valve", Loss; "Throttling in the relief valve"
+    P_VALVE_PORTS = "valve_ports", Loss; "Throttling at the valve's metering edges (less the flow force's work on the spool)"
+    P_SIGNAL_HOLES = "signal_holes", Loss; "Throttling in the signal holes and their drains"
+    P_PISTON_FITS = "piston_fits", Loss; "Leakage and viscous shear in the piston's four fits"
+    P_PISTON_SEALS = "piston_seals", Loss; "Friction of the two rod seals"
+    P_PISTON_CLAMPING = "piston_clamping", Loss; "Friction from hydraulic clamping of the piston"
+    P_REAR_STOP = "rear_stop", Loss; "Damping of the rear stop at S_max"
+    P_SPOOL_FRICTION = "spool_friction", Loss; "Viscous and clamping friction of the spool"
+    P_SPOOL_CUSHIONS = "spool_cushions_and_stops", Loss; "The spool's cushions and end stops"
+    P_VALVE_LEAKAGE = "valve_leakage", Loss; "Leakage across the valve's and control chamber's lands"
+    P_ACCUMULATOR_LINES = "accumulator_lines", Loss; "Losses in the HP and LP accumulator lines"
+    P_RETURN_LINE = "return_line", Loss; "The return line to tank"
+    P_PASSAGES = "passages", Loss; "The drilled passages between valve and chambers"
+    P_COMPRESSION = "oil_compression", Storage; "Work of compressing the oil in the nodes (stored)"
+}
 
 /// Below this net rearward force (N) a piston resting on the shank stays there.
 pub const LIFT_THRESHOLD_N: f64 = 1.0;
@@ -375,25 +383,25 @@ impl Model {
         // power terms
         let mut powers = [zero; N_POWERS];
         powers[P_INPUT] = ps * q_pump;
-        powers[1] = ps * q_rv;
+        powers[P_RELIEF_VALVE] = ps * q_rv;
         // the edges' dissipation, less the work their jets do on the spool (flow forces)
-        powers[2] = (ps - pa) * q_pa + (pa - pt) * q_at + (ps - pb) * q_pb + (pb - pt) * q_bt - vf.flow * w;
-        powers[3] = (source1 - pc1) * q_in1 + (pc1 - pt) * q_out1 + (pr - pc2) * q_in2 + (pc2 - pt) * q_out2;
+        powers[P_VALVE_PORTS] = (ps - pa) * q_pa + (pa - pt) * q_at + (ps - pb) * q_pb + (pb - pt) * q_bt - vf.flow * w;
+        powers[P_SIGNAL_HOLES] = (source1 - pc1) * q_in1 + (pc1 - pt) * q_out1 + (pr - pc2) * q_in2 + (pc2 - pt) * q_out2;
         let mut fit_loss = zero;
         for i in 0..4 {
             let shear = self.piston.fits[i].wall_force(pf_forces.fit_dp[i], v);
             fit_loss += pf_forces.fit_dp[i] * fits[i] - shear * v;
         }
-        powers[4] = fit_loss;
-        powers[5] = -(pf_forces.seal_friction * v);
-        powers[6] = -(pf_forces.clamping_friction * v);
-        powers[7] = self.piston.rear_stop.dissipation(x - self.piston.max_stroke, v);
-        powers[8] = -(vf.friction * w);
-        powers[9] = -(vf.cushion * w) + self.valve.stops.dissipation(-spool_y, -w) + self.valve.stops.dissipation(spool_y - self.valve.stroke, w);
-        powers[10] = (ps - pt) * q_u1 + (pc1 - pt) * q_u2 + (pc2 - pt) * q_leak2;
-        powers[11] = hp_loss * qh + lp_loss * ql;
-        powers[12] = pt * q_ret;
-        powers[13] = qa_loss * qa + qb_loss * qb;
+        powers[P_PISTON_FITS] = fit_loss;
+        powers[P_PISTON_SEALS] = -(pf_forces.seal_friction * v);
+        powers[P_PISTON_CLAMPING] = -(pf_forces.clamping_friction * v);
+        powers[P_REAR_STOP] = self.piston.rear_stop.dissipation(x - self.piston.max_stroke, v);
+        powers[P_SPOOL_FRICTION] = -(vf.friction * w);
+        powers[P_SPOOL_CUSHIONS] = -(vf.cushion * w) + self.valve.stops.dissipation(-spool_y, -w) + self.valve.stops.dissipation(spool_y - self.valve.stroke, w);
+        powers[P_VALVE_LEAKAGE] = (ps - pt) * q_u1 + (pc1 - pt) * q_u2 + (pc2 - pt) * q_leak2;
+        powers[P_ACCUMULATOR_LINES] = hp_loss * qh + lp_loss * ql;
+        powers[P_RETURN_LINE] = pt * q_ret;
+        powers[P_PASSAGES] = qa_loss * qa + qb_loss * qb;
         // p V/beta_e dp/dt, which is p times the node's net inflow
         powers[P_COMPRESSION] = nodes.iter().fold(zero, |acc, &(pres, net, _)| acc + pres * net);
 
@@ -658,7 +666,7 @@ mod tests {
             y1[i] -= e.dydt[i] * dt;
         }
         let d_stored = (m.stored_energy(&mode, &y2).total() - m.stored_energy(&mode, &y1).total()) / (2.0 * dt);
-        let losses: f64 = e.powers[1..P_COMPRESSION].iter().sum();
+        let losses: f64 = POWER_TERMS.iter().zip(e.powers).filter(|(t, _)| t.1 == crate::outputs::EnergyKind::Loss).map(|(_, w)| w).sum();
         let balance = e.powers[P_INPUT] - d_stored - losses - e.powers[P_COMPRESSION];
         assert!(balance.abs() < 1e-6 * e.powers[P_INPUT], "residual {balance} W of {} W", e.powers[P_INPUT]);
     }

@@ -6,6 +6,7 @@ use crate::metrics::energy::{Audit, Snapshot};
 use crate::metrics::quadrature::RunningIntegral;
 use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady};
 use crate::model::{scale, unscale, Coordinate, Mode, Model, PistonMode, ValveMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, W, X, Y};
+use crate::outputs::outputs;
 use crate::params::Params;
 use crate::solve::{with_integrator, Integrator, Method, SolverSettings, Stats, StepOutcome};
 use std::cell::Cell;
@@ -88,30 +89,30 @@ impl Options {
     }
 }
 
-/// Averages over the steady blows.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Summary {
-    pub steady: Option<Steady>,
-    /// Blows averaged (the steady ones, or the last few if no steady state was found).
-    pub averaged: usize,
-    pub impact_velocity_m_s: f64,
-    pub impact_energy_J: f64,
-    pub frequency_Hz: f64,
-    pub impact_power_W: f64,
-    pub stroke_m: f64,
-    pub rebound_velocity_m_s: f64,
-    pub peak_front_pressure_Pa: f64,
-    pub peak_rear_pressure_Pa: f64,
-    pub peak_signal_pressure_Pa: f64,
-    pub mean_supply_pressure_Pa: f64,
-    pub hydraulic_input_power_W: f64,
-    pub efficiency: f64,
-    pub valve_switch_impact_s: f64,
-    pub valve_switch_return_s: f64,
-    pub peak_hp_line_flow_m3_s: f64,
-    pub front_peak_time_s: f64,
-    pub rear_peak_time_s: f64,
-    pub secondary_impacts_per_blow: f64,
+outputs! {
+    /// Averages over the steady blows. `SUMMARY_METRICS` holds each metric's key in
+    /// `rockdrill simulate --json` (display unit in the name), its units and meaning.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Summary in SUMMARY_METRICS [ steady: Option<Steady>; averaged: usize; ] {
+        impact_velocity_m_s: f64, "m/s" => "impact_velocity_m_s", "m/s" * 1.0, "{:.3f}", "impact velocity"; "Mean piston velocity at the primary impacts"
+        impact_energy_J: f64, "J" => "impact_energy_J", "J" * 1.0, "{:.1f}", "impact energy"; "Mean kinetic energy of the piston at impact"
+        frequency_Hz: f64, "Hz" => "frequency_Hz", "Hz" * 1.0, "{:.2f}", "frequency"; "Blow frequency: 1 / the mean interval"
+        impact_power_W: f64, "W" => "impact_power_kW", "kW" * 1e-3, "{:.2f}", "impact power"; "Mean impact energy / mean interval"
+        stroke_m: f64, "m" => "stroke_mm", "mm" * 1e3, "{:.2f}", "total stroke"; "Mean largest piston displacement of a cycle"
+        rebound_velocity_m_s: f64, "m/s" => "rebound_velocity_m_s", "m/s" * 1.0, "{:.3f}", "rebound velocity"; "Mean piston velocity back from the shank"
+        valve_switch_return_s: f64, "s" => "valve_switch_return_ms", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Mean time from the return signal opening to the spool's arrival at the impact position"
+        valve_switch_impact_s: f64, "s" => "valve_switch_impact_ms", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Mean time from the stroke signal opening to the spool's arrival at the return position"
+        peak_front_pressure_Pa: f64, "Pa" => "peak_front_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak front pressure"; "Mean of each cycle's highest front chamber pressure"
+        peak_rear_pressure_Pa: f64, "Pa" => "peak_rear_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak rear pressure"; "Mean of each cycle's highest rear chamber pressure"
+        peak_return_signal_pressure_Pa: f64, "Pa" => "peak_signal_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak signal pressure"; "Mean of each cycle's highest return signal pressure"
+        mean_supply_pressure_Pa: f64, "Pa" => "mean_supply_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "mean supply pressure"; "Hydraulic input power / pump flow over the averaged cycles"
+        peak_hp_line_flow_m3_s: f64, "m^3/s" => "peak_hp_line_flow_L_min", "L/min" * 6e4, "{:.1f}", "peak HP line flow"; "Mean of each cycle's largest HP accumulator line flow"
+        hydraulic_input_power_W: f64, "W" => "hydraulic_input_power_kW", "kW" * 1e-3, "{:.2f}", "hydraulic input power"; "Pump power (supply pressure x pump flow) over the averaged cycles"
+        efficiency: f64, "" => "efficiency", "" * 1.0, "{:.1%}", "efficiency (impact/input)"; "Impact power / hydraulic input power"
+        front_peak_time_s: f64, "s" => "front_peak_time_ms", "ms" * 1e3, "{:.2f}", "front pressure peak time"; "Mean time from a cycle's start (the previous impact) to its front pressure peak"
+        rear_peak_time_s: f64, "s" => "rear_peak_time_ms", "ms" * 1e3, "{:.2f}", "rear pressure peak time"; "Mean time from a cycle's start (the previous impact) to its rear pressure peak"
+        secondary_impacts_per_blow: f64, "" => "secondary_impacts_per_blow", "" * 1.0, "{:.2f}", "secondary impacts per blow"; "Mean number of secondary impacts after a blow"
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -443,7 +444,7 @@ fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, audit: Optio
         rebound_velocity_m_s: m(|b| b.rebound_velocity_m_s),
         peak_front_pressure_Pa: m(|b| b.peak_front_pressure_Pa),
         peak_rear_pressure_Pa: m(|b| b.peak_rear_pressure_Pa),
-        peak_signal_pressure_Pa: m(|b| b.peak_return_signal_pressure_Pa),
+        peak_return_signal_pressure_Pa: m(|b| b.peak_return_signal_pressure_Pa),
         mean_supply_pressure_Pa: mean_ps,
         hydraulic_input_power_W: input_power,
         efficiency: power / input_power,

@@ -5,8 +5,10 @@ use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rockdrill_core::metrics::{energy::Audit, BLOW_FIELDS};
-use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_NAMES};
+use rockdrill_core::metrics::{energy::Audit, series::DERIVED, BLOW_FIELDS};
+use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_TERMS};
+use rockdrill_core::outputs::{EnergyKind, OutputSpec};
+use rockdrill_core::simulate::SUMMARY_METRICS;
 use rockdrill_core::simulate::{Options, Outcome};
 use rockdrill_core::solve::Method;
 use rockdrill_core::{Error, ParamError, Params, SPECS};
@@ -75,9 +77,48 @@ fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("states", model::STATE_NAMES.to_vec())?;
     d.set_item("state_units", model::STATE_UNITS.to_vec())?;
-    d.set_item("powers", POWER_NAMES.to_vec())?;
+    d.set_item("powers", POWER_TERMS.iter().map(|t| t.0).collect::<Vec<_>>())?;
     d.set_item("series", rockdrill_core::metrics::series::columns())?;
-    d.set_item("blow_fields", BLOW_FIELDS.to_vec())?;
+    d.set_item("blow_fields", BLOW_FIELDS.iter().map(|s| (s.key, s.unit)).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+fn spec_list<'py>(py: Python<'py>, specs: &[OutputSpec]) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for s in specs {
+        let d = PyDict::new(py);
+        d.set_item("name", s.name)?;
+        d.set_item("unit", s.unit)?;
+        d.set_item("key", s.key)?;
+        d.set_item("display_unit", s.display_unit)?;
+        d.set_item("factor", s.factor)?;
+        d.set_item("format", s.format)?;
+        d.set_item("label", s.label)?;
+        d.set_item("description", s.description)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
+
+/// Every output, declared once in the core (`outputs!`): the blow fields, the steady metrics,
+/// the derived time-series columns (each: name, unit, key, display_unit, factor, format,
+/// label, description), and the energy terms (key, kind, description).
+#[pyfunction]
+fn output_specs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("blow", spec_list(py, BLOW_FIELDS)?)?;
+    d.set_item("summary", spec_list(py, SUMMARY_METRICS)?)?;
+    d.set_item("series", spec_list(py, DERIVED)?)?;
+    let energy = PyList::empty(py);
+    for (key, kind, description) in POWER_TERMS {
+        let kind = match kind {
+            EnergyKind::Input => "input",
+            EnergyKind::Loss => "loss",
+            EnergyKind::Storage => "storage",
+        };
+        energy.append((key, kind, description))?;
+    }
+    d.set_item("energy", energy)?;
     Ok(d)
 }
 
@@ -151,7 +192,7 @@ fn audit_dict<'py>(py: Python<'py>, a: &Audit) -> PyResult<Bound<'py, PyDict>> {
 
 fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values().to_vec()).collect();
+    let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values()).collect();
     d.set_item("blows", blows)?;
     let impacts: Vec<(f64, f64, f64, f64, bool)> =
         o.impacts.iter().map(|i| (i.time_s, i.velocity_m_s, i.rebound_velocity_m_s, i.delivered_energy_J, i.primary)).collect();
@@ -162,17 +203,8 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     sm.set_item("steady_first_blow", s.steady.map(|x| x.first))?;
     sm.set_item("period", s.steady.map(|x| x.period))?;
     sm.set_item("averaged", s.averaged)?;
-    for (k, v) in [
-        ("impact_velocity_m_s", s.impact_velocity_m_s), ("impact_energy_J", s.impact_energy_J), ("frequency_Hz", s.frequency_Hz),
-        ("impact_power_W", s.impact_power_W), ("stroke_m", s.stroke_m), ("rebound_velocity_m_s", s.rebound_velocity_m_s),
-        ("peak_front_pressure_Pa", s.peak_front_pressure_Pa), ("peak_rear_pressure_Pa", s.peak_rear_pressure_Pa),
-        ("peak_signal_pressure_Pa", s.peak_signal_pressure_Pa), ("mean_supply_pressure_Pa", s.mean_supply_pressure_Pa),
-        ("hydraulic_input_power_W", s.hydraulic_input_power_W), ("efficiency", s.efficiency),
-        ("valve_switch_impact_s", s.valve_switch_impact_s), ("valve_switch_return_s", s.valve_switch_return_s),
-        ("peak_hp_line_flow_m3_s", s.peak_hp_line_flow_m3_s), ("front_peak_time_s", s.front_peak_time_s),
-        ("rear_peak_time_s", s.rear_peak_time_s), ("secondary_impacts_per_blow", s.secondary_impacts_per_blow),
-    ] {
-        sm.set_item(k, v)?;
+    for (spec, v) in SUMMARY_METRICS.iter().zip(s.values()) {
+        sm.set_item(spec.name, v)?;
     }
     d.set_item("summary", sm)?;
     d.set_item("audit_steady", o.audit_steady.as_ref().map(|a| audit_dict(py, a)).transpose()?)?;
@@ -366,6 +398,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parameter_specs, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(layout, m)?)?;
+    m.add_function(wrap_pyfunction!(output_specs, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(derived, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

@@ -44,10 +44,10 @@ def _described(recording: Path, rec) -> str:
     return f"{recording} (GENERATED data)" if rec.label == "generated" else str(recording)
 
 
-_RIG_COLUMNS = [("impact_velocity_m_s", "{:.3f}"), ("frequency_Hz", "{:.2f}"), ("impact_energy_J", "{:.1f}"),
-                ("impact_power_kW", "{:.2f}"), ("stroke_mm", "{:.2f}"), ("rebound_velocity_m_s", "{:.3f}"),
-                ("peak_front_pressure_MPa", "{:.2f}"), ("peak_rear_pressure_MPa", "{:.2f}"), ("peak_signal_pressure_MPa", "{:.2f}"),
-                ("valve_switch_return_ms", "{:.2f}"), ("valve_switch_impact_ms", "{:.2f}")]
+# the metrics `analyze` shows (formats as the core declares them)
+_RIG_COLUMNS = ["impact_velocity_m_s", "frequency_Hz", "impact_energy_J", "impact_power_kW", "stroke_mm", "rebound_velocity_m_s",
+                "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "peak_signal_pressure_MPa", "valve_switch_return_ms",
+                "valve_switch_impact_ms"]
 
 
 @app.command()
@@ -85,7 +85,11 @@ def analyze(
         typer.echo(json.dumps(summary))
         return
     typer.echo(f"{_described(recording, rec)}: {summary['blows']} blows at {rec.rate:.0f} Hz sampling")
-    for key, fmt in _RIG_COLUMNS:
+    from ..outputs import by_key, summary_metrics
+
+    metrics = by_key(summary_metrics())
+    for key in _RIG_COLUMNS:
+        fmt = metrics[key].format
         v, sd = summary.get(key), summary.get(f"{key}_std")
         if v is not None:
             typer.echo(f"  {key:<28} {fmt.format(v):>10}  +- {fmt.format(sd) if sd is not None else '-':>8} (blow to blow)")

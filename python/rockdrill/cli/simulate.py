@@ -31,32 +31,12 @@ def _progress(duration: float):
     return show
 
 
-_PEOPLE = [
-    ("impact velocity", "impact_velocity_m_s", "m/s", "{:.3f}"),
-    ("impact energy", "impact_energy_J", "J", "{:.1f}"),
-    ("frequency", "frequency_Hz", "Hz", "{:.2f}"),
-    ("impact power", "impact_power_kW", "kW", "{:.2f}"),
-    ("total stroke", "stroke_mm", "mm", "{:.2f}"),
-    ("rebound velocity", "rebound_velocity_m_s", "m/s", "{:.3f}"),
-    ("valve switch, return stroke", "valve_switch_return_ms", "ms", "{:.2f}"),
-    ("valve switch, impact stroke", "valve_switch_impact_ms", "ms", "{:.2f}"),
-    ("peak front pressure", "peak_front_pressure_MPa", "MPa", "{:.2f}"),
-    ("peak rear pressure", "peak_rear_pressure_MPa", "MPa", "{:.2f}"),
-    ("peak signal pressure", "peak_signal_pressure_MPa", "MPa", "{:.2f}"),
-    ("mean supply pressure", "mean_supply_pressure_MPa", "MPa", "{:.2f}"),
-    ("peak HP line flow", "peak_hp_line_flow_L_min", "L/min", "{:.1f}"),
-    ("hydraulic input power", "hydraulic_input_power_kW", "kW", "{:.2f}"),
-    ("efficiency (impact/input)", "efficiency", "%", "{:.1%}"),
-    ("energy balance error", "energy_balance_error", "", "{:.1e}"),
-]
-
-
 def format_metrics(m: dict) -> str:
-    rows = []
-    for label, key, unit, fmt in _PEOPLE:
-        v = m.get(key)
-        text = "n/a" if v is None else fmt.format(v)
-        rows.append((label, text, "" if unit == "%" else unit))
+    """The steady metrics as the core declares them (label, display unit, format), then the audit's closure."""
+    from ..outputs import summary_metrics
+
+    rows = [(o.label, o.shown(m.get(o.key)), o.display_unit) for o in summary_metrics()]
+    rows.append(("energy balance error", "n/a" if m.get("energy_balance_error") is None else f"{m['energy_balance_error']:.1e}", ""))
     if m["steady_state"]:
         state = f"steady state over the last {m['steady_blows']} of {m['blows']} blows" + (" (period doubling: alternating blows)" if m["period"] == 2 else "")
     else:
@@ -227,3 +207,31 @@ def params(
         sym = f"({r['symbol']})" if r["symbol"] else ""
         value = r["value"] if isinstance(r["value"], str) else f"{r['value']:.6g}"
         typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
+
+
+@app.command()
+def outputs(
+    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the README)."),
+    json_out: JsonOutput = False,
+) -> None:
+    """List every output: the steady metrics (the keys of simulate --json), blow fields, series columns and energy terms."""
+    from .. import outputs as out
+
+    if markdown:
+        typer.echo(out.markdown())
+        return
+    declared = {"summary": out.summary_metrics(), "blow": out.blow_fields(), "series": out.series_columns()}
+    if json_out:
+        from dataclasses import asdict
+
+        typer.echo(json.dumps({**{k: [asdict(o) for o in v] for k, v in declared.items()},
+                               "energy": [dict(zip(("name", "kind", "description"), t)) for t in out.energy_terms()]}))
+        return
+    for kind, outputs_ in declared.items():
+        typer.echo(f"{kind}:")
+        for o in outputs_:
+            unit = o.display_unit if kind == "summary" else o.unit
+            typer.echo(f"  {o.key:<34} {unit or '-':<8} {o.description}")
+    typer.echo("energy terms:")
+    for name, kind, description in out.energy_terms():
+        typer.echo(f"  {name:<34} {kind:<8} {description}")

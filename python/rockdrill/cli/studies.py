@@ -14,20 +14,23 @@ from .options import (BaseSet, DesignDuration, Duration, ExecutorName, JsonOutpu
                       load_with, open_executor, out_option, writing)
 
 
-_SWEEP_COLUMNS = [("impact_velocity_m_s", "v_i m/s", "{:.3f}"), ("frequency_Hz", "f Hz", "{:.2f}"),
-                  ("impact_power_kW", "P kW", "{:.2f}"), ("stroke_mm", "stroke mm", "{:.2f}"),
-                  ("peak_hp_line_flow_L_min", "HP flow L/min", "{:.1f}"),
-                  ("front_peak_time_ms", "front peak ms", "{:.2f}"), ("rear_peak_time_ms", "rear peak ms", "{:.2f}")]
+# the metrics a sweep's table shows, with short headers (formats as the core declares them)
+_SWEEP_COLUMNS = [("impact_velocity_m_s", "v_i m/s"), ("frequency_Hz", "f Hz"), ("impact_power_kW", "P kW"),
+                  ("stroke_mm", "stroke mm"), ("peak_hp_line_flow_L_min", "HP flow L/min"),
+                  ("front_peak_time_ms", "front peak ms"), ("rear_peak_time_ms", "rear peak ms")]
 
 
 def format_study(table, names: list[str]) -> str:
+    from ..outputs import by_key, summary_metrics
+
+    metrics = by_key(summary_metrics())
     head = names + [c[1] for c in _SWEEP_COLUMNS] + ["status"]
     rows = []
     for _, r in table.iterrows():
         cells = [f"{r[n]:g}" if isinstance(r.get(n), float) else str(r.get(n)) for n in names]
-        for key, _, fmt in _SWEEP_COLUMNS:
+        for key, _ in _SWEEP_COLUMNS:
             v = r.get(key)
-            cells.append("-" if v is None or v != v else fmt.format(v))
+            cells.append("-" if v is None or v != v else metrics[key].format.format(v))
         cells.append(r["status"] if r["status"] == "ok" else f"failed: {r['error'][:60]}")
         rows.append(cells)
     widths = [max(len(h), *(len(c[i]) for c in rows)) for i, h in enumerate(head)]

@@ -279,20 +279,19 @@ def _impact_switch(t, xf, front, t_start, t_end, s: Settings) -> float:
     return float(tw[k + rise[0]] - tw[k]) if len(rise) else math.nan
 
 
-SUMMARY_FIELDS = {  # metric key -> (blow column, factor)
-    "impact_velocity_m_s": ("impact_velocity", 1.0), "impact_energy_J": ("impact_energy", 1.0),
-    "frequency_Hz": ("frequency", 1.0), "impact_power_kW": ("impact_power", 1e-3), "stroke_mm": ("stroke", 1e3),
-    "rebound_velocity_m_s": ("rebound_velocity", 1.0), "peak_front_pressure_MPa": ("peak_front_pressure", 1e-6),
-    "peak_rear_pressure_MPa": ("peak_rear_pressure", 1e-6), "peak_signal_pressure_MPa": ("peak_return_signal_pressure", 1e-6),
-    "valve_switch_impact_ms": ("valve_switch_impact", 1e3), "valve_switch_return_ms": ("valve_switch_return", 1e3),
-    "front_peak_time_ms": ("front_peak_time", 1e3), "rear_peak_time_ms": ("rear_peak_time", 1e3),
-}
+def summary_fields() -> dict[str, tuple[str, float]]:
+    """Metric key -> (blow column, factor) of every steady metric that averages a blow field, as
+    the core declares them (the rig's summary has the simulator's keys)."""
+    from ..outputs import blow_fields, summary_metrics
+
+    columns = {o.name: o.key for o in blow_fields()}
+    return {o.key: (columns[o.name], o.factor) for o in summary_metrics() if o.name in columns}
 
 
 def summarise(blows, rec: Recording) -> dict:
     """Means and blow-to-blow spreads (standard deviations) in the simulator's metric keys."""
     out = {}
-    for key, (col, k) in SUMMARY_FIELDS.items():
+    for key, (col, k) in summary_fields().items():
         vals = blows[col].to_numpy(dtype=float) * k
         vals = vals[np.isfinite(vals)]
         out[key] = float(vals.mean()) if len(vals) else None

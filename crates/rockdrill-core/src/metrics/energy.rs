@@ -3,7 +3,8 @@
 //! integrals of the model's power terms over the accepted steps ([`super::quadrature`]); kinetic, gas, line and
 //! stop energies are functions of the state; tool energy is counted at each impact event.
 
-use crate::model::{StoredEnergy, N_POWERS, P_COMPRESSION, P_INPUT, POWER_NAMES};
+use crate::model::{StoredEnergy, N_POWERS, POWER_TERMS};
+use crate::outputs::EnergyKind;
 
 /// The energy state of a run at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,9 +37,10 @@ pub struct Audit {
 impl Audit {
     pub fn between(a: &Snapshot, b: &Snapshot) -> Audit {
         let d = |i: usize| b.integrals[i] - a.integrals[i];
-        let losses: Vec<_> = (0..N_POWERS).filter(|&i| i != P_INPUT && i != P_COMPRESSION).map(|i| (POWER_NAMES[i], d(i))).collect();
-        let storage = vec![
-            ("oil_compression", d(P_COMPRESSION)),
+        let of = |kind: EnergyKind| (0..N_POWERS).filter(move |&i| POWER_TERMS[i].1 == kind).map(move |i| (POWER_TERMS[i].0, d(i)));
+        let losses: Vec<_> = of(EnergyKind::Loss).collect();
+        let mut storage: Vec<_> = of(EnergyKind::Storage).collect();
+        storage.extend([
             ("piston_kinetic", b.stored.piston_kinetic - a.stored.piston_kinetic),
             ("spool_kinetic", b.stored.spool_kinetic - a.stored.spool_kinetic),
             ("accumulator_gas", b.stored.accumulators - a.stored.accumulators),
@@ -46,8 +48,8 @@ impl Audit {
             ("stops", b.stored.stops - a.stored.stops),
             ("gravity", b.stored.gravity - a.stored.gravity),
             ("rebound_held_in_tool", b.held - a.held),
-        ];
-        let input = d(P_INPUT);
+        ]);
+        let input: f64 = of(EnergyKind::Input).map(|(_, e)| e).sum();
         let tool = b.tool - a.tool;
         let residual = input - tool - losses.iter().map(|l| l.1).sum::<f64>() - storage.iter().map(|s| s.1).sum::<f64>();
         Audit {

@@ -11,6 +11,8 @@ pub use energy::{Audit, Snapshot};
 pub use recorder::Recorder;
 pub use steady::{detect_steady, Steady};
 
+use crate::outputs::outputs;
+
 /// One impact of the piston on the shank (primary or secondary).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImpactEvent {
@@ -23,58 +25,34 @@ pub struct ImpactEvent {
     pub primary: bool,
 }
 
-/// One blow cycle: from the previous primary impact to this blow's primary impact, with the
-/// valve reset and secondary impacts that follow this blow.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Blow {
-    pub index: usize,
-    pub time_s: f64,
-    pub impact_velocity_m_s: f64,
-    pub rebound_velocity_m_s: f64,
-    pub impact_energy_J: f64,
-    pub interval_s: f64,
-    pub frequency_Hz: f64,
-    pub impact_power_W: f64,
-    pub stroke_m: f64,
-    /// Return signal opening to the spool's arrival at the impact position (this cycle).
-    pub valve_switch_return_s: f64,
-    /// Stroke signal opening (before this impact) to the spool's arrival at the return position.
-    pub valve_switch_impact_s: f64,
-    pub peak_front_pressure_Pa: f64,
-    pub peak_rear_pressure_Pa: f64,
-    pub peak_return_signal_pressure_Pa: f64,
-    pub peak_stroke_signal_pressure_Pa: f64,
-    pub peak_supply_pressure_Pa: f64,
-    pub min_supply_pressure_Pa: f64,
-    /// Time from the cycle's start (previous impact) to the front / rear pressure peak.
-    pub front_peak_time_s: f64,
-    pub rear_peak_time_s: f64,
-    pub peak_hp_line_flow_m3_s: f64,
-    pub min_chamber_pressure_Pa: f64,
-    pub secondary_impacts: usize,
-    pub secondary_energy_J: f64,
-}
-
-/// Field names and units of [`Blow`], in the order of [`Blow::values`].
-pub const BLOW_FIELDS: [(&str, &str); 23] = [
-    ("index", ""), ("time", "s"), ("impact_velocity", "m/s"), ("rebound_velocity", "m/s"),
-    ("impact_energy", "J"), ("interval", "s"), ("frequency", "Hz"), ("impact_power", "W"),
-    ("stroke", "m"), ("valve_switch_return", "s"), ("valve_switch_impact", "s"),
-    ("peak_front_pressure", "Pa"), ("peak_rear_pressure", "Pa"), ("peak_return_signal_pressure", "Pa"),
-    ("peak_stroke_signal_pressure", "Pa"), ("peak_supply_pressure", "Pa"), ("min_supply_pressure", "Pa"),
-    ("front_peak_time", "s"), ("rear_peak_time", "s"), ("peak_hp_line_flow", "m^3/s"),
-    ("min_chamber_pressure", "Pa"), ("secondary_impacts", ""), ("secondary_energy", "J"),
-];
-
-impl Blow {
-    pub fn values(&self) -> [f64; 23] {
-        [
-            self.index as f64, self.time_s, self.impact_velocity_m_s, self.rebound_velocity_m_s,
-            self.impact_energy_J, self.interval_s, self.frequency_Hz, self.impact_power_W, self.stroke_m,
-            self.valve_switch_return_s, self.valve_switch_impact_s, self.peak_front_pressure_Pa,
-            self.peak_rear_pressure_Pa, self.peak_return_signal_pressure_Pa, self.peak_stroke_signal_pressure_Pa,
-            self.peak_supply_pressure_Pa, self.min_supply_pressure_Pa, self.front_peak_time_s, self.rear_peak_time_s,
-            self.peak_hp_line_flow_m3_s, self.min_chamber_pressure_Pa, self.secondary_impacts as f64, self.secondary_energy_J,
-        ]
+outputs! {
+    /// One blow cycle: from the previous primary impact to this blow's primary impact, with the
+    /// valve reset and secondary impacts that follow this blow. `BLOW_FIELDS` holds each field's
+    /// table column (`key`), unit and meaning.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Blow in BLOW_FIELDS [] {
+        index: usize, "" => "index", "" * 1.0, "{:.0f}", "blow"; "Blow number, from 0 (the first cycle after the first primary impact)"
+        time_s: f64, "s" => "time", "s" * 1.0, "{:.4f}", "time"; "Time of this blow's primary impact"
+        impact_velocity_m_s: f64, "m/s" => "impact_velocity", "m/s" * 1.0, "{:.3f}", "impact velocity"; "Piston velocity at the primary impact"
+        rebound_velocity_m_s: f64, "m/s" => "rebound_velocity", "m/s" * 1.0, "{:.3f}", "rebound velocity"; "Piston velocity back from the shank after the impact"
+        impact_energy_J: f64, "J" => "impact_energy", "J" * 1.0, "{:.1f}", "impact energy"; "Kinetic energy of the piston at impact, m v_i^2 / 2"
+        interval_s: f64, "s" => "interval", "ms" * 1e3, "{:.2f}", "interval"; "Time since the previous primary impact"
+        frequency_Hz: f64, "Hz" => "frequency", "Hz" * 1.0, "{:.2f}", "frequency"; "1 / interval"
+        impact_power_W: f64, "W" => "impact_power", "kW" * 1e-3, "{:.2f}", "impact power"; "Impact energy / interval"
+        stroke_m: f64, "m" => "stroke", "mm" * 1e3, "{:.2f}", "stroke"; "Largest piston displacement of the cycle"
+        valve_switch_return_s: f64, "s" => "valve_switch_return", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Return signal opening to the spool's arrival at the impact position"
+        valve_switch_impact_s: f64, "s" => "valve_switch_impact", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Stroke signal opening (before this impact) to the spool's arrival at the return position"
+        peak_front_pressure_Pa: f64, "Pa" => "peak_front_pressure", "MPa" * 1e-6, "{:.2f}", "peak front pressure"; "Highest front chamber pressure of the cycle"
+        peak_rear_pressure_Pa: f64, "Pa" => "peak_rear_pressure", "MPa" * 1e-6, "{:.2f}", "peak rear pressure"; "Highest rear chamber pressure of the cycle"
+        peak_return_signal_pressure_Pa: f64, "Pa" => "peak_return_signal_pressure", "MPa" * 1e-6, "{:.2f}", "peak return signal pressure"; "Highest pressure of the return signal line (control chamber 1)"
+        peak_stroke_signal_pressure_Pa: f64, "Pa" => "peak_stroke_signal_pressure", "MPa" * 1e-6, "{:.2f}", "peak stroke signal pressure"; "Highest pressure of the stroke signal line (control chamber 2)"
+        peak_supply_pressure_Pa: f64, "Pa" => "peak_supply_pressure", "MPa" * 1e-6, "{:.2f}", "peak supply pressure"; "Highest supply pressure of the cycle"
+        min_supply_pressure_Pa: f64, "Pa" => "min_supply_pressure", "MPa" * 1e-6, "{:.2f}", "lowest supply pressure"; "Lowest supply pressure of the cycle"
+        front_peak_time_s: f64, "s" => "front_peak_time", "ms" * 1e3, "{:.2f}", "front peak time"; "Time from the cycle's start (previous impact) to the front pressure peak"
+        rear_peak_time_s: f64, "s" => "rear_peak_time", "ms" * 1e3, "{:.2f}", "rear peak time"; "Time from the cycle's start (previous impact) to the rear pressure peak"
+        peak_hp_line_flow_m3_s: f64, "m^3/s" => "peak_hp_line_flow", "L/min" * 6e4, "{:.1f}", "peak HP line flow"; "Largest flow (signed) in the HP accumulator line"
+        min_chamber_pressure_Pa: f64, "Pa" => "min_chamber_pressure", "MPa" * 1e-6, "{:.2f}", "lowest chamber pressure"; "Lowest front or rear chamber pressure of the cycle"
+        secondary_impacts: usize, "" => "secondary_impacts", "" * 1.0, "{:.0f}", "secondary impacts"; "Impacts after this blow before the piston reached the return signal"
+        secondary_energy_J: f64, "J" => "secondary_energy", "J" * 1.0, "{:.1f}", "secondary energy"; "Energy the secondary impacts delivered"
     }
 }
