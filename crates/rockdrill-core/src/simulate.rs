@@ -6,6 +6,7 @@ use crate::metrics::energy::{Audit, Snapshot};
 use crate::metrics::quadrature::RunningIntegral;
 use crate::metrics::{detect_steady, series, Blow, ImpactEvent, Recorder, Steady, WaveBlow};
 use crate::model::{scale, unscale, Coordinate, Mode, Model, PistonMode, ValveMode, COORDINATES, LIFT_THRESHOLD_N, N_POWERS, N_STATES, V, VH, VL, W, X, Y};
+use crate::outputs::outputs;
 use crate::params::Params;
 use crate::solve::{with_integrator, Integrator, Method, SolverSettings, Stats, StepOutcome};
 use crate::wave::gauge::Gauge;
@@ -93,32 +94,38 @@ impl Options {
     }
 }
 
-/// Averages over the steady blows.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Summary {
-    pub steady: Option<Steady>,
-    /// Blows averaged (the steady ones, or the last few if no steady state was found).
-    pub averaged: usize,
-    pub impact_velocity_m_s: f64,
-    pub impact_energy_J: f64,
-    pub frequency_Hz: f64,
-    pub impact_power_W: f64,
-    pub stroke_m: f64,
-    pub rebound_velocity_m_s: f64,
-    pub peak_front_pressure_Pa: f64,
-    pub peak_rear_pressure_Pa: f64,
-    pub peak_signal_pressure_Pa: f64,
-    pub mean_supply_pressure_Pa: f64,
-    pub hydraulic_input_power_W: f64,
-    pub efficiency: f64,
-    pub valve_switch_impact_s: f64,
-    pub valve_switch_return_s: f64,
-    pub peak_hp_line_flow_m3_s: f64,
-    pub front_peak_time_s: f64,
-    pub rear_peak_time_s: f64,
-    pub secondary_impacts_per_blow: f64,
-    /// The waves' results averaged over the blows (NaN with the restitution contact).
-    pub wave: WaveBlow,
+outputs! {
+    /// Averages over the steady blows. `SUMMARY_METRICS` holds each metric's key in
+    /// `rockdrill simulate --json` (display unit in the name), its units and meaning.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Summary in SUMMARY_METRICS [ steady: Option<Steady>; averaged: usize; ] {
+        impact_velocity_m_s: f64, "m/s" => "impact_velocity_m_s", "m/s" * 1.0, "{:.3f}", "impact velocity"; "Mean piston velocity at the primary impacts"
+        impact_energy_J: f64, "J" => "impact_energy_J", "J" * 1.0, "{:.1f}", "impact energy"; "Mean kinetic energy of the piston at impact"
+        frequency_Hz: f64, "Hz" => "frequency_Hz", "Hz" * 1.0, "{:.2f}", "frequency"; "Blow frequency: 1 / the mean interval"
+        impact_power_W: f64, "W" => "impact_power_kW", "kW" * 1e-3, "{:.2f}", "impact power"; "Mean impact energy / mean interval"
+        stroke_m: f64, "m" => "stroke_mm", "mm" * 1e3, "{:.2f}", "total stroke"; "Mean largest piston displacement of a cycle"
+        rebound_velocity_m_s: f64, "m/s" => "rebound_velocity_m_s", "m/s" * 1.0, "{:.3f}", "rebound velocity"; "Mean piston velocity back from the shank"
+        valve_switch_return_s: f64, "s" => "valve_switch_return_ms", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Mean time from the return signal opening to the spool's arrival at the impact position"
+        valve_switch_impact_s: f64, "s" => "valve_switch_impact_ms", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Mean time from the stroke signal opening to the spool's arrival at the return position"
+        peak_front_pressure_Pa: f64, "Pa" => "peak_front_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak front pressure"; "Mean of each cycle's highest front chamber pressure"
+        peak_rear_pressure_Pa: f64, "Pa" => "peak_rear_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak rear pressure"; "Mean of each cycle's highest rear chamber pressure"
+        peak_return_signal_pressure_Pa: f64, "Pa" => "peak_signal_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak signal pressure"; "Mean of each cycle's highest return signal pressure"
+        mean_supply_pressure_Pa: f64, "Pa" => "mean_supply_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "mean supply pressure"; "Hydraulic input power / pump flow over the averaged cycles"
+        peak_hp_line_flow_m3_s: f64, "m^3/s" => "peak_hp_line_flow_L_min", "L/min" * 6e4, "{:.1f}", "peak HP line flow"; "Mean of each cycle's largest HP accumulator line flow"
+        hydraulic_input_power_W: f64, "W" => "hydraulic_input_power_kW", "kW" * 1e-3, "{:.2f}", "hydraulic input power"; "Pump power (supply pressure x pump flow) over the averaged cycles"
+        efficiency: f64, "" => "efficiency", "" * 1.0, "{:.1%}", "efficiency (impact/input)"; "Impact power / hydraulic input power"
+        front_peak_time_s: f64, "s" => "front_peak_time_ms", "ms" * 1e3, "{:.2f}", "front pressure peak time"; "Mean time from a cycle's start (the previous impact) to its front pressure peak"
+        rear_peak_time_s: f64, "s" => "rear_peak_time_ms", "ms" * 1e3, "{:.2f}", "rear pressure peak time"; "Mean time from a cycle's start (the previous impact) to its rear pressure peak"
+        secondary_impacts_per_blow: f64, "" => "secondary_impacts_per_blow", "" * 1.0, "{:.2f}", "secondary impacts per blow"; "Mean number of secondary impacts after a blow"
+        energy_to_rock_J: f64, "J" => "energy_to_rock_J", "J" * 1.0, "{:.1f}", "energy to rock per blow"; "Mean work on the rock per blow (wave contact; NaN with restitution)"
+        transfer_efficiency: f64, "" => "transfer_efficiency", "" * 1.0, "{:.1%}", "transfer efficiency (rock/impact)"; "Mean energy to rock / impact energy (Lundberg)"
+        transfer_efficiency_with_rebound: f64, "" => "transfer_efficiency_with_rebound", "" * 1.0, "{:.1%}", "  with the rebound recovered"; "Mean (energy to rock + rebound kinetic energy) / impact energy (Lundberg)"
+        penetration_m: f64, "m" => "penetration_mm", "mm" * 1e3, "{:.3f}", "penetration per blow"; "Mean permanent penetration of the bit per blow"
+        peak_shank_stress_Pa: f64, "Pa" => "peak_shank_stress_MPa", "MPa" * 1e-6, "{:.0f}", "peak shank stress"; "Mean of each blow's largest compressive stress in the shank"
+        contact_time_s: f64, "s" => "contact_time_ms", "ms" * 1e3, "{:.3f}", "contact time"; "Mean time the striking face carried force per blow"
+        blow_hydraulic_work_J: f64, "J" => "blow_hydraulic_work_J", "J" * 1.0, "{:.2f}", "oil's work in the blow"; "Mean work of the oil on the piston during a blow"
+        blow_coupling_error_J: f64, "J" => "blow_coupling_error_J", "J" * 1.0, "{:.3f}", "coupling error per blow"; "Mean of the waves' rear-face work minus the oil's work on the piston's centre of mass"
+    }
 }
 
 /// The strain gauge's trace through one wave blow.
@@ -566,7 +573,7 @@ fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, audit: Optio
         rebound_velocity_m_s: m(|b| b.rebound_velocity_m_s),
         peak_front_pressure_Pa: m(|b| b.peak_front_pressure_Pa),
         peak_rear_pressure_Pa: m(|b| b.peak_rear_pressure_Pa),
-        peak_signal_pressure_Pa: m(|b| b.peak_return_signal_pressure_Pa),
+        peak_return_signal_pressure_Pa: m(|b| b.peak_return_signal_pressure_Pa),
         mean_supply_pressure_Pa: mean_ps,
         hydraulic_input_power_W: input_power,
         efficiency: power / input_power,
@@ -576,16 +583,14 @@ fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, audit: Optio
         front_peak_time_s: m(|b| b.front_peak_time_s),
         rear_peak_time_s: m(|b| b.rear_peak_time_s),
         secondary_impacts_per_blow: m(|b| b.secondary_impacts as f64),
-        wave: WaveBlow {
-            energy_to_rock_J: m(|b| b.wave.energy_to_rock_J),
-            transfer_efficiency: m(|b| b.wave.transfer_efficiency),
-            transfer_efficiency_with_rebound: m(|b| b.wave.transfer_efficiency_with_rebound),
-            penetration_m: m(|b| b.wave.penetration_m),
-            peak_shank_stress_Pa: m(|b| b.wave.peak_shank_stress_Pa),
-            contact_time_s: m(|b| b.wave.contact_time_s),
-            hydraulic_work_J: m(|b| b.wave.hydraulic_work_J),
-            coupling_error_J: m(|b| b.wave.coupling_error_J),
-        },
+        energy_to_rock_J: m(|b| b.energy_to_rock_J),
+        transfer_efficiency: m(|b| b.transfer_efficiency),
+        transfer_efficiency_with_rebound: m(|b| b.transfer_efficiency_with_rebound),
+        penetration_m: m(|b| b.penetration_m),
+        peak_shank_stress_Pa: m(|b| b.peak_shank_stress_Pa),
+        contact_time_s: m(|b| b.contact_time_s),
+        blow_hydraulic_work_J: m(|b| b.blow_hydraulic_work_J),
+        blow_coupling_error_J: m(|b| b.blow_coupling_error_J),
     }
 }
 
@@ -605,15 +610,14 @@ mod tests {
         assert!(o.blows.len() >= 5, "{} blows", o.blows.len());
         assert!(o.audit_run.closure_error < 1e-3, "{:?}", o.audit_run);
         for b in &o.blows {
-            let w = &b.wave;
             // the rebound comes out of the waves: the stepped piston on the 50 mm shank returns
             // about half its velocity (the restitution closed form says 0.20)
             let e = b.rebound_velocity_m_s / b.impact_velocity_m_s;
             assert!(e > 0.3 && e < 0.7, "rebound ratio {e}");
-            assert!(w.energy_to_rock_J > 0.2 * b.impact_energy_J && w.energy_to_rock_J < b.impact_energy_J, "{w:?}");
-            assert!(w.penetration_m > 0.0 && w.contact_time_s > 0.0 && w.peak_shank_stress_Pa > 1e8, "{w:?}");
-            // the oil's piston follows the waves': both sides see the same work to 0.2 %
-            assert!(w.coupling_error_J.abs() < 2e-3 * b.impact_energy_J, "{w:?}");
+            assert!(b.energy_to_rock_J > 0.2 * b.impact_energy_J && b.energy_to_rock_J < b.impact_energy_J, "{b:?}");
+            assert!(b.penetration_m > 0.0 && b.contact_time_s > 0.0 && b.peak_shank_stress_Pa > 1e8, "{b:?}");
+            // the waves' and the oil's books of the oil's force agree to 0.2 % of the blow
+            assert!(b.blow_coupling_error_J.abs() < 2e-3 * b.impact_energy_J, "{b:?}");
         }
     }
 
@@ -630,7 +634,7 @@ mod tests {
         assert!(rebound_change.abs() > 1e-2, "rebound {} vs {} alone", b.rebound_velocity_m_s, alone.rebound_velocity_m_s);
         // the oil pushes the piston forward: it returns slower than alone
         assert!(b.rebound_velocity_m_s < alone.rebound_velocity_m_s);
-        assert!(b.wave.hydraulic_work_J.abs() > 1e-3 * b.impact_energy_J);
+        assert!(b.blow_hydraulic_work_J.abs() > 1e-3 * b.impact_energy_J);
     }
 
     #[test]
@@ -642,9 +646,9 @@ mod tests {
         assert!(o.audit_run.closure_error < 1e-3);
         for b in &o.blows {
             assert!((b.rebound_velocity_m_s - e * b.impact_velocity_m_s).abs() < 1e-12);
-            assert!(b.wave.energy_to_rock_J.is_nan());
+            assert!(b.energy_to_rock_J.is_nan());
         }
-        assert!(o.summary.wave.energy_to_rock_J.is_nan());
+        assert!(o.summary.energy_to_rock_J.is_nan());
     }
 
     #[test]
@@ -655,7 +659,7 @@ mod tests {
         assert!(o.gauges.iter().filter(|g| g.primary).count() >= primary - 1);
         let g = &o.gauges.last().unwrap().gauge;
         // the incident wave carries at least the energy that reached the rock
-        assert!(g.incident_energy_J() > o.blows.last().unwrap().wave.energy_to_rock_J);
+        assert!(g.incident_energy_J() > o.blows.last().unwrap().energy_to_rock_J);
         assert!(run(&p, 0.15).gauges.is_empty());
     }
 }

@@ -5,8 +5,10 @@ use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rockdrill_core::metrics::{energy::Audit, BLOW_FIELDS};
-use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_NAMES};
+use rockdrill_core::metrics::{energy::Audit, series::DERIVED, BLOW_FIELDS};
+use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_TERMS};
+use rockdrill_core::outputs::{EnergyKind, OutputSpec};
+use rockdrill_core::simulate::SUMMARY_METRICS;
 use rockdrill_core::simulate::{Options, Outcome};
 use rockdrill_core::solve::Method;
 use rockdrill_core::{Error, ParamError, Params, SPECS};
@@ -75,9 +77,48 @@ fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("states", model::STATE_NAMES.to_vec())?;
     d.set_item("state_units", model::STATE_UNITS.to_vec())?;
-    d.set_item("powers", POWER_NAMES.to_vec())?;
+    d.set_item("powers", POWER_TERMS.iter().map(|t| t.0).collect::<Vec<_>>())?;
     d.set_item("series", rockdrill_core::metrics::series::columns())?;
-    d.set_item("blow_fields", BLOW_FIELDS.to_vec())?;
+    d.set_item("blow_fields", BLOW_FIELDS.iter().map(|s| (s.key, s.unit)).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+fn spec_list<'py>(py: Python<'py>, specs: &[OutputSpec]) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for s in specs {
+        let d = PyDict::new(py);
+        d.set_item("name", s.name)?;
+        d.set_item("unit", s.unit)?;
+        d.set_item("key", s.key)?;
+        d.set_item("display_unit", s.display_unit)?;
+        d.set_item("factor", s.factor)?;
+        d.set_item("format", s.format)?;
+        d.set_item("label", s.label)?;
+        d.set_item("description", s.description)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
+
+/// Every output, declared once in the core (`outputs!`): the blow fields, the steady metrics,
+/// the derived time-series columns (each: name, unit, key, display_unit, factor, format,
+/// label, description), and the energy terms (key, kind, description).
+#[pyfunction]
+fn output_specs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("blow", spec_list(py, BLOW_FIELDS)?)?;
+    d.set_item("summary", spec_list(py, SUMMARY_METRICS)?)?;
+    d.set_item("series", spec_list(py, DERIVED)?)?;
+    let energy = PyList::empty(py);
+    for (key, kind, description) in POWER_TERMS {
+        let kind = match kind {
+            EnergyKind::Input => "input",
+            EnergyKind::Loss => "loss",
+            EnergyKind::Storage => "storage",
+        };
+        energy.append((key, kind, description))?;
+    }
+    d.set_item("energy", energy)?;
     Ok(d)
 }
 
@@ -126,6 +167,13 @@ fn derived(py: Python<'_>, values: Vec<f64>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("hold_time_s", m.impact.hold_time)?;
     d.set_item("rock_beta", m.impact.beta)?;
     d.set_item("line_inertance_kg_m4", m.hp_line.inertance)?;
+    // the HP accumulator line's loss dp = turbulent Q|Q| + laminar Q
+    d.set_item("line_turbulent_Pa_s2_m6", m.hp_line.turbulent)?;
+    d.set_item("line_laminar_Pa_s_m3", m.hp_line.laminar)?;
+    // the piston's four fits (front rod, front collar, rear collar, rear rod) and two rod seals
+    d.set_item("fit_shear_N_s_m", m.piston.fits.iter().map(|f| f.shear).collect::<Vec<_>>())?;
+    d.set_item("fit_clamped_area_m2", m.piston.fits.iter().map(|f| f.clamped_area).collect::<Vec<_>>())?;
+    d.set_item("seal_area_m2", m.piston.seal_areas.to_vec())?;
     d.set_item("initial_state", m.initial_state().to_vec())?;
     Ok(d)
 }
@@ -145,7 +193,7 @@ fn audit_dict<'py>(py: Python<'py>, a: &Audit) -> PyResult<Bound<'py, PyDict>> {
 
 fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values().to_vec()).collect();
+    let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values()).collect();
     d.set_item("blows", blows)?;
     let impacts: Vec<(f64, f64, f64, f64, bool)> =
         o.impacts.iter().map(|i| (i.time_s, i.velocity_m_s, i.rebound_velocity_m_s, i.delivered_energy_J, i.primary)).collect();
@@ -156,21 +204,8 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     sm.set_item("steady_first_blow", s.steady.map(|x| x.first))?;
     sm.set_item("period", s.steady.map(|x| x.period))?;
     sm.set_item("averaged", s.averaged)?;
-    for (k, v) in [
-        ("impact_velocity_m_s", s.impact_velocity_m_s), ("impact_energy_J", s.impact_energy_J), ("frequency_Hz", s.frequency_Hz),
-        ("impact_power_W", s.impact_power_W), ("stroke_m", s.stroke_m), ("rebound_velocity_m_s", s.rebound_velocity_m_s),
-        ("peak_front_pressure_Pa", s.peak_front_pressure_Pa), ("peak_rear_pressure_Pa", s.peak_rear_pressure_Pa),
-        ("peak_signal_pressure_Pa", s.peak_signal_pressure_Pa), ("mean_supply_pressure_Pa", s.mean_supply_pressure_Pa),
-        ("hydraulic_input_power_W", s.hydraulic_input_power_W), ("efficiency", s.efficiency),
-        ("valve_switch_impact_s", s.valve_switch_impact_s), ("valve_switch_return_s", s.valve_switch_return_s),
-        ("peak_hp_line_flow_m3_s", s.peak_hp_line_flow_m3_s), ("front_peak_time_s", s.front_peak_time_s),
-        ("rear_peak_time_s", s.rear_peak_time_s), ("secondary_impacts_per_blow", s.secondary_impacts_per_blow),
-        ("energy_to_rock_J", s.wave.energy_to_rock_J), ("transfer_efficiency", s.wave.transfer_efficiency),
-        ("transfer_efficiency_with_rebound", s.wave.transfer_efficiency_with_rebound), ("penetration_m", s.wave.penetration_m),
-        ("peak_shank_stress_Pa", s.wave.peak_shank_stress_Pa), ("contact_time_s", s.wave.contact_time_s),
-        ("blow_hydraulic_work_J", s.wave.hydraulic_work_J), ("blow_coupling_error_J", s.wave.coupling_error_J),
-    ] {
-        sm.set_item(k, v)?;
+    for (spec, v) in SUMMARY_METRICS.iter().zip(s.values()) {
+        sm.set_item(spec.name, v)?;
     }
     d.set_item("summary", sm)?;
     d.set_item("audit_steady", o.audit_steady.as_ref().map(|a| audit_dict(py, a)).transpose()?)?;
@@ -343,6 +378,30 @@ fn blow<'py>(py: Python<'py>, values: Vec<f64>, velocity_m_s: f64, classical: bo
     Ok(d)
 }
 
+/// The model's fixed smoothing and modelling constants (SI), for the NumPy reference model.
+#[pyfunction]
+fn constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use rockdrill_core::{fluid, parts};
+    let d = PyDict::new(py);
+    d.set_item("cavity_pressure_Pa", fluid::bulk::P_CAVITY)?;
+    d.set_item("min_air_fraction", fluid::bulk::MIN_AIR)?;
+    d.set_item("edge_smoothing_m", parts::EDGE_SMOOTHING)?;
+    d.set_item("relief_corner_Pa", parts::supply::RELIEF_CORNER)?;
+    d.set_item("contact_ramp_pressure_Pa", parts::accumulator::CONTACT_RAMP_PRESSURE)?;
+    d.set_item("cushion_chamfer", parts::valve::CUSHION_CHAMFER)?;
+    d.set_item("jet_velocity_coefficient", parts::valve::JET_VELOCITY_COEFFICIENT)?;
+    d.set_item("signal_min_land_m", parts::control::MIN_LAND)?;
+    d.set_item("lift_threshold_N", model::LIFT_THRESHOLD_N)?;
+    Ok(d)
+}
+
+/// The core's own test drill (`params::test_drill`), in the order of the parameter specs: the
+/// tests check it against the shipped reference.toml.
+#[pyfunction]
+fn test_drill() -> Vec<f64> {
+    rockdrill_core::params::test_drill().to_vec()
+}
+
 /// Default solver accuracy (for docs and tests).
 #[pyfunction]
 fn default_tolerances() -> (f64, f64) {
@@ -356,10 +415,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parameter_specs, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(layout, m)?)?;
+    m.add_function(wrap_pyfunction!(output_specs, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(derived, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
     m.add_function(wrap_pyfunction!(blow, m)?)?;
+    m.add_function(wrap_pyfunction!(constants, m)?)?;
+    m.add_function(wrap_pyfunction!(test_drill, m)?)?;
     Ok(())
 }

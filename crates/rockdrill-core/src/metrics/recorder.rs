@@ -133,7 +133,9 @@ impl<'m> Recorder<'m> {
                     peak_supply_pressure_Pa: c.peak_s, min_supply_pressure_Pa: c.min_s,
                     front_peak_time_s: c.peak_f.1 - c.start, rear_peak_time_s: c.peak_r.1 - c.start,
                     peak_hp_line_flow_m3_s: c.peak_qh, min_chamber_pressure_Pa: c.min_chamber,
-                    secondary_impacts: 0, secondary_energy_J: 0.0, wave: WaveBlow::NONE,
+                    secondary_impacts: 0, secondary_energy_J: 0.0,
+                    energy_to_rock_J: f64::NAN, transfer_efficiency: f64::NAN, transfer_efficiency_with_rebound: f64::NAN, penetration_m: f64::NAN,
+                    peak_shank_stress_Pa: f64::NAN, contact_time_s: f64::NAN, blow_hydraulic_work_J: f64::NAN, blow_coupling_error_J: f64::NAN,
                 };
                 if let Some((ts, d)) = self.pending_reset.take() {
                     if ts < t {
@@ -166,7 +168,7 @@ impl<'m> Recorder<'m> {
             if primary && b.time_s == t {
                 b.rebound_velocity_m_s = v_b;
                 if let Some(w) = wave {
-                    b.wave = w;
+                    b.set_wave(&w);
                 }
             } else if !primary {
                 b.secondary_energy_J += delivered;
