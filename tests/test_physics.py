@@ -66,13 +66,18 @@ def test_two_integrators_agree(reference_run, reference):
 
 
 def test_rebound_follows_wave_theory(reference_run, reference):
-    d = _core.derived(reference.vector())
+    # the reference blow is the waves': each rebound is that of the steel struck at the impact's
+    # velocity, less what the oil's forward push takes during the blow (a few tenths of a m/s)
     imp = reference_run.impacts
-    bounced = imp[imp.velocity > reference["min_bounce_velocity_m_s"]]
-    np.testing.assert_allclose(bounced.rebound_velocity, d["rebound_coefficient"] * bounced.velocity, rtol=1e-12)
-    assert 0.1 < d["rebound_coefficient"] < 0.4
-    # the piston leaves the shank after the wave's round trip (paper: within 0.7 ms)
-    assert d["hold_time_s"] < 0.7e-3
+    last = imp.iloc[-1]
+    alone = rd.blow(reference, float(last.velocity)).metrics()
+    assert 0.5 * alone["rebound_velocity_m_s"] < last.rebound_velocity < alone["rebound_velocity_m_s"]
+    steady = reference_run.blows[reference_run.blows.steady]
+    # the piston leaves the shank within the wave's round trips (paper: within 0.7 ms)
+    assert (steady["contact_time"] < 0.7e-3).all()
+    # the restitution option keeps the closed form
+    d = _core.derived(reference.vector())
+    assert 0.1 < d["rebound_coefficient"] < 0.4 and d["hold_time_s"] < 0.7e-3
 
 
 def test_late_valve_reset_gives_secondary_impacts(reference, reference_run):

@@ -9,7 +9,7 @@ import numpy as np
 from ..params import ParameterSet
 from .analysis import Settings, analyze, impacts, velocity
 from .generate import Degradation, clean, degrade
-from .recording import Recording
+from .recording import Recording, impact_level
 
 COMPARED = ("impact_velocity_m_s", "frequency_Hz", "impact_energy_J", "impact_power_kW", "stroke_mm", "rebound_velocity_m_s",
             "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "peak_signal_pressure_MPa", "valve_switch_return_ms",
@@ -19,14 +19,19 @@ COMPARED = ("impact_velocity_m_s", "frequency_Hz", "impact_energy_J", "impact_po
 def model_recording(params: ParameterSet, rate: float, duration: float = 0.6, settle: float = 0.4,
                     anti_alias: float | None = None) -> Recording:
     """The model's curves sampled like the rig: through the rig's anti-alias filter if its
-    cutoff is given, but without noise (the model's own reading)."""
+    cutoff is given, but without noise (the model's own reading), and the displacement zeroed
+    where a recording's is (its lowest positions: with the wave contact the piston goes about
+    0.9 mm past the impact plane during a blow)."""
     if anti_alias is None:
-        return clean(params, duration=duration, settle=settle, rate=rate)
-    fine = clean(params, duration=duration, settle=settle, rate=5 * rate)
-    quiet = Degradation(rate=rate, anti_alias=anti_alias, position_noise=0.0, pressure_noise=0.0, bits=48,
-                        position_offset=0.0, jitter=0.0, missing=0)
-    out = degrade(fine, quiet)
-    out.label = "model"
+        out = clean(params, duration=duration, settle=settle, rate=rate)
+    else:
+        fine = clean(params, duration=duration, settle=settle, rate=5 * rate)
+        quiet = Degradation(rate=rate, anti_alias=anti_alias, position_noise=0.0, pressure_noise=0.0, bits=48,
+                            position_offset=0.0, jitter=0.0, missing=0)
+        out = degrade(fine, quiet)
+        out.label = "model"
+    x = out.channels["piston_position"]
+    out.channels["piston_position"] = x - impact_level(x)
     return out
 
 
