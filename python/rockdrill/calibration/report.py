@@ -160,8 +160,8 @@ class Calibration:
         f = self.fit
         name = name or f"{self.base.name}-calibrated"
         entries = dict(self.base.entries)
-        others = ", ".join(f.names)
         for i, n in enumerate(f.names):
+            others = ", ".join(m for m in f.names if m != n) or "nothing else"
             s = specs()[n]
             unc = "not identifiable" if not math.isfinite(f.sigma[i]) else \
                 "uncertainty undefined: the model is not smooth in it here (a change of regime)" if n in f.kinks else \
@@ -172,8 +172,8 @@ class Calibration:
             entries[n] = Entry(float(f.x[i]), "calibrated", note, repr(float(f.x[i])))
         residuals = "; ".join(f"{p.name} {t.metric} {r:+.2f}" for (p, t), r in zip(self.targets.all(), f.residual))
         description = (f"{self.base.name} calibrated {self.date} to {self.targets.path} ({self.targets.source or self.targets.title}); "
-                       f"free: {others}; residuals (model - target) / tolerance: {residuals}")
-        title = f"{self.base.title} - calibrated to {self.targets.title or self.targets.path}"
+                       f"free: {', '.join(f.names)}; residuals (model - target) / tolerance: {residuals}")
+        title = f"{self.base.title}; calibrated to {self.targets.path}"
         return ParameterSet(name, entries, title, description, "")
 
     def toml(self, name: str | None = None) -> str:
