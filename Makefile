@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 SOURCES := pyproject.toml Cargo.toml Cargo.lock $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' 2>/dev/null)
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test bench clean paper-calibrated
 
 $(BIN)/rockdrill: $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -27,6 +27,15 @@ demo: setup
 test: setup
 	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu
 	$(BIN)/python -m pytest -q tests
+
+# the shipped `paper-calibrated` set, regenerated on the current model: the calibration to the
+# paper's S_R table (README "Calibration"); then reinstalled so that the set is built in. The
+# runs of an earlier model are removed first: the store keys runs by parameters, not by code
+paper-calibrated: setup
+	rm -rf runs/paper-calibration
+	$(BIN)/rockdrill calibrate-metrics paper-sr --name paper-calibrated --out runs/paper-calibration \
+	   --write-set python/rockdrill/data/paper-calibrated.toml
+	$(MAKE) setup
 
 bench: setup
 	$(BIN)/python benchmarks/engine.py

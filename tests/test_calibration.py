@@ -74,6 +74,12 @@ def test_a_poor_fit_widens_its_intervals_by_the_misfit():
     assert np.allclose(f.covariance, f.scale ** 2 * unscaled, rtol=1e-6)
 
 
+def test_a_fit_stopped_by_its_iteration_limit_says_so():
+    f = fit(decay, params([1.0, 3.5, -0.5], [0.5, 0.2, -1.0], [4.0, 4.0, 1.0]), decay([2.0, 1.5, 0.3])[0],
+            np.full(len(T), 0.01), max_iterations=1)
+    assert not f.success and any("before converging" in p for p in f.problems)
+
+
 def test_a_pair_acting_only_through_its_product_is_not_identifiable():
     target = product([2.0, 3.0, 1.0])[0]
     tol = np.full(len(T), 0.01)
@@ -274,3 +280,54 @@ def test_the_shipped_calibrated_set_differs_from_the_reference_only_in_its_fitte
         e = p.entries[f.name]
         assert e.provenance == "calibrated" and "paper-sr" in e.note and f.lo <= p[f.name] <= f.hi
     assert "residuals" in p.description and reference.entries["relief_pressure_Pa"].provenance == "assumed"
+
+
+# ---------------------------------------------------------------- the command
+
+def cli(capsys, *args):
+    from rockdrill.cli import main
+
+    try:
+        main([str(a) for a in args])
+        code = 0
+    except SystemExit as e:
+        code = e.code or 0
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+ONE_POINT = '[[point]]\nname = "p"\ntargets = { frequency_Hz = { value = 39.0, tolerance = 0.5 } }\n'
+
+
+@pytest.mark.parametrize("text, free, extra, fragment", [
+    ('[[point]]\ntargets = { frequency_hz = { value = 40, tolerance = 1 } }\n', "relief_pressure_Pa=18 MPa:24 MPa", [],
+     "is not a metric; did you mean frequency_Hz?"),
+    (ONE_POINT, "relief_presure_Pa=18 MPa:24 MPa", [], "unknown parameter; did you mean relief_pressure_Pa?"),
+    ('title = "empty"\n', "relief_pressure_Pa=18 MPa:24 MPa", [], "needs at least one [[point]]"),
+    (ONE_POINT, "relief_pressure_Pa=21 MPa:24 MPa", [], "the bounds exclude the base value 20 MPa"),
+    (ONE_POINT.replace("frequency_Hz", "impact_velocity_m_s"), "relief_pressure_Pa=18 MPa:24 MPa", ["--duration", "0.005"],
+     "cannot compute this target"),
+])
+def test_bad_input_is_one_line_exit_code_2_and_nothing_written(capsys, tmp_path, text, free, extra, fragment):
+    f = tmp_path / "t.toml"
+    f.write_text(text)
+    code, out, err = cli(capsys, "calibrate-metrics", f, "--free", free, "--out", tmp_path / "o", "--write-set",
+                         tmp_path / "set.toml", "--executor", "serial", "--no-progress", *extra)
+    assert code == 2 and fragment in err and err.count("\n") == 1 and "Traceback" not in err, err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "set.toml").exists() and out == ""
+
+
+def test_the_command_reports_and_writes_the_calibrated_set(capsys, tmp_path):
+    f = tmp_path / "t.toml"
+    f.write_text(ONE_POINT)
+    code, out, err = cli(capsys, "calibrate-metrics", f, "--free", "relief_pressure_Pa=18 MPa:24 MPa", "--out", tmp_path / "o",
+                         "--write-set", tmp_path / "set.toml", "--name", "fitted", "--executor", "serial", "--no-progress",
+                         "--max-iterations", "6")
+    assert code == 0, err
+    assert "relief_pressure_Pa" in out and "| p | frequency_Hz | 39 |" in out and "identifiability" in out
+    assert {p.name for p in (tmp_path / "o").iterdir()} >= {"fit.json", "residuals.csv", "parameters.csv", "calibrated.toml", "designs"}
+    q = rd.load_params(tmp_path / "set.toml")
+    assert q.name == "fitted" and q.entries["relief_pressure_Pa"].provenance == "calibrated"
+    code, out, _ = cli(capsys, "calibrate-metrics", f, "--free", "relief_pressure_Pa=18 MPa:24 MPa", "--out", tmp_path / "o",
+                       "--executor", "serial", "--no-progress", "--max-iterations", "6", "--json")
+    assert code == 0 and json.loads(out)["model_runs"] == 0  # every run replayed from <out>/designs

@@ -313,15 +313,14 @@ def test_optimize_and_sensitivity_show_progress(capsys):
 @pytest.mark.parametrize("command, target", [
     (["optimize", "--var", "S_R=26:30"], "rockdrill.studies.optimize.optimize"),
     (["sensitivity", "--var", "S_R=26:30"], "rockdrill.studies.sensitivity.morris"),
-    (["calibrate-paper"], "rockdrill.studies.paper.calibrate"),
+    (["calibrate-metrics", "paper-sr"], "rockdrill.calibration.calibrate_metrics"),
 ])
 def test_ctrl_c_keeps_what_is_done_and_says_where(capsys, monkeypatch, tmp_path, command, target):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(target, interrupted)
-    code, _, err = cli(capsys, *command, "--out", tmp_path / "o", "--executor", "serial", "--duration", "0.1") \
-        if command[0] != "calibrate-paper" else cli(capsys, *command, "--out", tmp_path / "o", "--executor", "serial")
+    code, _, err = cli(capsys, *command, "--out", tmp_path / "o", "--executor", "serial", "--duration", "0.1")
     assert code == 130 and f"kept in {tmp_path / 'o' / 'designs'}" in err and "rerun" in err
 
 

@@ -78,11 +78,21 @@ class Calibration:
                 for k in range(len(f.names))]
 
     @property
+    def untrusted(self) -> list[str]:
+        """Why the fitted values are not a calibration worth writing as a set: it did not
+        converge, or the model could not compute every target there. (Directions the targets
+        cannot pin down, kinks and bounds are findings, reported, not failures.)"""
+        out = []
+        if not self.fit.success:
+            out.append(f"the fit did not converge ({self.fit.message}); raise --max-iterations and rerun "
+                       "(with --out the finished runs are replayed)")
+        if not np.all(np.isfinite(self.fit.predicted[self.fit.fitted])):
+            out.append("the model could not compute every target at the fitted values")
+        return out
+
+    @property
     def trusted(self) -> bool:
-        """The fit converged and the model computed every target at the fitted values: a set
-        worth writing. (Directions the targets cannot pin down are a finding, reported, not a
-        failure.)"""
-        return self.fit.success and bool(np.all(np.isfinite(self.fit.predicted[self.fit.fitted])))
+        return not self.untrusted
 
     @property
     def problems(self) -> list[str]:

@@ -1,11 +1,11 @@
 """The `rockdrill` command: thin over the Python API. Tables for people, `--json` for machines;
 bad input exits with code 2 and one line naming the parameter, its value and the rule.
 
-One module per command group (simulate, studies, design, rig), the options they share in
+One module per command group (simulate, studies, calibration, design, rig), the options they share in
 `options`, the exit codes and the one-line error handling in `main`."""
 
 from .app import app
-from . import simulate, studies, rig, design  # noqa: E402,F401 - each registers its commands (in --help's order)
+from . import simulate, studies, calibration, rig, design  # noqa: E402,F401 - each registers its commands (in --help's order)
 from .main import main
 
 __all__ = ["app", "main"]

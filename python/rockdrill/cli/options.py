@@ -18,7 +18,7 @@ Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).
 DesignDuration = Annotated[float, typer.Option("--duration", help="Simulated time per design (s).")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
 JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]
-# how a study runs its designs: sweep, optimize, sensitivity and calibrate-paper
+# how a study runs its designs: sweep, optimize, sensitivity and calibrate-metrics
 ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
 PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
 SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]

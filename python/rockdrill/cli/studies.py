@@ -1,4 +1,4 @@
-"""The studies over many designs: sweep, optimize, compare, sensitivity, calibrate-paper."""
+"""The studies over many designs: sweep, optimize, compare, sensitivity (calibrate-metrics is in `calibration`)."""
 
 import json
 from pathlib import Path
@@ -276,56 +276,3 @@ def sensitivity(
             ax.figure.tight_layout()
             write_figure(ax.figure, out / f"{method}_{m}.png", dpi=100)
             plt.close(ax.figure)
-
-
-@app.command(name="calibrate-paper")
-def calibrate_paper(
-    free: List[str] = typer.Option([], "--free", help="Free setting NAME=LO:HI (default: the undocumented settings of rockdrill.studies.paper.DEFAULT_FREE)."),
-    base: BaseSet = "reference",
-    popsize: int = typer.Option(6, "--popsize"),
-    maxiter: int = typer.Option(30, "--maxiter"),
-    seed: Seed = 1,
-    out: out_option("Directory: every evaluated design (kept for reruns) and the fit (JSON).") = None,
-    executor: ExecutorName = "pool",
-    workers: PoolWorkers = None,
-    scheduler: SchedulerAddress = None,
-    no_worker_timeout: NoWorkerTimeout = 60.0,
-    progress: Progress = True,
-    memory_budget: MemoryBudget = None,
-) -> None:
-    """Fit undocumented settings so that the paper's three S_R cases match (brief.md's table)."""
-    budget(memory_budget)
-    from ..files import atomic_write, output_dir
-    from ..params import load
-    from ..studies import paper
-    from ..studies.optimize import check_counts
-
-    p = load(base)
-    variables = design_variables(free) if free else None
-    check_counts(popsize=popsize, maxiter=maxiter)
-    store = out / "designs" if out is not None else None
-    if out is not None:
-        output_dir(out)
-    ex = open_executor(executor, workers, scheduler, no_worker_timeout)
-    try:
-        res, rows = paper.calibrate(p, variables, ex, popsize, maxiter, seed, str(store) if store else None, progress=progress)
-    except KeyboardInterrupt:
-        typer.echo(f"interrupted: {where_kept(store)}", err=True)
-        raise typer.Exit(130)
-    except StudyError as e:
-        raise StudyError(f"{e}; {where_kept(store)}") from None
-    finally:
-        ex.close()
-    resid = paper.residuals(rows)
-    fit = {"free": res.best, "residuals_in_tolerances": resid, "matches": paper.matches(rows),
-           "cases": {str(sr): {k: rows[sr][k] for k in ("impact_velocity_m_s", "frequency_Hz", "impact_power_kW", "stroke_mm")}
-                     for sr in paper.PAPER_SR}}
-    if out is not None:
-        atomic_write(out / "fit.json", json.dumps(fit, indent=2))
-    typer.echo("S_R [mm]   v_i model/paper [m/s]   f model/paper [Hz]   P model/paper [kW]")
-    for sr, (v, f, pw) in paper.PAPER_SR.items():
-        r = rows[sr]
-        typer.echo(f"  {sr:5.1f}   {r['impact_velocity_m_s']:7.3f} / {v:5.3f}        {r['frequency_Hz']:6.2f} / {f:4.1f}"
-                   f"        {r['impact_power_kW']:6.2f} / {pw:6.3f}")
-    typer.echo("fitted: " + ", ".join(f"{k}={v:.4g}" for k, v in res.best.items()))
-    typer.echo("all three cases within tolerance and power highest at 28.5 mm: " + ("yes" if fit["matches"] else "NO"))
