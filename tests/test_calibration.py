@@ -254,21 +254,21 @@ def test_a_target_the_model_cannot_compute_is_refused_and_nothing_is_written(tmp
 
 
 def test_a_rig_recordings_blow_metrics_calibrate_through_the_same_path(tmp_path, reference):
-    """A generated recording of a drill with a higher relief setting, analysed as a rig's
+    """A generated recording of a drill with a smaller pump flow, analysed as a rig's
     (`rockdrill analyze --out` writes summary.json), is a targets point; the fit from the
-    reference finds the relief within 3 % (the analysis reads the velocity within 1 %)."""
+    reference finds the flow within 3 % (the analysis reads the velocity within 1 %)."""
     from rockdrill.rig import analyze, generate, read
     from rockdrill.rig.analysis import Settings
 
-    truth = reference.replace(relief_pressure_Pa="21.5 MPa")
+    truth = reference.replace(pump_flow_m3_s="125 L/min")
     rec = read(generate.write(generate.degrade(generate.clean(truth, 0.3, 0.3, rate=2e5)), tmp_path / "rig.csv"))
     _, summary = analyze(rec, reference["piston_mass_kg"], Settings(stroke_signal_position=reference["stroke_signal_position_m"]))
     (tmp_path / "rig").mkdir()
     (tmp_path / "rig" / "summary.json").write_text(json.dumps(summary))
     f = tmp_path / "rig.toml"
     f.write_text('[[point]]\nname = "rig"\nanalyze = "rig"\nmetrics = ["impact_velocity_m_s", "frequency_Hz"]\n')
-    cal = calibrate_metrics(f, reference, ["relief_pressure_Pa=18 MPa:24 MPa"], options=RUN, max_iterations=8)
-    assert cal.fit.x[0] == pytest.approx(21.5e6, rel=0.03), cal.text()
+    cal = calibrate_metrics(f, reference, ["pump_flow_m3_s=110 L/min:160 L/min"], options=RUN, max_iterations=8)
+    assert cal.fit.x[0] == pytest.approx(125 / 60e3, rel=0.03), cal.text()
     assert cal.fit.chi2 < 0.05 * cal.fit.chi2_start
 
 

@@ -34,6 +34,7 @@ KINK = 0.25  # one-sided derivatives differing by more than this share: the mode
 KINK_EFFECT = 0.1  # ... and by more than a tenth of a tolerance over the step (not the simulator's scatter)
 FAILED = 1e3  # the weighted residual of a target the model could not compute at a trial point
 IDENTIFIABLE_LIMIT = 0.25  # ranges: the largest 1-sigma along a direction still called identifiable
+AT_BOUND = 0.02  # share of the range: a fitted value this near a bound is reported as pressing against it
 Z95 = 1.959963984540054  # two-sided 95 % of the normal distribution
 DIFF_STEP = 1e-2  # finite-difference step, relative to the setting: well above the simulator's own scatter (rig/calibrate.py)
 
@@ -107,9 +108,11 @@ class Fit:
         return text[2:] if text.startswith("+ ") else text
 
     def at_bound(self) -> list[str]:
+        """Settings the fit pushes against a bound (within AT_BOUND of the range: the trust-region
+        iterates stay strictly inside the bounds and only approach them)."""
         span = self.hi - self.lo
         return [n for n, x, lo, hi, s in zip(self.names, self.x, self.lo, self.hi, span)
-                if min(x - lo, hi - x) <= 1e-3 * s]
+                if min(x - lo, hi - x) <= AT_BOUND * s]
 
 
 class _Cached:

@@ -97,7 +97,8 @@ class Calibration:
     @property
     def problems(self) -> list[str]:
         out = list(self.fit.problems)
-        out += [f"{n} ended at its bound (its interval is not a two-sided one)" for n in self.fit.at_bound()]
+        out += [f"{n} presses against its bound (within 2 % of its range): the targets want it beyond; "
+                "its interval is not a two-sided one" for n in self.fit.at_bound()]
         out += [f"point {p.name!r} did not reach a steady state at the fitted values" for p, r in
                 zip(self.targets.points, self.rows) if r.get("status") == "ok" and not r.get("steady_state", True)]
         return out
