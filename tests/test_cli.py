@@ -104,3 +104,18 @@ def test_unwritable_out_dir_is_bad_input(tmp_path):
     f.write_text("x")
     p = run("simulate", "--duration", "0.2", "--out", str(f / "sub"), check_code=2)
     assert "--out" in p.stderr
+
+
+def test_start_up_loads_only_what_the_command_needs():
+    """`--help` loads neither the core nor NumPy, pandas, pint, pydantic or rich; a simulation
+    printing its table loads the core but not pandas, pint, SciPy or matplotlib (timed by
+    benchmarks/startup.py, not here)."""
+    heavy = ("rockdrill._core", "numpy", "pandas", "pint", "pydantic", "rich", "scipy", "matplotlib", "pyarrow", "dask")
+    probe = ("import sys, contextlib, io\nfrom rockdrill.cli import main\n"
+             "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n    main({args})\n"
+             f"print(sorted(m for m in {heavy!r} if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", probe.format(args=["--help"])], capture_output=True, text=True, check=True).stdout
+    assert loaded.strip() == "[]"
+    loaded = subprocess.run([sys.executable, "-c", probe.format(args=["simulate", "--duration", "0.05"])],
+                            capture_output=True, text=True, check=True).stdout
+    assert eval(loaded) == ["rockdrill._core"] or eval(loaded) == ["pydantic", "rockdrill._core"]  # typer validates options with pydantic

@@ -194,3 +194,55 @@ def test_params_toml_writes_a_complete_commented_loadable_file(tmp_path, referen
     main(["params", "--toml"])  # printed: the same file for the reference
     printed = capsys.readouterr().out
     assert rd.load_params(_write(tmp_path, printed)).vector() == pytest.approx(reference.vector(), rel=1e-12)
+
+
+def test_the_built_in_unit_table_agrees_with_pint():
+    import pint
+
+    from rockdrill.units import KNOWN, to_si
+
+    u = pint.UnitRegistry()
+    for unit, (si_unit, factor) in KNOWN.items():
+        expected = u.Quantity(2.5, unit).to(si_unit).magnitude
+        assert to_si("x", f"2.5 {unit}", si_unit) == pytest.approx(expected, rel=1e-14), unit
+        assert factor == pytest.approx(u.Quantity(1.0, unit).to(si_unit).magnitude, rel=1e-14), unit
+
+
+def test_every_display_unit_and_shipped_unit_is_in_the_table():
+    from rockdrill.units import KNOWN
+
+    for s in specs().values():
+        if s.display_unit and s.display_unit != s.unit:
+            assert KNOWN.get(s.display_unit, ("",))[0] == s.unit, s.name
+    text = (rd.params.resources.files("rockdrill.data") / "reference.toml").read_text()
+    import tomllib
+
+    for name, entry in tomllib.loads(text)["parameters"].items():
+        parts = str(entry["value"]).split(None, 1)
+        if len(parts) == 2 and not specs()[name].options:
+            assert parts[1] in KNOWN, (name, entry["value"])
+
+
+def test_the_shipped_set_loads_and_shows_without_pint_or_pydantic():
+    """Start-up: pint's registry and pydantic's models are built only for what needs them (a unit
+    the table does not know, a file with an error in it)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, rockdrill as rd; p = rd.load_params('reference'); p.to_toml(); "
+            "p.replace(S_R='30 mm', Q='140 L/min'); print(sorted(m for m in ('pint', 'pydantic', 'pandas') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+    code = "import sys, rockdrill as rd; rd.load_params('reference').replace(S_R='3.05 cm', m_p='11500 gram'); print('pint' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "True"
+
+
+def test_a_bad_file_still_gets_pydantic_s_words(tmp_path):
+    bad = 'base = "reference"\ntitle = 5\n'
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, bad))
+    assert e.value.name == "title" and "valid string" in e.value.rule
+    bad = 'base = "reference"\n[parameters.S_R]\nvalue = "28 mm"\nprovenance = "guessed"\n'
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, bad))
+    assert e.value.name == "parameters.S_R.provenance" and "paper" in e.value.rule

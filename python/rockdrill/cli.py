@@ -13,7 +13,7 @@ import typer
 
 from .errors import ParameterError, SimulationError, StudyError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Simulate and study hydraulic rock-drill impact mechanisms.")
 
 

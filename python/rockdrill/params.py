@@ -29,8 +29,6 @@ from pathlib import Path
 from os import PathLike
 from typing import Any, Iterator, Literal, Mapping
 
-from pydantic import BaseModel, ConfigDict, ValidationError
-
 from . import _core
 from .errors import ParameterError
 from .units import from_si, to_si
@@ -67,20 +65,28 @@ def aliases() -> dict[str, str]:
     return {s.symbol: s.name for s in specs().values() if s.symbol}
 
 
-class _Entry(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+@dataclass(frozen=True)
+class _Entry:
     value: Any  # checked by `convert`, which names the parameter (a boolean, a date or a list is refused there)
     provenance: Provenance
     note: str = ""
 
 
-class _File(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+@dataclass(frozen=True)
+class _File:
     name: str | None = None
     base: str | None = None
     title: str | None = None
     description: str | None = None
-    parameters: dict[str, Any] = {}
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+
+# the documents' schemas: key -> (accepted type, required); `_schema_error` words what fails
+_SCHEMAS = {
+    _Entry: {"value": (object, True), "provenance": (str, True), "note": (str, False)},
+    _File: {"name": (str, False), "base": (str, False), "title": (str, False), "description": (str, False),
+            "parameters": (dict, False)},
+}
 
 
 @dataclass(frozen=True)
@@ -329,14 +335,49 @@ def _value_of(item: object) -> object:
 
 
 def _validated(model, raw: dict, source: str, prefix: str):
+    """`raw` as a `model`, or ParameterError naming the key (pydantic words the error: it is
+    imported only then, since building its models costs start-up time)."""
+    schema = _SCHEMAS[model]
+    fits = (isinstance(raw, dict) and set(raw) <= set(schema)
+            and all(k in raw for k, (_, required) in schema.items() if required)
+            and all(isinstance(raw[k], kind) for k, (kind, _) in schema.items() if k in raw)
+            and (model is not _Entry or raw["provenance"] in PROVENANCE)
+            and (model is not _File or all(isinstance(k, str) for k in raw.get("parameters", {}))))
+    if fits:
+        return model(**raw)
+    from pydantic import ValidationError
+
     try:
-        return model.model_validate(raw)
+        checked = _pydantic_models()[model].model_validate(raw)
     except ValidationError as e:
         errors = e.errors()
         err = next((x for x in errors if x["type"] == "extra_forbidden"), errors[0])  # a misspelt key explains a missing one
         where = prefix + ".".join(str(p) for p in err["loc"])
         value = None if err["type"] == "missing" else err.get("input")
         raise ParameterError(where or "file", value, err["msg"], source) from None
+    return model(**dict(checked))  # what pydantic accepts beyond the plain check
+
+
+@lru_cache(maxsize=1)
+def _pydantic_models() -> dict:
+    """The schemas as pydantic models: they word the error of a document `_validated` refuses."""
+    from pydantic import BaseModel, ConfigDict
+
+    class Entry(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+        value: Any
+        provenance: Provenance
+        note: str = ""
+
+    class File(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+        name: str | None = None
+        base: str | None = None
+        title: str | None = None
+        description: str | None = None
+        parameters: dict[str, Any] = {}
+
+    return {_Entry: Entry, _File: File}
 
 
 def _builtin_sources() -> set[str]:

@@ -10,8 +10,6 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .params import ParameterSet
 
 # The metrics contract of `rockdrill simulate --json` (display units in the names).
@@ -101,7 +99,7 @@ class EnergyAudit:
         rows += [(k, "storage change", v) for k, v in self.storage.items()]
         rows.append(("residual", "closure", self.residual_J))
         df = pd.DataFrame(rows, columns=["term", "kind", "energy"])
-        df["share_of_input"] = df["energy"] / self.input_J if self.input_J else np.nan
+        df["share_of_input"] = df["energy"] / self.input_J if self.input_J else math.nan
         df.attrs["units"] = {"energy": "J", "share_of_input": ""}
         return df
 

@@ -1,5 +1,9 @@
 """Unit parsing: every value a user gives may carry a unit ("28.5 mm", "6 MPa", "140 L/min");
-it is converted once to the SI unit of the parameter. The core sees SI floats only."""
+it is converted once to the SI unit of the parameter. The core sees SI floats only.
+
+The units the shipped parameter sets and the display units use are in `KNOWN` (exact factors to
+SI, checked against pint by the tests), so loading a built-in set and showing it never imports
+pint, whose registry takes about 0.3 s to build; any other unit string goes to pint."""
 
 from __future__ import annotations
 
@@ -7,6 +11,31 @@ import math
 from functools import lru_cache
 
 from .errors import ParameterError
+
+
+# unit as written -> (SI unit, factor to SI): the display units and the usual ways of writing them
+KNOWN: dict[str, tuple[str, float]] = {
+    "m": ("m", 1.0), "cm": ("m", 1e-2), "mm": ("m", 1e-3), "um": ("m", 1e-6), "µm": ("m", 1e-6),
+    "m^2": ("m^2", 1.0), "cm^2": ("m^2", 1e-4), "mm^2": ("m^2", 1e-6),
+    "m^3": ("m^3", 1.0), "L": ("m^3", 1e-3), "l": ("m^3", 1e-3), "mL": ("m^3", 1e-6), "ml": ("m^3", 1e-6),
+    "cm^3": ("m^3", 1e-6), "cc": ("m^3", 1e-6),
+    "m^3/s": ("m^3/s", 1.0), "L/min": ("m^3/s", 1e-3 / 60), "l/min": ("m^3/s", 1e-3 / 60), "L/s": ("m^3/s", 1e-3),
+    "Pa": ("Pa", 1.0), "kPa": ("Pa", 1e3), "MPa": ("Pa", 1e6), "GPa": ("Pa", 1e9), "bar": ("Pa", 1e5),
+    "N": ("N", 1.0), "kN": ("N", 1e3),
+    "N/m": ("N/m", 1.0), "kN/m": ("N/m", 1e3), "MN/m": ("N/m", 1e6), "GN/m": ("N/m", 1e9), "N/mm": ("N/m", 1e3),
+    "kg": ("kg", 1.0), "g": ("kg", 1e-3),
+    "kg/m^3": ("kg/m^3", 1.0),
+    "Pa*s": ("Pa*s", 1.0), "mPa*s": ("Pa*s", 1e-3),
+    "m/s": ("m/s", 1.0), "s/m": ("s/m", 1.0),
+    "s": ("s", 1.0), "ms": ("s", 1e-3),
+    "deg": ("deg", 1.0),
+}
+
+
+def _known_factor(unit: str, si_unit: str) -> float | None:
+    """The factor from `unit` to `si_unit` if both are in KNOWN and of one kind, else None."""
+    known = KNOWN.get(unit)
+    return known[1] if known is not None and known[0] == si_unit else None
 
 
 @lru_cache(maxsize=1)
@@ -51,6 +80,9 @@ def to_si(name: str, value: object, si_unit: str, default_unit: str | None = Non
         return magnitude
     if unit == si_unit:
         return magnitude
+    factor = _known_factor(unit, si_unit)
+    if factor is not None:
+        return magnitude * factor
     ureg = registry()
     import pint
 
@@ -98,4 +130,7 @@ def from_si(value: float, si_unit: str, unit: str) -> float:
     """Converts an SI value to `unit` for display."""
     if unit == si_unit or si_unit == "":
         return value
+    factor = _known_factor(unit, si_unit)
+    if factor is not None:
+        return value / factor
     return float(registry().Quantity(value, si_unit).to(unit).magnitude)
