@@ -15,6 +15,14 @@ from .params import ParameterSet, load
 from .result import Result
 
 METHODS = ("bdf", "esdirk34")
+# the core's steady-state test (`Options::default()`): blows alike to this relative tolerance, for
+# at least this many blows
+STEADY_TOLERANCE = 5e-3
+STEADY_MIN_BLOWS = 8
+# a run stopped at its steady state waits for this many alike blows: the blows still drift
+# slowly once alike, and after 8 the metrics were up to 0.8 % from the full 3 s window's, after
+# 16 at most 0.42 % (8 designs; benchmarks/steady.py, the README's table)
+STOP_MIN_BLOWS = 16
 VALVES = ("dynamic", "ideal")
 
 
@@ -52,6 +60,8 @@ def simulate(
     rtol: float | None = None,
     atol: float | None = None,
     stop_at_steady: bool = False,
+    steady_tolerance: float | None = None,
+    steady_min_blows: int | None = None,
     max_steps: int = 5_000_000,
     max_wall_time: float = 600.0,
     progress: Callable[[float], None] | None = None,
@@ -63,7 +73,11 @@ def simulate(
     dynamics by the constant-pressure theory's valve (it jumps to the impact position at the
     return signal and back at impact). `rtol`/`atol` default to the
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
-    `stop_at_steady` ends the run once the blows have stopped changing. `progress(t)` is called
+    `stop_at_steady` ends the run once the blows have stopped changing: once the last
+    `steady_min_blows` blows (default STOP_MIN_BLOWS when stopping, else STEADY_MIN_BLOWS) each
+    agree with the one before to `steady_tolerance` (relative, in impact velocity, interval and
+    stroke; default STEADY_TOLERANCE). The same test picks the steady blows a full window
+    averages. The metrics' `blows`, `simulated_s` and `stopped_at_steady` say how far it ran. `progress(t)` is called
     every few thousand steps with the simulated time reached; Ctrl-C stops a run there. A failed
     or too long integration raises SimulationError; bad parameters or options raise
     ParameterError."""
@@ -81,6 +95,9 @@ def simulate(
         "rtol": d_rtol if rtol is None else _number("rtol", rtol),
         "atol": d_atol if atol is None else _number("atol", atol),
         "stop_at_steady": bool(stop_at_steady),
+        "steady_tolerance": STEADY_TOLERANCE if steady_tolerance is None else _number("steady_tolerance", steady_tolerance),
+        "steady_min_blows": _count("steady_min_blows", steady_min_blows) if steady_min_blows is not None
+        else STOP_MIN_BLOWS if stop_at_steady else STEADY_MIN_BLOWS,
         "max_steps": _count("max_steps", max_steps),
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
     }

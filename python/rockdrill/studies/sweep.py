@@ -74,7 +74,14 @@ def evaluate(task: Task) -> dict[str, Any]:
     return row
 
 
+# how a study runs its designs unless its options say otherwise: each stops at its steady state
+# (`simulate(stop_at_steady=True)`: 16 alike blows), whose metrics were within 0.5 % of the full
+# window's (benchmarks/steady.py, the README's table)
+STUDY_DEFAULTS = {"stop_at_steady": True}
+
+
 def tasks_for(designs: list[dict[str, str]], base: ParameterSet, options: dict, keep_curves: bool = False) -> list[Task]:
+    options = {**STUDY_DEFAULTS, **options}
     out = []
     for changes in designs:
         try:
