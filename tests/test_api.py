@@ -91,3 +91,33 @@ def test_progress_is_reported_and_can_stop_a_run(reference):
 
     with pytest.raises(Stop):
         rd.simulate(reference, duration=1.0, output_interval=None, progress=stop)
+
+
+def test_a_run_stopped_at_its_steady_state_says_so_and_matches_the_full_window(reference):
+    full = rd.simulate(reference, duration=1.0, output_interval=None).metrics()
+    stopped = rd.simulate(reference, duration=1.0, output_interval=None, stop_at_steady=True).metrics()
+    assert stopped["stopped_at_steady"] and not full["stopped_at_steady"]
+    assert stopped["blows"] < full["blows"] and stopped["simulated_s"] < 1.0 and stopped["steady_blows"] >= 16
+    for k in ("impact_velocity_m_s", "frequency_Hz", "stroke_mm"):
+        assert stopped[k] == pytest.approx(full[k], rel=5e-3), k
+    looser = rd.simulate(reference, duration=1.0, output_interval=None, stop_at_steady=True, steady_tolerance=2e-2).metrics()
+    assert looser["blows"] <= stopped["blows"]
+    with pytest.raises(rd.ParameterError) as e:
+        rd.simulate(reference, duration=0.1, stop_at_steady=True, steady_tolerance=1.5)
+    assert e.value.name == "steady_tolerance"
+
+
+def test_the_time_series_is_written_as_parquet_unless_csv_is_asked(reference, tmp_path):
+    import pandas as pd
+
+    r = rd.simulate(reference, duration=0.05, output_interval=1e-3)
+    names = {p.name for p in r.write(tmp_path / "a", plots=False)}
+    assert "series.parquet" in names and "series.csv" not in names and {"blows.csv", "blows.parquet"} <= names
+    names = {p.name for p in r.write(tmp_path / "b", plots=False, series_format="csv")}
+    assert "series.csv" in names and "series.parquet" not in names
+    csv = pd.read_csv(tmp_path / "b" / "series.csv")
+    parquet = pd.read_parquet(tmp_path / "a" / "series.parquet")
+    assert list(csv.columns) == list(parquet.columns) and len(csv) == len(parquet) == len(r.series)
+    with pytest.raises(rd.ParameterError) as e:
+        r.write(tmp_path / "c", plots=False, series_format="xlsx")
+    assert e.value.name == "series_format"

@@ -61,6 +61,10 @@ def check_metric(name: str, option: str) -> str:
     raise ParameterError(option, name, f"is not a metric; {hint}")
 
 
+# how `Result.write` may write the time series -> the files it writes
+SERIES_FORMATS = {"parquet": ("parquet",), "csv": ("csv",), "both": ("csv", "parquet")}
+
+
 def _finite_or_none(x: Any) -> Any:
     if isinstance(x, float) and not math.isfinite(x):
         return None
@@ -172,6 +176,9 @@ class Result:
         m["period"] = self.summary["period"]
         m["blows"] = len(self._raw["blows"])
         m["simulated_s"] = self.stats["end_time_s"]
+        # the run ended at its steady state, before its duration (`stop_at_steady`)
+        m["stopped_at_steady"] = bool(self.options.get("stop_at_steady")) and self.steady \
+            and self.stats["end_time_s"] < self.options["duration_s"]
         m["wall_time_s"] = self.stats["wall_time_s"]
         m["parameter_set"] = self.params.name
         m["warnings"] = self.warnings
@@ -180,13 +187,18 @@ class Result:
     def to_json(self) -> str:
         return json.dumps(self.metrics(), indent=2)
 
-    def write(self, out_dir: str | Path, plots: bool = True, lock: bool = True) -> list[Path]:
-        """Blow table, impacts and time series (CSV with `name [unit]` headers, and Parquet), the
-        energy audit, the metrics and, if asked, the paper's plots as PNG. Each file is written
-        whole or not at all (`files.atomic_write`); the folder is locked while this writes
-        (`lock=False`: the caller holds the lock)."""
+    def write(self, out_dir: str | Path, plots: bool = True, lock: bool = True, series_format: str = "parquet") -> list[Path]:
+        """Blow table, impacts and energy audit (CSV with `name [unit]` headers, and Parquet), the
+        time series (`series_format`: "parquet", the default, "csv" or "both"; a long series as
+        CSV takes ten times as long to write), the metrics and, if asked, the paper's plots as
+        PNG. Each file is written whole or not at all (`files.atomic_write`); the folder is locked
+        while this writes (`lock=False`: the caller holds the lock)."""
         from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet
 
+        if series_format not in SERIES_FORMATS:
+            from .errors import ParameterError
+
+            raise ParameterError("series_format", series_format, f"must be one of {', '.join(SERIES_FORMATS)}")
         out = output_dir(out_dir)
         held = OutputLock(out) if lock else None
         try:
@@ -197,8 +209,11 @@ class Result:
                 tables["series"] = self.series
             for name, df in tables.items():
                 h = headed(df)
-                written.append(write_csv(h, out / f"{name}.csv", index=False))
-                written.append(write_parquet(h, out / f"{name}.parquet", index=False))
+                formats = SERIES_FORMATS[series_format] if name == "series" else ("csv", "parquet")
+                if "csv" in formats:
+                    written.append(write_csv(h, out / f"{name}.csv", index=False))
+                if "parquet" in formats:
+                    written.append(write_parquet(h, out / f"{name}.parquet", index=False))
             written.append(atomic_write(out / "metrics.json", self.to_json() + "\n"))
             if plots and self.series is not None:
                 from .plots import save_overview
