@@ -108,6 +108,19 @@ def test_a_task_that_kills_its_pool_worker_is_handed_to_lost_and_the_rest_finish
         assert ex.map(die_on, ["f", "g"]) == ["f", "g"], "the pool works on after a restart"
 
 
+def test_a_batched_pool_gives_every_item_once_in_place_and_finds_the_killer_in_its_batch():
+    from rockdrill.studies.executor import batch_size
+
+    items = [f"x{i}" for i in range(40)]
+    items[23] = "die"
+    assert batch_size(items, 2) == 5  # 40 items on 2 workers: five per task
+    with PoolExecutor(2) as ex:
+        got = ex.map(die_on, items, lost=lambda x, why: f"lost {x}")
+        seen = [i for i, _ in ex.as_completed(die_on, [f"y{i}" for i in range(40)])]
+    assert got[:23] == items[:23] and got[24:] == items[24:] and got[23] == "lost die"
+    assert sorted(seen) == list(range(40))
+
+
 def test_a_design_that_kills_its_worker_is_recorded_as_failed_and_the_study_goes_on(tmp_path, monkeypatch):
     monkeypatch.setattr(sweep_module, "evaluate", evaluate_or_die)
     out = tmp_path / "s.parquet"

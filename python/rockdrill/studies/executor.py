@@ -54,6 +54,32 @@ class SerialExecutor:
         self.close()
 
 
+MAX_BATCH = 16  # designs per pool task at most: progress and checkpoints stay frequent
+
+
+def batch_size(items: Iterable, workers: int) -> int:
+    """Items per pool task: about four tasks per worker, so that a short design's hand-over to a
+    worker and back (pickling its task and row, waking the worker) is shared by several designs
+    while the last tasks still balance the load; one for an iterator of unknown length."""
+    try:
+        n = len(items)  # type: ignore[arg-type]
+    except TypeError:
+        return 1
+    return max(1, min(MAX_BATCH, n // (4 * workers)))
+
+
+def _batched(pairs: Iterator, size: int) -> Iterator[list]:
+    from itertools import islice
+
+    while batch := list(islice(pairs, size)):
+        yield batch
+
+
+def _run_batch(fn: Callable, items: list) -> list:
+    """A pool task: several items, one after another, in one worker."""
+    return [fn(item) for item in items]
+
+
 def _die_with_parent() -> None:
     """Pool worker initializer: the kernel kills this worker when its parent dies (Linux), so a
     killed study leaves no worker running on (holding the terminal's output open)."""
@@ -73,14 +99,18 @@ class PoolExecutor(SerialExecutor):
     Dask client, say): forking those is unsafe, so the workers then come from a fork server,
     or are spawned where there is none.
 
+    Items go to the workers in batches (`batch_size`), so that a pool of short designs is not
+    slower than running them in this process.
+
     A worker that dies breaks a process pool for every task in it; the pool is then restarted
-    and the tasks that were running are run again one at a time, so that the one that kills its
-    worker alone is found and given to `lost`, and the others finish."""
+    and the items of the batches that were running are run again one at a time, so that the one
+    that kills its worker alone is found and given to `lost`, and the others finish."""
 
     name = "pool"
 
-    def __init__(self, workers: int | None = None):
+    def __init__(self, workers: int | None = None, batch: int | None = None):
         self.workers = workers or os.cpu_count() or 1
+        self.batch = batch  # items per task; None: `batch_size`
         self._pool = self._start()
 
     def _start(self) -> ProcessPoolExecutor:
@@ -103,27 +133,26 @@ class PoolExecutor(SerialExecutor):
 
     def as_completed(self, fn: Callable, items: Iterable, lost: Lost | None = None) -> Iterator[tuple[int, Any]]:
         lost = lost or _raise_lost
-        it = enumerate(items)
-        suspects: deque = deque()  # tasks that were running when a worker died
-        pending: dict = {}  # future -> (index, item, alone)
+        batches = _batched(enumerate(items), self.batch or batch_size(items, self.workers))
+        suspects: deque = deque()  # items of the batches that were running when a worker died
+        pending: dict = {}  # future -> ([(index, item), ...], alone)
         limit = 4 * self.workers  # a bounded number in flight: huge studies do not queue everything
         exhausted = False
         while True:
             if suspects:
                 if not pending:
                     i, item = suspects.popleft()
-                    pending[self._pool.submit(fn, item)] = (i, item, True)
+                    pending[self._pool.submit(_run_batch, fn, [item])] = ([(i, item)], True)
             else:
                 while not exhausted and len(pending) < limit:
-                    try:
-                        i, item = next(it)
-                    except StopIteration:
+                    batch = next(batches, None)
+                    if batch is None:
                         exhausted = True
                         break
                     try:
-                        pending[self._pool.submit(fn, item)] = (i, item, False)
+                        pending[self._pool.submit(_run_batch, fn, [item for _, item in batch])] = (batch, False)
                     except BrokenProcessPool:
-                        suspects.append((i, item))
+                        suspects.extend(batch)
                         break
             if not pending and not suspects:
                 return
@@ -133,27 +162,28 @@ class PoolExecutor(SerialExecutor):
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             broken = False
             for f in done:
-                i, item, alone = pending.pop(f)
+                batch, alone = pending.pop(f)
                 error = f.exception()
                 if isinstance(error, BrokenProcessPool):
                     broken = True
                     if alone:
+                        i, item = batch[0]
                         yield i, lost(item, "its worker process died running it (killed, out of memory or crashed)")
                     else:
-                        suspects.append((i, item))
+                        suspects.extend(batch)
                 elif error is not None:
                     raise error
                 else:
-                    yield i, f.result()
+                    yield from zip((i for i, _ in batch), f.result())
             if broken:
                 rest = list(pending.items())
                 pending.clear()
                 wait([f for f, _ in rest])
-                for f, (i, item, _) in rest:
+                for f, (batch, _) in rest:
                     if f.exception() is None:
-                        yield i, f.result()
+                        yield from zip((i for i, _ in batch), f.result())
                     else:
-                        suspects.append((i, item))
+                        suspects.extend(batch)
                 self._restart()
 
     def _stop(self) -> None:
