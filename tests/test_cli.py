@@ -56,6 +56,20 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
     for png in ("piston_displacement", "piston_velocity", "valve_displacement", "valve_velocity", "chamber_pressures", "accumulator_flow", "control_chamber", "overview"):
         assert (d / f"{png}.png").stat().st_size > 5000
     assert json.loads((d / "metrics.json").read_text())["blows"] > 3
+    assert not (d / "series.csv").exists(), "the series is Parquet unless CSV is asked for"
+    run("simulate", "--duration", "0.05", "--out", str(tmp_path / "csv"), "--series-format", "csv")
+    assert pd.read_csv(tmp_path / "csv" / "series.csv").shape[1] == series.shape[1]
+    assert "--series-format" in run("simulate", "--series-format", "xlsx", check_code=2).stderr
+
+
+def test_until_steady_stops_early_and_says_how_many_blows():
+    m = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady").stdout)
+    assert m["stopped_at_steady"] and m["simulated_s"] < 1.0 and 16 <= m["steady_blows"] <= m["blows"] < 40
+    loose = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady", "--steady-tol", "0.05").stdout)
+    assert loose["blows"] <= m["blows"]
+    assert "stopped there" in run("simulate", "--duration", "2", "--until-steady").stdout
+    assert "--steady-tol" in run("simulate", "--steady-tol", "0.01", check_code=2).stderr
+    assert "steady_tolerance" in run("simulate", "--until-steady", "--steady-tol", "2", check_code=2).stderr
 
 
 def test_params_lists_every_parameter_with_provenance():

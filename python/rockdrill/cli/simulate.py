@@ -58,7 +58,8 @@ def format_metrics(m: dict) -> str:
         text = "n/a" if v is None else fmt.format(v)
         rows.append((label, text, "" if unit == "%" else unit))
     if m["steady_state"]:
-        state = f"steady state over the last {m['steady_blows']} of {m['blows']} blows" + (" (period doubling: alternating blows)" if m["period"] == 2 else "")
+        state = f"steady state over the last {m['steady_blows']} of {m['blows']} blows" + (" (period doubling: alternating blows)" if m["period"] == 2 else "") \
+            + (" (stopped there)" if m.get("stopped_at_steady") else "")
     else:
         state = f"NOT steady after {m['simulated_s']:.2f} s: averages of the last {m['blows'] and min(8, m['blows'])} blows"
     head = f"{m['parameter_set']}: {m['simulated_s']:.2f} s simulated in {m['wall_time_s']:.2f} s; {state}"
@@ -71,8 +72,11 @@ def simulate(
     set_: Sets = [],
     duration: Duration = 3.0,
     json_out: JsonOutput = False,
-    out: out_option("Write blow table, time series (CSV and Parquet), audit, metrics and PNG plots here.") = None,
+    out: out_option("Write blow table, impacts and audit (CSV and Parquet), time series (--series-format), metrics and PNG plots here.") = None,
     output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
+    series_format: str = typer.Option("parquet", "--series-format", help="Time series in --out as parquet, csv or both (CSV takes ten times as long to write)."),
+    until_steady: bool = typer.Option(False, "--until-steady", help="Stop once the blows have stopped changing (16 alike blows), before --duration."),
+    steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of 'alike blows' (default 0.005)."),
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol", help="Relative tolerance (default: from the convergence study)."),
     atol: Optional[float] = typer.Option(None, "--atol", help="Absolute tolerance on scaled states (mm, m/s, MPa, mL, L/s)."),
@@ -82,12 +86,19 @@ def simulate(
     from ..files import OutputLock, output_dir
     from ..simulation import simulate as run
 
+    from ..result import SERIES_FORMATS
+
     budget(memory_budget)
     p = load_with(params, set_)
     positive("--output-interval", output_interval)
+    if series_format not in SERIES_FORMATS:
+        raise ParameterError("--series-format", series_format, f"must be one of {', '.join(SERIES_FORMATS)}")
+    if steady_tol is not None and not until_steady:
+        raise ParameterError("--steady-tol", steady_tol, "applies only with --until-steady")
+    steady = {"stop_at_steady": True, "steady_tolerance": steady_tol} if until_steady else {}
     if out is not None:  # the output and its series checked before the run, the folder locked for it
         run(p, duration=min(duration, 1e-4) if duration > 0 else duration, output_interval=None, method=method,
-            rtol=rtol, atol=atol)
+            rtol=rtol, atol=atol, **steady)
         from ..simulation import check_series_memory
 
         check_series_memory(duration, output_interval, "--output-interval")
@@ -96,7 +107,7 @@ def simulate(
     written = False
     try:
         r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
-                progress=_progress(duration))
+                progress=_progress(duration), **steady)
         if sys.stderr.isatty() and duration >= 5.0:
             sys.stderr.write("\r" + " " * 40 + "\r")
         m = r.metrics()
@@ -108,7 +119,7 @@ def simulate(
                 typer.echo(f"warning: {w}", err=True)
         if out is not None:
             with writing("--out", out):
-                files = r.write(out, lock=False)
+                files = r.write(out, lock=False, series_format=series_format)
             written = True
             if not json_out:
                 typer.echo(f"wrote {len(files)} files to {out}")
