@@ -41,8 +41,48 @@ def tolerances(p, atol):
     return a
 
 
-def run(params, duration: float, method: str, rtol: float, atol: float, max_wall: float = 3600.0) -> dict:
-    """Integrates the hybrid system; returns impacts, timing and step counts."""
+def run(params, duration: float, method: str, rtol: float, atol: float, max_wall: float = 3600.0, compiled: bool = False) -> dict:
+    """Integrates the hybrid system with solve_ivp (`method`); returns impacts, timing and step
+    counts. `compiled`: the numba right-hand side and Jacobian of numba_model instead of the
+    NumPy model's."""
+    p = dict(params)
+    scaled = SCALES > 0
+    if compiled:
+        import numba_model
+
+        rhs_p, jac_p = numba_model.compiled(params)
+
+        def make_rhs(free):
+            return (lambda _t, s: rhs_p(s, free)), (lambda _t, s: jac_p(s, free))
+    else:
+        def make_rhs(free):
+            mode = "free" if free else "resting"
+
+            def rhs(_t, s):
+                dy, _, dlnp = nm.evaluate_with_log_rates(p, to_si(s), mode)
+                out = np.empty(nm.N_STATES)
+                out[scaled] = dy[scaled] / SCALES[scaled]
+                out[PRESSURES] = dlnp
+                return out
+            return rhs, None
+
+    def segment(free, t, ys, ev, a):
+        rhs, jac = make_rhs(free)
+        options = {"jac": jac} if jac is not None and method in ("LSODA", "BDF", "Radau") else {}
+        sol = solve_ivp(rhs, (t, duration), ys, method=method, rtol=rtol, atol=a, events=[ev], **options)
+        event = sol.status == 1
+        return {"event": event, "ok": sol.status >= 0, "steps": len(sol.t) - 1, "nfev": sol.nfev,
+                "x_max": float(np.max(sol.y[0])) * 1e-3,
+                "t_event": float(sol.t_events[0][0]) if event else None, "y_event": sol.y_events[0][0] if event else None}
+
+    return hybrid(params, duration, atol, segment, max_wall)
+
+
+def hybrid(params, duration: float, atol: float, segment, max_wall: float = 3600.0) -> dict:
+    """The hybrid run of every engine: smooth segments between the piston's events (impact,
+    release after the hold, lift-off), as in the core. `segment(free, t, ys, event, atol)`
+    integrates from t to the first event or `duration` and returns a dict (event, ok, steps,
+    nfev, x_max, t_event, y_event)."""
     p = dict(params)
     derived = _core.derived(params.vector())
     e_rebound, hold = derived["rebound_coefficient"], derived["hold_time_s"]
@@ -56,20 +96,12 @@ def run(params, duration: float, method: str, rtol: float, atol: float, max_wall
     ys = to_solver(y)
     a = tolerances(p, atol)
     started = time.perf_counter()
-
-    scaled = SCALES > 0
-
-    def rhs(_t, s):
-        dy, _, dlnp = nm.evaluate_with_log_rates(p, to_si(s), "free" if mode == "free" else "resting")
-        out = np.empty(nm.N_STATES)
-        out[scaled] = dy[scaled] / SCALES[scaled]
-        out[PRESSURES] = dlnp
-        return out
+    finished = False
 
     while t < duration and time.perf_counter() - started < max_wall:
         if mode == "free":
             def ev(_t, s):
-                return (to_si(s)[nm.X] + 1e-9) * 1e3
+                return (s[nm.X] * 1e-3 + 1e-9) * 1e3
             ev.direction = -1
         elif mode == "held":
             def ev(_t, s):
@@ -80,19 +112,19 @@ def run(params, duration: float, method: str, rtol: float, atol: float, max_wall
                 return (nm.lift_force(p, to_si(s)) - nm.LIFT_THRESHOLD_N) * 1e-3
             ev.direction = 1
         ev.terminal = True
-        sol = solve_ivp(rhs, (t, duration), ys, method=method, rtol=rtol, atol=a, events=[ev])
-        nfev += sol.nfev
-        steps += len(sol.t) - 1
-        x_max = float(np.max(sol.y[0])) * 1e-3
-        if x_max >= p["return_signal_position_m"]:
+        seg = segment(mode == "free", t, ys, ev, a)
+        nfev += seg["nfev"]
+        steps += seg["steps"]
+        if seg["x_max"] >= p["return_signal_position_m"]:
             beyond = True
-        if sol.status != 1:
+        if not seg["event"]:
+            finished = seg["ok"]
             break
-        t = float(sol.t_events[0][0])
-        y = to_si(sol.y_events[0][0])
+        t = seg["t_event"]
+        y = to_si(np.array(seg["y_event"], dtype=float))
         if mode == "free":
             v_i = max(-y[nm.V], 0.0)
-            impacts.append((t, v_i, beyond, x_max))
+            impacts.append((t, v_i, beyond, seg["x_max"]))
             beyond = False
             y[nm.X] = y[nm.V] = 0.0
             if v_i < p["min_bounce_velocity_m_s"]:
@@ -109,7 +141,38 @@ def run(params, duration: float, method: str, rtol: float, atol: float, max_wall
         ys = to_solver(y)
     wall = time.perf_counter() - started
     return {"wall_s": wall, "end_time_s": t if t < duration else duration, "nfev": nfev, "steps": steps,
-            "impacts": impacts, "finished": t >= duration or sol.status == 0}
+            "impacts": impacts, "finished": finished or t >= duration}
+
+
+def run_cvode(params, duration: float, rtol: float, atol: float, max_wall: float = 3600.0) -> dict:
+    """The hybrid run with SUNDIALS CVODE (BDF, dense LU; scikit-sundae) on the numba right-hand
+    side and Jacobian."""
+    import numba_model
+    from sksundae.cvode import CVODE
+
+    rhs_p, jac_p = numba_model.compiled(params)
+
+    def segment(free, t, ys, ev, a):
+        def rhsfn(_t, s, sp):
+            sp[:] = rhs_p(s, free)
+
+        def jacfn(_t, s, _sp, JJ):
+            JJ[:, :] = jac_p(s, free)
+
+        def eventsfn(_t, s, events):
+            events[0] = ev(_t, s)
+
+        eventsfn.terminal = [True]
+        eventsfn.direction = [ev.direction]
+        solver = CVODE(rhsfn, jacfn=jacfn, eventsfn=eventsfn, num_events=1, method="BDF", rtol=rtol, atol=a,
+                       max_num_steps=100_000_000)
+        sol = solver.solve(np.array([t, duration]), ys)
+        event = sol.t_events is not None and len(sol.t_events) > 0
+        return {"event": event, "ok": sol.success, "steps": len(sol.t) - 1, "nfev": sol.nfev,
+                "x_max": float(np.max(sol.y[:, 0])) * 1e-3,
+                "t_event": float(sol.t_events[0]) if event else None, "y_event": sol.y_events[0] if event else None}
+
+    return hybrid(params, duration, atol, segment, max_wall)
 
 
 def tail_metrics(times, velocities, n_last: int) -> dict:
