@@ -203,9 +203,9 @@ def test_the_built_in_unit_table_agrees_with_pint():
 
     u = pint.UnitRegistry()
     for unit, (si_unit, factor) in KNOWN.items():
-        expected = u.Quantity(2.5, unit).to(si_unit).magnitude
-        assert to_si("x", f"2.5 {unit}", si_unit) == pytest.approx(expected, rel=1e-14), unit
-        assert factor == pytest.approx(u.Quantity(1.0, unit).to(si_unit).magnitude, rel=1e-14), unit
+        for magnitude in (2.5, 140, 500, 208, 15, 0.01, 28.5):  # to the last bit, as pint converts them
+            assert to_si("x", f"{magnitude} {unit}", si_unit) == u.Quantity(magnitude, unit).to(si_unit).magnitude, (magnitude, unit)
+        assert factor == u.Quantity(1.0, unit).to(si_unit).magnitude, unit
 
 
 def test_every_display_unit_and_shipped_unit_is_in_the_table():

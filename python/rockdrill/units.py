@@ -13,13 +13,16 @@ from functools import lru_cache
 from .errors import ParameterError
 
 
+# pint's litre, a cubic decimetre in floating point (0.1 ** 3 = 0.0010000000000000002): the factors
+# are pint's to the last bit, so that a set's values do not depend on which path converted them
+_LITRE = 0.1 ** 3
 # unit as written -> (SI unit, factor to SI): the display units and the usual ways of writing them
 KNOWN: dict[str, tuple[str, float]] = {
     "m": ("m", 1.0), "cm": ("m", 1e-2), "mm": ("m", 1e-3), "um": ("m", 1e-6), "µm": ("m", 1e-6),
     "m^2": ("m^2", 1.0), "cm^2": ("m^2", 1e-4), "mm^2": ("m^2", 1e-6),
-    "m^3": ("m^3", 1.0), "L": ("m^3", 1e-3), "l": ("m^3", 1e-3), "mL": ("m^3", 1e-6), "ml": ("m^3", 1e-6),
-    "cm^3": ("m^3", 1e-6), "cc": ("m^3", 1e-6),
-    "m^3/s": ("m^3/s", 1.0), "L/min": ("m^3/s", 1e-3 / 60), "l/min": ("m^3/s", 1e-3 / 60), "L/s": ("m^3/s", 1e-3),
+    "m^3": ("m^3", 1.0), "L": ("m^3", _LITRE), "l": ("m^3", _LITRE), "mL": ("m^3", 1e-3 * _LITRE),
+    "ml": ("m^3", 1e-3 * _LITRE), "cm^3": ("m^3", 1e-3 * _LITRE), "cc": ("m^3", 1e-3 * _LITRE),
+    "m^3/s": ("m^3/s", 1.0), "L/min": ("m^3/s", _LITRE / 60), "l/min": ("m^3/s", _LITRE / 60), "L/s": ("m^3/s", _LITRE),
     "Pa": ("Pa", 1.0), "kPa": ("Pa", 1e3), "MPa": ("Pa", 1e6), "GPa": ("Pa", 1e9), "bar": ("Pa", 1e5),
     "N": ("N", 1.0), "kN": ("N", 1e3),
     "N/m": ("N/m", 1.0), "kN/m": ("N/m", 1e3), "MN/m": ("N/m", 1e6), "GN/m": ("N/m", 1e9), "N/mm": ("N/m", 1e3),
