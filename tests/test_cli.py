@@ -61,6 +61,20 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
     for png in ("piston_displacement", "piston_velocity", "valve_displacement", "valve_velocity", "chamber_pressures", "accumulator_flow", "control_chamber", "overview"):
         assert (d / f"{png}.png").stat().st_size > 5000
     assert json.loads((d / "metrics.json").read_text())["blows"] > 3
+    assert not (d / "series.csv").exists(), "the series is Parquet unless CSV is asked for"
+    run("simulate", "--duration", "0.05", "--out", str(tmp_path / "csv"), "--series-format", "csv")
+    assert pd.read_csv(tmp_path / "csv" / "series.csv").shape[1] == series.shape[1]
+    assert "--series-format" in run("simulate", "--series-format", "xlsx", check_code=2).stderr
+
+
+def test_until_steady_stops_early_and_says_how_many_blows():
+    m = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady").stdout)
+    assert m["stopped_at_steady"] and m["simulated_s"] < 1.0 and 16 <= m["steady_blows"] <= m["blows"] < 40
+    loose = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady", "--steady-tol", "0.05").stdout)
+    assert loose["blows"] <= m["blows"]
+    assert "stopped there" in run("simulate", "--duration", "2", "--until-steady").stdout
+    assert "--steady-tol" in run("simulate", "--steady-tol", "0.01", check_code=2).stderr
+    assert "steady_tolerance" in run("simulate", "--until-steady", "--steady-tol", "2", check_code=2).stderr
 
 
 def test_params_lists_every_parameter_with_provenance():
@@ -109,3 +123,18 @@ def test_unwritable_out_dir_is_bad_input(tmp_path):
     f.write_text("x")
     p = run("simulate", "--duration", "0.2", "--out", str(f / "sub"), check_code=2)
     assert "--out" in p.stderr
+
+
+def test_start_up_loads_only_what_the_command_needs():
+    """`--help` loads neither the core nor NumPy, pandas, pint, pydantic or rich; a simulation
+    printing its table loads the core but not pandas, pint, SciPy or matplotlib (timed by
+    benchmarks/startup.py, not here)."""
+    heavy = ("rockdrill._core", "numpy", "pandas", "pint", "pydantic", "rich", "scipy", "matplotlib", "pyarrow", "dask")
+    probe = ("import sys, contextlib, io\nfrom rockdrill.cli import main\n"
+             "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n    main({args})\n"
+             f"print(sorted(m for m in {heavy!r} if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", probe.format(args=["--help"])], capture_output=True, text=True, check=True).stdout
+    assert loaded.strip() == "[]"
+    loaded = subprocess.run([sys.executable, "-c", probe.format(args=["simulate", "--duration", "0.05"])],
+                            capture_output=True, text=True, check=True).stdout
+    assert eval(loaded) == ["rockdrill._core"] or eval(loaded) == ["pydantic", "rockdrill._core"]  # typer validates options with pydantic

@@ -201,3 +201,55 @@ def test_the_cores_test_drill_is_the_shipped_reference(reference):
 
     for (name, core), shipped in zip(zip(specs(), _core.test_drill()), reference.vector()):
         assert core == pytest.approx(shipped, rel=1e-12, abs=0), name
+
+
+def test_the_built_in_unit_table_agrees_with_pint():
+    import pint
+
+    from rockdrill.units import KNOWN, to_si
+
+    u = pint.UnitRegistry()
+    for unit, (si_unit, factor) in KNOWN.items():
+        for magnitude in (2.5, 140, 500, 208, 15, 0.01, 28.5):  # to the last bit, as pint converts them
+            assert to_si("x", f"{magnitude} {unit}", si_unit) == u.Quantity(magnitude, unit).to(si_unit).magnitude, (magnitude, unit)
+        assert factor == u.Quantity(1.0, unit).to(si_unit).magnitude, unit
+
+
+def test_every_display_unit_and_shipped_unit_is_in_the_table():
+    from rockdrill.units import KNOWN
+
+    for s in specs().values():
+        if s.display_unit and s.display_unit != s.unit:
+            assert KNOWN.get(s.display_unit, ("",))[0] == s.unit, s.name
+    text = (rd.params.resources.files("rockdrill.data") / "reference.toml").read_text()
+    import tomllib
+
+    for name, entry in tomllib.loads(text)["parameters"].items():
+        parts = str(entry["value"]).split(None, 1)
+        if len(parts) == 2 and not specs()[name].options:
+            assert parts[1] in KNOWN, (name, entry["value"])
+
+
+def test_the_shipped_set_loads_and_shows_without_pint_or_pydantic():
+    """Start-up: pint's registry and pydantic's models are built only for what needs them (a unit
+    the table does not know, a file with an error in it)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, rockdrill as rd; p = rd.load_params('reference'); p.to_toml(); "
+            "p.replace(S_R='30 mm', Q='140 L/min'); print(sorted(m for m in ('pint', 'pydantic', 'pandas') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+    code = "import sys, rockdrill as rd; rd.load_params('reference').replace(S_R='3.05 cm', m_p='11500 gram'); print('pint' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "True"
+
+
+def test_a_bad_file_still_gets_pydantic_s_words(tmp_path):
+    bad = 'base = "reference"\ntitle = 5\n'
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, bad))
+    assert e.value.name == "title" and "valid string" in e.value.rule
+    bad = 'base = "reference"\n[parameters.S_R]\nvalue = "28 mm"\nprovenance = "guessed"\n'
+    with pytest.raises(ParameterError) as e:
+        rd.load_params(_write(tmp_path, bad))
+    assert e.value.name == "parameters.S_R.provenance" and "paper" in e.value.rule
