@@ -60,7 +60,9 @@ def main(argv=None):
     ap.add_argument("--tail", type=int, default=20, help="blows compared at the end of the window")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
-    params = rd.load_params("reference")
+    # the peers integrate the NumPy reference's equations, whose blow is the restitution
+    # contact: the core runs the same (the wave contact's own cost: benchmarks/waves.py)
+    params = rd.load_params("reference").replace(contact_model="restitution")
     rtol, atol = rd.default_tolerances()
     peers = [x for x in a.peers.split(",") if x]
     for name in peers:  # compile (numba caches to disk) and load outside the timing
