@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..params import ParameterSet, convert, resolve_name, specs
+from ..params import ParameterSet, _shown, convert, resolve_name, specs
 from ..studies.executor import SerialExecutor
 from ..studies.store import Store
 from ..studies.sweep import evaluate, lost_row, tasks_for
@@ -40,7 +40,7 @@ def parse_free(spec: str, base: ParameterSet, targets: Targets | None = None) ->
         raise ParameterError("--free", spec, "needs LO < HI")
     start = base[canonical]
     if not lo <= start <= hi:
-        raise ParameterError("--free", spec, f"the bounds exclude the base value {base.display(canonical)} (the fit starts there)")
+        raise ParameterError("--free", spec, f"the bounds exclude the base value {_shown(base.entries[canonical].value, specs()[canonical])} (the fit starts there)")
     if targets is not None:
         for p in targets.points:
             if canonical in {resolve_name(k) for k in p.changes}:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..params import Entry, ParameterSet, _toml_string, _toml_value, builtin_names, specs
+from ..params import Entry, ParameterSet, _shown, _toml_string, _toml_value, builtin_names, specs
 from ..units import from_si
 from .fit import IDENTIFIABLE_LIMIT, Fit
 from .targets import Targets
@@ -178,7 +178,7 @@ class Calibration:
                 "uncertainty undefined: the model is not smooth in it here (a change of regime)" if n in f.kinks else \
                 f"+- {_g(_display(n, f.sigma[i]), 2)} {s.display_unit} (1 sigma)"
             note = (f"calibrated {self.date} to {self.targets.path} ({self.targets.title}): {unc}; started at "
-                    f"{self.base.display(n)}, range {_g(_display(n, f.lo[i]))}..{_g(_display(n, f.hi[i]))} {s.display_unit}; "
+                    f"{_shown(self.base.entries[n].value, s)}, range {_g(_display(n, f.lo[i]))}..{_g(_display(n, f.hi[i]))} {s.display_unit}; "
                     f"fitted together with {others}; chi2 {f.chi2_start:.3g} -> {f.chi2:.3g} over {int(f.fitted.sum())} targets")
             entries[n] = Entry(float(f.x[i]), "calibrated", note, repr(float(f.x[i])))
         residuals = "; ".join(f"{p.name} {t.metric} {r:+.2f}" for (p, t), r in zip(self.targets.all(), f.residual))

@@ -6,6 +6,8 @@ pub mod quadrature;
 pub mod recorder;
 pub mod series;
 pub mod steady;
+#[cfg(test)]
+mod recorder_tests;
 
 pub use energy::{Audit, Snapshot};
 pub use recorder::Recorder;
