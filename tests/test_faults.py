@@ -198,6 +198,7 @@ def test_design_and_rig_outputs_never_follow_planted_links(tmp_path, reference):
     from rockdrill.design import accumulator as acc
     from rockdrill.design.export import write_toml
     from rockdrill.rig import generate, read
+    from rockdrill.rig.recording import impact_level
 
     dyn = acc.dynamics(reference, 18e6)
     recordings = ["r.generated.csv", "r.generated.mat", "r.generated.tdms", "r.generated.uff", "r.generated.mf4"]
@@ -213,7 +214,9 @@ def test_design_and_rig_outputs_never_follow_planted_links(tmp_path, reference):
     rec = generate.clean(reference, duration=0.05, settle=0.05, rate=20_000)
     for name in recordings:
         assert generate.write(rec, out / name) == out / name
-        assert read(out / name, allow_gaps=True)["piston_position"] == pytest.approx(rec["piston_position"], abs=1e-5)
+        # the reader zeroes the displacement at the impact (its lowest positions)
+        x = rec["piston_position"]
+        assert read(out / name, allow_gaps=True)["piston_position"] == pytest.approx(x - impact_level(x), abs=1e-5)
     generate.write_mat73(rec, out / "r73.generated.mat")
     assert len(read(out / "r73.generated.mat").time) == len(rec.time)
     assert len(acc.plot_bode(dyn, out)) == len(dyn.bode_curves([10.0]))

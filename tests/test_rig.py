@@ -136,6 +136,10 @@ def test_compare_with_the_model_that_made_the_recording(tmp_path, degraded, refe
 
 
 def test_calibration_recovers_perturbed_parameters(tmp_path, reference):
+    # on the restitution contact, whose rebound is a smooth function of the rock stiffness: with
+    # the wave contact it acts through the cells of the wave model and the cost has kinks there
+    # (the calibration of issue 13 found one), which a derivative-based fit cannot pass
+    reference = reference.replace(contact_model="restitution")
     truth = reference.replace(rock_stiffness_N_m="2.2 GN/m", discharge_coefficient=0.66)
     rec = read(generate.write(generate.degrade(generate.clean(truth, 0.6, 0.4)), tmp_path / "cal.csv"))
     fit = calibrate(rec, reference, [Free("rock_stiffness_N_m", 0.8e9, 3e9, 1.5e9), Free("discharge_coefficient", 0.5, 0.8, 0.6)],

@@ -85,22 +85,22 @@ class BlowResult:
 
     def write(self, out_dir: str | Path) -> list[Path]:
         """The gauge trace (CSV with `name [unit]` headers, and Parquet), the metrics (JSON) and a
-        plot of the incident and reflected waves (PNG)."""
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        h = headed(self.gauge)
-        h.to_csv(out / "gauge.csv", index=False)
-        h.to_parquet(out / "gauge.parquet", index=False)
-        (out / "blow.json").write_text(json.dumps(self.metrics(), indent=2) + "\n")
+        plot of the incident and reflected waves (PNG), each written whole or not at all into the
+        folder, locked while this writes (`rockdrill.files`)."""
+        from .files import atomic_write, locked_output, write_csv, write_figure, write_parquet
         from .plots import plot_gauge_waves
 
-        ax = plot_gauge_waves(self)
-        ax.figure.tight_layout()
-        ax.figure.savefig(out / "waves.png", dpi=100)
-        import matplotlib.pyplot as plt
+        with locked_output(out_dir) as out:
+            h = headed(self.gauge)
+            written = [write_csv(h, out / "gauge.csv", index=False), write_parquet(h, out / "gauge.parquet", index=False),
+                       atomic_write(out / "blow.json", json.dumps(self.metrics(), indent=2) + "\n")]
+            ax = plot_gauge_waves(self)
+            ax.figure.tight_layout()
+            written.append(write_figure(ax.figure, out / "waves.png", dpi=100))
+            import matplotlib.pyplot as plt
 
-        plt.close(ax.figure)
-        return [out / "gauge.csv", out / "gauge.parquet", out / "blow.json", out / "waves.png"]
+            plt.close(ax.figure)
+            return written
 
 
 def blow(params: ParameterSet | str | Path = "reference", velocity_m_s: float = 10.0, *, classical: bool = False,
