@@ -12,6 +12,7 @@ import rockdrill as rd
 from rockdrill.calibration import Parameter, Point, calibrate_metrics, fit, global_start, load_targets, prepare
 from rockdrill.calibration.targets import parse_targets
 from rockdrill.errors import ParameterError
+from cli_helpers import cli
 from study_helpers import InterruptAfter
 
 T = np.linspace(0.0, 1.0, 6)
@@ -283,17 +284,6 @@ def test_the_shipped_calibrated_set_differs_from_the_reference_only_in_its_fitte
 
 
 # ---------------------------------------------------------------- the command
-
-def cli(capsys, *args):
-    from rockdrill.cli import main
-
-    try:
-        main([str(a) for a in args])
-        code = 0
-    except SystemExit as e:
-        code = e.code or 0
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 ONE_POINT = '[[point]]\nname = "p"\ntargets = { frequency_Hz = { value = 39.0, tolerance = 0.5 } }\n'

@@ -18,12 +18,12 @@ import pandas as pd
 import pytest
 
 import rockdrill as rd
-from rockdrill.cli import main
 from rockdrill.errors import ParameterError, StudyError
 from rockdrill.files import OutputLock, atomic_write
 from rockdrill.studies import DaskExecutor, PoolExecutor, SerialExecutor, grid, sweep
 from rockdrill.studies.store import Store
 from rockdrill.studies.sweep import evaluate as real_evaluate
+from cli_helpers import cli
 from study_helpers import InterruptAfter
 
 sweep_module = importlib.import_module("rockdrill.studies.sweep")  # the module (the package exports its function)
@@ -42,16 +42,6 @@ def die_on(x):
     if x == "die":
         os.kill(os.getpid(), signal.SIGKILL)
     return x
-
-
-def cli(capsys, *args):
-    try:
-        main([str(a) for a in args])
-        code = 0
-    except SystemExit as e:
-        code = e.code or 0
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 # ---------------------------------------------------------------- local pool
@@ -141,7 +131,6 @@ def test_a_design_that_kills_its_worker_is_recorded_as_failed_and_the_study_goes
     assert list(t.status) == ["ok", "failed", "ok"]
     assert "WorkerLost" in t.error[1] and t.S_R[1] == 27.5
     assert list(pd.read_parquet(out).status) == ["ok", "failed", "ok"]
-
 
 
 def test_the_parquet_table_holds_the_finished_rows_of_an_interrupted_study(tmp_path):

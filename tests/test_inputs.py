@@ -9,7 +9,7 @@ import string
 import pytest
 
 import rockdrill as rd
-from rockdrill.cli import main
+from cli_helpers import cli
 from rockdrill.errors import ParameterError
 from rockdrill.params import convert, resolve_name, specs
 
@@ -20,17 +20,6 @@ def default_memory_budget():
     from rockdrill.limits import set_budget
 
     set_budget(None)  # a budget one test gave must not hold for the next
-
-
-def cli(capsys, *args):
-    """Runs the CLI in this process: (exit code, stdout, stderr)."""
-    try:
-        main([str(a) for a in args])
-        code = 0
-    except SystemExit as e:
-        code = e.code or 0
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def bad(capsys, *args, fragment=""):
