@@ -155,8 +155,28 @@ impl Mode {
     }
 }
 
-/// Number of event functions: the piston's, the ideal valve's.
-pub const N_EVENTS: usize = 2;
+/// The discrete events the solver locates, one event function each ([`Model::event_functions`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(usize)]
+pub enum Event {
+    /// The piston's: impact on the shank, the end of a hold or a wave contact, lift-off from rest.
+    Piston,
+    /// The ideal valve's switch to the impact position (the piston reaching the return signal).
+    IdealValve,
+}
+
+impl Event {
+    /// Every event, in the order of the event functions.
+    pub const ALL: [Event; 2] = [Event::Piston, Event::IdealValve];
+
+    /// The event of the solver's root index, if there is one.
+    pub fn from_index(index: usize) -> Option<Event> {
+        Event::ALL.get(index).copied()
+    }
+}
+
+/// Number of event functions.
+pub const N_EVENTS: usize = Event::ALL.len();
 
 /// Everything the equations compute at one state, in SI.
 #[derive(Debug, Clone, Copy)]
@@ -494,7 +514,8 @@ impl Model {
     /// from rest (the net pressure force turns rearward).
     /// Impact is located 1 nm past contact so that a piston leaving the shank from x = 0 does
     /// not start on the event surface. The second function is the ideal valve's switch to the
-    /// impact position (the piston reaching the return signal); it never fires otherwise.
+    /// impact position (the piston reaching the return signal); it never fires otherwise. Indexed by
+    /// [`Event`].
     /// Takes the solver's state `ys` and converts only what it reads (it runs at every step).
     pub fn event_functions(&self, mode: &Mode, t: f64, ys: &[f64]) -> [f64; N_EVENTS] {
         let x = unscale_one(ys[X], X);
@@ -509,7 +530,10 @@ impl Model {
             ValveMode::IdealReturn => (self.params.return_signal_position_m - x) * 1e3,
             _ => 1.0,
         };
-        [piston, valve]
+        let mut g = [0.0; N_EVENTS];
+        g[Event::Piston as usize] = piston;
+        g[Event::IdealValve as usize] = valve;
+        g
     }
 
     /// Net rearward pressure-and-gravity force on a piston at rest (N).
@@ -622,6 +646,41 @@ mod tests {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
                 let tol = 1e-5 * (fd.abs() + jv[i].abs()) + 1e-6 * (1.0 + f0[i].abs());
                 assert!((fd - jv[i]).abs() <= tol, "d f{i} / d y{j}: dual {} fd {fd}", jv[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn solver_coordinates_round_trip_and_their_rates_follow_the_chain_rule() {
+        let m = Model::new(&test_drill()).unwrap();
+        let mode = Mode::free();
+        for y in states_across_the_ranges(&m, 200) {
+            let ys = scale(&y);
+            let back = unscale(&ys);
+            for i in 0..N_STATES {
+                assert!((back[i] - y[i]).abs() <= 1e-12 * y[i].abs().max(1.0), "{} {} -> {}", STATE_NAMES[i], y[i], back[i]);
+            }
+            // the solver's rates are the SI rates carried through the coordinates: a central
+            // difference of each coordinate along its state's SI motion (each coordinate is a
+            // function of its own state only)
+            let e = m.evaluate(&mode, &y);
+            let mut rate = [0.0; N_STATES];
+            m.rhs_scaled(&mode, &ys, &mut rate);
+            for i in 0..N_STATES {
+                if e.dydt[i] == 0.0 {
+                    assert_eq!(rate[i], 0.0);
+                    continue;
+                }
+                let size = match COORDINATES[i] {
+                    Coordinate::Scaled(_) => y[i].abs(),
+                    Coordinate::LogPressure => y[i] + P_ATM,
+                };
+                let h = 1e-6 * size.max(1e-9) / e.dydt[i].abs();
+                let (mut yp, mut ym) = (y, y);
+                yp[i] += h * e.dydt[i];
+                ym[i] -= h * e.dydt[i];
+                let fd = (scale(&yp)[i] - scale(&ym)[i]) / (2.0 * h);
+                assert!((fd - rate[i]).abs() <= 1e-6 * rate[i].abs(), "{}: {} vs {fd}", STATE_NAMES[i], rate[i]);
             }
         }
     }

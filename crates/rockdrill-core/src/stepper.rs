@@ -9,8 +9,8 @@
 use crate::error::{ParamError, SimulationError};
 use crate::metrics::Blow;
 use crate::model::{unscale, Mode, Model, N_STATES};
-use crate::simulate::{initial_mode, solver_settings, Options, Run};
-use crate::solve::{with_integrator_from, History, Integrator, SolverSettings, StepOutcome};
+use crate::simulate::{failure, initial_mode, solver_settings, Options, Run};
+use crate::solve::{with_integrator_from, History, SolverSettings, StepOutcome};
 use std::cell::Cell;
 use std::time::Instant;
 
@@ -142,36 +142,21 @@ impl<'m> Stepper<'m> {
         let mut last_step = self.last_step_s;
         let resume = self.history.take();
         let result = with_integrator_from(driven, &mode, &ys, t0, t_end, &settings, resume.as_ref(), |integ| -> Result<(), SimulationError> {
-            let fail = |integ: &dyn Integrator, reason: String| {
-                let mut ys = [0.0; N_STATES];
-                integ.state(&mut ys);
-                SimulationError { time_s: integ.t(), state: unscale(&ys).to_vec(), reason }
-            };
             let mut n = 0usize;
             let mut t_prev = t0;
             loop {
                 n += 1;
                 if n.is_multiple_of(256) && started.elapsed().as_secs_f64() > max_wall {
-                    return Err(fail(integ, format!("wall-time limit of {max_wall} s reached within one communication step")));
+                    return Err(failure(integ, format!("wall-time limit of {max_wall} s reached within one communication step")));
                 }
-                let outcome = integ.step().map_err(|e| fail(integ, format!("solver failed: {e}")))?;
+                let (outcome, reached) = run.advance(driven, integ, &mode).map_err(|e| failure(integ, e))?;
                 match outcome {
-                    StepOutcome::Step | StepOutcome::Done => {
-                        let t_step = integ.t();
-                        run.on_step(driven, integ, &mode, outcome == StepOutcome::Done).map_err(|e| fail(integ, e))?;
-                        if outcome == StepOutcome::Done {
-                            return Ok(());
-                        }
-                        if integ.t() == t_step {
-                            last_step = integ.t() - t_prev;
-                        }
-                        t_prev = integ.t();
-                    }
-                    StepOutcome::Event(te, index) => {
-                        run.on_event(driven, integ, te, index, &mode).map_err(|e| fail(integ, e))?;
-                        t_prev = integ.t();
-                    }
+                    StepOutcome::Done => return Ok(()),
+                    // a whole step (not cut short by the end of a blow) sets the next first step
+                    StepOutcome::Step if integ.t() == reached => last_step = integ.t() - t_prev,
+                    _ => {}
                 }
+                t_prev = integ.t();
             }
         });
         match result {

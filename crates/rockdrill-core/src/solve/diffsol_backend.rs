@@ -3,7 +3,7 @@
 
 use super::newton_lu::NewtonLu;
 use super::{Integrator, Method, SolverSettings, Stats, StepOutcome};
-use crate::model::{Mode, Model, N_EVENTS, N_STATES};
+use crate::model::{Event, Mode, Model, N_EVENTS, N_STATES};
 use diffsol::{
     BdfState, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
@@ -75,7 +75,9 @@ where
     fn step(&mut self) -> Result<StepOutcome, String> {
         match self.solver.step() {
             Ok(OdeSolverStopReason::InternalTimestep) => Ok(StepOutcome::Step),
-            Ok(OdeSolverStopReason::RootFound(t, index)) => Ok(StepOutcome::Event(t, index)),
+            Ok(OdeSolverStopReason::RootFound(t, index)) => {
+                Event::from_index(index).map(|e| StepOutcome::Event(t, e)).ok_or_else(|| format!("the solver found a root of event function {index}, which the model does not have"))
+            }
             Ok(OdeSolverStopReason::TstopReached) => Ok(StepOutcome::Done),
             Err(e) => Err(e.to_string()),
         }

@@ -7,6 +7,8 @@ mod newton_lu;
 
 pub use diffsol_backend::{with_integrator, with_integrator_from, History};
 
+use crate::model::Event;
+
 /// Implicit methods on offer (both from diffsol).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -31,8 +33,8 @@ impl Method {
 pub enum StepOutcome {
     /// An accepted internal step to [`Integrator::t`].
     Step,
-    /// Event function `index` crossed zero at this time (inside the last step).
-    Event(f64, usize),
+    /// The event's function crossed zero at this time (inside the last step).
+    Event(f64, Event),
     /// The stop time was reached.
     Done,
 }

@@ -1,0 +1,151 @@
+//! What a run is asked for: its window, accuracy and limits, checked before it starts; the
+//! solver settings and per-state tolerances they give.
+
+use crate::error::ParamError;
+use crate::model::{Coordinate, Model, COORDINATES, N_STATES, VH, VL};
+use crate::solve::{Method, SolverSettings};
+
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub duration_s: f64,
+    /// Time-series output interval; `None` records no time series.
+    pub output_interval_s: Option<f64>,
+    pub method: Method,
+    pub rtol: f64,
+    /// Absolute tolerance on the solver coordinates (mm, m/s, relative pressure, L/s).
+    pub atol: f64,
+    pub max_steps: usize,
+    pub max_wall_time_s: f64,
+    /// Stop as soon as the steady state holds for `steady_min_blows` blows.
+    pub stop_at_steady: bool,
+    pub steady_tolerance: f64,
+    pub steady_min_blows: usize,
+    /// Replace the spool's dynamics by the constant-pressure theory's ideal valve (see
+    /// [`crate::model::ValveMode`]), for comparison with that theory.
+    pub ideal_valve: bool,
+    /// Keep the virtual strain gauge's trace of every wave blow ([`super::Outcome::gauges`]).
+    pub record_gauge: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            duration_s: 3.0,
+            output_interval_s: None,
+            method: Method::Bdf,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+            max_steps: 5_000_000,
+            max_wall_time_s: 600.0,
+            stop_at_steady: false,
+            steady_tolerance: 5e-3,
+            steady_min_blows: 8,
+            ideal_valve: false,
+            record_gauge: false,
+        }
+    }
+}
+
+/// Default accuracy, chosen by the convergence study (README "Accuracy").
+pub const DEFAULT_RTOL: f64 = 1e-4;
+pub const DEFAULT_ATOL: f64 = 1e-3;
+
+impl Options {
+    pub fn check(&self) -> Result<(), ParamError> {
+        let bad = |n: &str, v: f64, r: &str| Err(ParamError::new(n, v, r.to_string()));
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 3600.0) {
+            return bad("duration", self.duration_s, "must be in (0, 3600] s");
+        }
+        if let Some(dt) = self.output_interval_s {
+            if !(dt.is_finite() && dt > 0.0) || dt < self.duration_s * 1e-7 {
+                return bad("output_interval", dt, "must be positive and give at most 1e7 samples over the duration");
+            }
+        }
+        if !(self.rtol.is_finite() && self.rtol >= 1e-12 && self.rtol <= 1e-1) {
+            return bad("rtol", self.rtol, "must be in [1e-12, 0.1]");
+        }
+        if !(self.atol.is_finite() && self.atol >= 1e-14 && self.atol <= 1.0) {
+            return bad("atol", self.atol, "must be in [1e-14, 1]");
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", 0.0, "must be at least 1");
+        }
+        if !(self.max_wall_time_s.is_finite() && self.max_wall_time_s > 0.0) {
+            return bad("max_wall_time", self.max_wall_time_s, "must be positive");
+        }
+        if !(self.steady_tolerance.is_finite() && self.steady_tolerance > 0.0 && self.steady_tolerance < 1.0) {
+            return bad("steady_tolerance", self.steady_tolerance, "must be in (0, 1)");
+        }
+        if self.steady_min_blows < 2 {
+            return bad("steady_min_blows", self.steady_min_blows as f64, "must be at least 2");
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn solver_settings(model: &Model, options: &Options) -> SolverSettings {
+    SolverSettings {
+        method: options.method,
+        rtol: options.rtol,
+        atol: absolute_tolerances(model, options.atol),
+        max_steps: options.max_steps,
+        first_step: 1e-7,
+    }
+}
+
+/// Per-state absolute tolerances. `atol` applies to the solver coordinates as they are (mm, m/s,
+/// relative pressure, L/s), except the accumulator oil volumes: on its screen an accumulator's
+/// pressure moves `k_screen` Pa per m^3, so their tolerance is `atol` MPa over that stiffness.
+fn absolute_tolerances(model: &Model, atol: f64) -> Vec<f64> {
+    let mut a = vec![atol; N_STATES];
+    let volume = atol * 1e6 / model.hp.screen_stiffness;
+    for i in [VH, VL] {
+        if let Coordinate::Scaled(s) = COORDINATES[i] {
+            a[i] = volume / s;
+        }
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{unscale_one, PF, X};
+    use crate::params::test_drill;
+
+    #[test]
+    fn each_bad_option_is_named() {
+        let bad = [
+            (Options { duration_s: 0.0, ..Options::default() }, "duration"),
+            (Options { duration_s: f64::NAN, ..Options::default() }, "duration"),
+            (Options { output_interval_s: Some(1e-9), ..Options::default() }, "output_interval"),
+            (Options { rtol: 0.5, ..Options::default() }, "rtol"),
+            (Options { atol: 0.0, ..Options::default() }, "atol"),
+            (Options { max_steps: 0, ..Options::default() }, "max_steps"),
+            (Options { max_wall_time_s: -1.0, ..Options::default() }, "max_wall_time"),
+            (Options { steady_tolerance: 1.0, ..Options::default() }, "steady_tolerance"),
+            (Options { steady_min_blows: 1, ..Options::default() }, "steady_min_blows"),
+        ];
+        for (o, name) in bad {
+            let e = o.check().unwrap_err();
+            assert_eq!(e.name, name, "{e:?}");
+        }
+        assert!(Options::default().check().is_ok());
+    }
+
+    #[test]
+    fn the_tolerances_mean_the_same_error_in_si_on_every_state() {
+        let model = Model::new(&test_drill()).unwrap();
+        let a = absolute_tolerances(&model, 1e-3);
+        // 1e-3 on the piston's scaled position is 1 um
+        assert_eq!(a[X], 1e-3);
+        assert!((unscale_one(a[X], X) - 1e-6).abs() < 1e-18);
+        // a pressure's coordinate is ln(p_abs / 1 MPa): 1e-3 is 0.1 % of the pressure
+        assert_eq!(a[PF], 1e-3);
+        // an accumulator volume's tolerance moves its pressure on the screen by 1e-3 MPa
+        for i in [VH, VL] {
+            let Coordinate::Scaled(s) = COORDINATES[i] else { panic!("volume {i} is scaled") };
+            assert!((a[i] * s * model.hp.screen_stiffness - 1e3).abs() < 1e-9, "{}", a[i]);
+        }
+    }
+}
