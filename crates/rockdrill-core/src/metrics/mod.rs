@@ -91,6 +91,28 @@ impl WaveBlow {
     };
 }
 
+#[cfg(test)]
+impl Blow {
+    /// A blow for tests: a 2 kg piston striking at `v_i` m/s `interval_s` after the last blow,
+    /// a stroke of 40 mm, pressures of a running drill, one secondary impact every other blow;
+    /// the wave fields NaN (restitution).
+    pub(crate) fn example(index: usize, v_i: f64, interval_s: f64) -> Blow {
+        let energy = 0.5 * 2.0 * v_i * v_i;
+        let nan = f64::NAN;
+        Blow {
+            index, time_s: index as f64 * interval_s, impact_velocity_m_s: v_i, rebound_velocity_m_s: 0.2 * v_i,
+            impact_energy_J: energy, interval_s, frequency_Hz: 1.0 / interval_s, impact_power_W: energy / interval_s,
+            stroke_m: 0.04, valve_switch_return_s: 2e-3, valve_switch_impact_s: nan,
+            peak_front_pressure_Pa: 20e6, peak_rear_pressure_Pa: 18e6, peak_return_signal_pressure_Pa: 17e6,
+            peak_stroke_signal_pressure_Pa: 17e6, peak_supply_pressure_Pa: 19e6, min_supply_pressure_Pa: 16e6,
+            front_peak_time_s: 5e-3, rear_peak_time_s: 15e-3, peak_hp_line_flow_m3_s: 1e-3, min_chamber_pressure_Pa: 0.5e6,
+            secondary_impacts: index % 2, secondary_energy_J: 0.0,
+            energy_to_rock_J: nan, transfer_efficiency: nan, transfer_efficiency_with_rebound: nan, penetration_m: nan,
+            peak_shank_stress_Pa: nan, contact_time_s: nan, blow_hydraulic_work_J: nan, blow_coupling_error_J: nan,
+        }
+    }
+}
+
 impl Blow {
     /// The waves' results into the blow's row.
     pub fn set_wave(&mut self, w: &WaveBlow) {

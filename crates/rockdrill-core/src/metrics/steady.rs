@@ -53,16 +53,7 @@ mod tests {
     use super::*;
 
     fn blow(v: f64, dt: f64) -> Blow {
-        Blow {
-            index: 0, time_s: 0.0, impact_velocity_m_s: v, rebound_velocity_m_s: 0.0, impact_energy_J: 0.0,
-            interval_s: dt, frequency_Hz: 1.0 / dt, impact_power_W: 0.0, stroke_m: 0.05,
-            valve_switch_return_s: 0.0, valve_switch_impact_s: 0.0, peak_front_pressure_Pa: 0.0, peak_rear_pressure_Pa: 0.0,
-            peak_return_signal_pressure_Pa: 0.0, peak_stroke_signal_pressure_Pa: 0.0, peak_supply_pressure_Pa: 0.0,
-            min_supply_pressure_Pa: 0.0, front_peak_time_s: 0.0, rear_peak_time_s: 0.0, peak_hp_line_flow_m3_s: 0.0,
-            min_chamber_pressure_Pa: 0.0, secondary_impacts: 0, secondary_energy_J: 0.0,
-            energy_to_rock_J: f64::NAN, transfer_efficiency: f64::NAN, transfer_efficiency_with_rebound: f64::NAN, penetration_m: f64::NAN,
-            peak_shank_stress_Pa: f64::NAN, contact_time_s: f64::NAN, blow_hydraulic_work_J: f64::NAN, blow_coupling_error_J: f64::NAN,
-        }
+        Blow::example(0, v, dt)
     }
 
     #[test]

@@ -119,22 +119,8 @@ mod tests {
     use super::*;
     use crate::params::test_drill;
 
-    /// A blow with the fields the summary reads; the wave fields NaN (restitution).
     fn blow(index: usize, v_i: f64, interval_s: f64) -> Blow {
-        let mass = 2.0;
-        let energy = 0.5 * mass * v_i * v_i;
-        let nan = f64::NAN;
-        Blow {
-            index, time_s: index as f64 * interval_s, impact_velocity_m_s: v_i, rebound_velocity_m_s: 0.2 * v_i,
-            impact_energy_J: energy, interval_s, frequency_Hz: 1.0 / interval_s, impact_power_W: energy / interval_s,
-            stroke_m: 0.04, valve_switch_return_s: 2e-3, valve_switch_impact_s: nan,
-            peak_front_pressure_Pa: 20e6, peak_rear_pressure_Pa: 18e6, peak_return_signal_pressure_Pa: 17e6,
-            peak_stroke_signal_pressure_Pa: 17e6, peak_supply_pressure_Pa: 19e6, min_supply_pressure_Pa: 16e6,
-            front_peak_time_s: 5e-3, rear_peak_time_s: 15e-3, peak_hp_line_flow_m3_s: 1e-3, min_chamber_pressure_Pa: 0.5e6,
-            secondary_impacts: index % 2, secondary_energy_J: 0.0,
-            energy_to_rock_J: nan, transfer_efficiency: nan, transfer_efficiency_with_rebound: nan, penetration_m: nan,
-            peak_shank_stress_Pa: nan, contact_time_s: nan, blow_hydraulic_work_J: nan, blow_coupling_error_J: nan,
-        }
+        Blow::example(index, v_i, interval_s)
     }
 
     fn audit(start_s: f64, end_s: f64, input_J: f64) -> Audit {
