@@ -1,6 +1,6 @@
 """Steady-state stop study (not part of the tests): how far the metrics of a run stopped at its
 steady state (`stop_at_steady=True`, tolerance X) are from the same design's full window, and what
-the stop saves. Designs: the reference drill and a Latin hypercube around it (S_R, P_H, Q).
+the stop saves. Designs: the reference drill (its wave contact) and a Latin hypercube around it (S_R, P_H, Q).
 Prints one Markdown table row per tolerance (the README's table); --json prints the rows.
 
     python benchmarks/steady.py [--designs 8] [--duration 3] [--tolerances 2e-2,1e-2,5e-3,2e-3] [--min-blows 8,16] [--json]
@@ -19,7 +19,9 @@ from rockdrill.studies import latin_hypercube
 # are near zero and compared on no relative scale)
 COMPARED = ("impact_velocity_m_s", "impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm",
             "hydraulic_input_power_kW", "efficiency", "peak_front_pressure_MPa", "peak_rear_pressure_MPa",
-            "mean_supply_pressure_MPa", "valve_switch_impact_ms", "valve_switch_return_ms")
+            "mean_supply_pressure_MPa", "valve_switch_impact_ms", "valve_switch_return_ms",
+            # the wave contact's (absent with restitution)
+            "energy_to_rock_J", "transfer_efficiency", "penetration_mm", "peak_shank_stress_MPa")
 
 
 def deviation(stopped: dict, full: dict) -> tuple[float, str]:

@@ -10,6 +10,7 @@ import pytest
 
 import rockdrill as rd
 from rockdrill import plots
+from rockdrill.simulation import STOP_MIN_BLOWS
 
 
 def test_result_tables_carry_units(reference_run):
@@ -97,7 +98,7 @@ def test_a_run_stopped_at_its_steady_state_says_so_and_matches_the_full_window(r
     full = rd.simulate(reference, duration=1.0, output_interval=None).metrics()
     stopped = rd.simulate(reference, duration=1.0, output_interval=None, stop_at_steady=True).metrics()
     assert stopped["stopped_at_steady"] and not full["stopped_at_steady"]
-    assert stopped["blows"] < full["blows"] and stopped["simulated_s"] < 1.0 and stopped["steady_blows"] >= 16
+    assert stopped["blows"] < full["blows"] and stopped["simulated_s"] < 1.0 and stopped["steady_blows"] >= STOP_MIN_BLOWS
     for k in ("impact_velocity_m_s", "frequency_Hz", "stroke_mm"):
         assert stopped[k] == pytest.approx(full[k], rel=5e-3), k
     looser = rd.simulate(reference, duration=1.0, output_interval=None, stop_at_steady=True, steady_tolerance=2e-2).metrics()

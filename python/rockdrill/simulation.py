@@ -19,10 +19,12 @@ METHODS = ("bdf", "esdirk34")
 # at least this many blows
 STEADY_TOLERANCE = 5e-3
 STEADY_MIN_BLOWS = 8
-# a run stopped at its steady state waits for this many alike blows: the blows still drift
-# slowly once alike, and after 8 the metrics were up to 0.8 % from the full 3 s window's, after
-# 16 at most 0.42 % (8 designs; benchmarks/steady.py, the README's table)
-STOP_MIN_BLOWS = 16
+# a run stopped at its steady state waits for this many blows alike to this tolerance: the blows
+# still drift slowly once alike. With the wave contact, 16 blows alike to 0.5 % were up to 1.2 %
+# from the full 3 s window's metrics (impact power), 24 alike to 0.2 % at most 0.31 % (8
+# designs; benchmarks/steady.py, the README's table)
+STOP_TOLERANCE = 2e-3
+STOP_MIN_BLOWS = 24
 VALVES = ("dynamic", "ideal")
 
 
@@ -75,10 +77,11 @@ def simulate(
     return signal and back at impact). `rtol`/`atol` default to the
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
     `stop_at_steady` ends the run once the blows have stopped changing: once the last
-    `steady_min_blows` blows (default STOP_MIN_BLOWS when stopping, else STEADY_MIN_BLOWS) each
-    agree with the one before to `steady_tolerance` (relative, in impact velocity, interval and
-    stroke; default STEADY_TOLERANCE). The same test picks the steady blows a full window
-    averages. The metrics' `blows`, `simulated_s` and `stopped_at_steady` say how far it ran. `gauge` keeps the virtual strain gauge's trace of every
+    `steady_min_blows` blows each agree with the one before to `steady_tolerance` (relative, in
+    impact velocity, interval and stroke; STOP_MIN_BLOWS and STOP_TOLERANCE by default when
+    stopping). The same test, with STEADY_MIN_BLOWS and STEADY_TOLERANCE, picks the steady blows
+    a full window averages. The metrics' `blows`, `simulated_s` and `stopped_at_steady` say how
+    far it ran. `gauge` keeps the virtual strain gauge's trace of every
     wave blow (`Result.gauge`). `progress(t)` is called
     every few thousand steps with the simulated time reached; Ctrl-C stops a run there. A failed
     or too long integration raises SimulationError; bad parameters or options raise
@@ -97,7 +100,8 @@ def simulate(
         "rtol": d_rtol if rtol is None else _number("rtol", rtol),
         "atol": d_atol if atol is None else _number("atol", atol),
         "stop_at_steady": bool(stop_at_steady),
-        "steady_tolerance": STEADY_TOLERANCE if steady_tolerance is None else _number("steady_tolerance", steady_tolerance),
+        "steady_tolerance": _number("steady_tolerance", steady_tolerance) if steady_tolerance is not None
+        else STOP_TOLERANCE if stop_at_steady else STEADY_TOLERANCE,
         "steady_min_blows": _count("steady_min_blows", steady_min_blows) if steady_min_blows is not None
         else STOP_MIN_BLOWS if stop_at_steady else STEADY_MIN_BLOWS,
         "max_steps": _count("max_steps", max_steps),

@@ -47,7 +47,7 @@ def sweep(
     lhs: Optional[int] = typer.Option(None, "--lhs", help="Latin hypercube of N designs over the NAME=LO:HI ranges instead of a grid."),
     seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
     duration: DesignDuration = 3.0,
-    stop_at_steady: bool = typer.Option(True, "--stop-at-steady/--full-window", help="End each run once its blows stop changing (16 alike blows; metrics within 0.5 % of the full window), or run every design for the whole --duration."),
+    stop_at_steady: bool = typer.Option(True, "--stop-at-steady/--full-window", help="End each run once its blows stop changing (24 blows alike to 0.2 %; metrics within 0.5 % of the full window), or run every design for the whole --duration."),
     json_out: JsonOutput = False,
     plots: Optional[Path] = typer.Option(None, "--plots", help="Write overlay and metric plots (PNG) to this directory."),
     executor: ExecutorName = "pool",

@@ -73,7 +73,7 @@ def evaluate(task: Task) -> dict[str, Any]:
 
 
 # how a study runs its designs unless its options say otherwise: each stops at its steady state
-# (`simulate(stop_at_steady=True)`: 16 alike blows), whose metrics were within 0.5 % of the full
+# (`simulate(stop_at_steady=True)`: 24 blows alike to 0.2 %), whose metrics were within 0.5 % of the full
 # window's (benchmarks/steady.py, the README's table)
 STUDY_DEFAULTS = {"stop_at_steady": True}
 
