@@ -103,6 +103,10 @@ def test_a_run_stopped_at_its_steady_state_says_so_and_matches_the_full_window(r
         assert stopped[k] == pytest.approx(full[k], rel=5e-3), k
     looser = rd.simulate(reference, duration=1.0, output_interval=None, stop_at_steady=True, steady_tolerance=2e-2).metrics()
     assert looser["blows"] <= stopped["blows"]
+    # a stop's rule never met: the whole window runs, and its steady state is the window's rule's
+    never = rd.simulate(reference, duration=1.0, output_interval=None, stop_at_steady=True, steady_tolerance=1e-9).metrics()
+    assert not never["stopped_at_steady"] and never["simulated_s"] == pytest.approx(1.0)
+    assert never["steady_state"] and never["impact_velocity_m_s"] == full["impact_velocity_m_s"]
     with pytest.raises(rd.ParameterError) as e:
         rd.simulate(reference, duration=0.1, stop_at_steady=True, steady_tolerance=1.5)
     assert e.value.name == "steady_tolerance"

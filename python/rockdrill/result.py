@@ -193,9 +193,8 @@ class Result:
         m["period"] = self.summary["period"]
         m["blows"] = len(self._raw["blows"])
         m["simulated_s"] = self.stats["end_time_s"]
-        # the run ended at its steady state, before its duration (`stop_at_steady`)
-        m["stopped_at_steady"] = bool(self.options.get("stop_at_steady")) and self.steady \
-            and self.stats["end_time_s"] < self.options["duration_s"]
+        # the run ended when its blows met the stop's rule (`stop_at_steady`)
+        m["stopped_at_steady"] = bool(self.stats["stopped_at_steady"])
         m["wall_time_s"] = self.stats["wall_time_s"]
         m["parameter_set"] = self.params.name
         m["warnings"] = self.warnings

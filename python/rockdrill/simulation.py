@@ -15,16 +15,12 @@ from .params import ParameterSet, load
 from .result import Result
 
 METHODS = ("bdf", "esdirk34")
-# the core's steady-state test (`Options::default()`): blows alike to this relative tolerance, for
-# at least this many blows
-STEADY_TOLERANCE = 5e-3
-STEADY_MIN_BLOWS = 8
-# a run stopped at its steady state waits for this many blows alike to this tolerance: the blows
-# still drift slowly once alike. With the wave contact, 16 blows alike to 0.5 % were up to 1.2 %
-# from the full 3 s window's metrics (impact power), 24 alike to 0.2 % at most 0.31 % (8
-# designs; benchmarks/steady.py, the README's table)
-STOP_TOLERANCE = 2e-3
-STOP_MIN_BLOWS = 24
+# the core's steady-state rules (`Options::default()`): blows alike to the tolerance for at least
+# the count. A full window averages the longest such tail (STEADY_*); a run stopped at its steady
+# state waits for a stricter rule (STOP_*), since the blows still drift slowly once alike: with
+# the wave contact, 16 blows alike to 0.5 % were up to 1.2 % from the full 3 s window's metrics,
+# 24 alike to 0.2 % at most 0.31 % (8 designs; benchmarks/steady.py, the README's table)
+STEADY_TOLERANCE, STEADY_MIN_BLOWS, STOP_TOLERANCE, STOP_MIN_BLOWS = _core.steady_rules()
 VALVES = ("dynamic", "ideal")
 
 
@@ -78,10 +74,10 @@ def simulate(
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
     `stop_at_steady` ends the run once the blows have stopped changing: once the last
     `steady_min_blows` blows each agree with the one before to `steady_tolerance` (relative, in
-    impact velocity, interval and stroke; STOP_MIN_BLOWS and STOP_TOLERANCE by default when
-    stopping). The same test, with STEADY_MIN_BLOWS and STEADY_TOLERANCE, picks the steady blows
-    a full window averages. The metrics' `blows`, `simulated_s` and `stopped_at_steady` say how
-    far it ran. `gauge` keeps the virtual strain gauge's trace of every
+    impact velocity, interval and stroke; STOP_MIN_BLOWS and STOP_TOLERANCE by default). A run
+    that never gets there runs its whole duration. Without it, the two set the rule by which the
+    steady blows a full window averages are found (STEADY_MIN_BLOWS and STEADY_TOLERANCE by
+    default). The metrics' `blows`, `simulated_s` and `stopped_at_steady` say how far it ran. `gauge` keeps the virtual strain gauge's trace of every
     wave blow (`Result.gauge`). `progress(t)` is called
     every few thousand steps with the simulated time reached; Ctrl-C stops a run there. A failed
     or too long integration raises SimulationError; bad parameters or options raise
@@ -100,10 +96,14 @@ def simulate(
         "rtol": d_rtol if rtol is None else _number("rtol", rtol),
         "atol": d_atol if atol is None else _number("atol", atol),
         "stop_at_steady": bool(stop_at_steady),
-        "steady_tolerance": _number("steady_tolerance", steady_tolerance) if steady_tolerance is not None
-        else STOP_TOLERANCE if stop_at_steady else STEADY_TOLERANCE,
-        "steady_min_blows": _count("steady_min_blows", steady_min_blows) if steady_min_blows is not None
-        else STOP_MIN_BLOWS if stop_at_steady else STEADY_MIN_BLOWS,
+    }
+    # the rule given is the stop's when stopping, else the window's; the other keeps its default
+    rule = "stop" if stop_at_steady else "steady"
+    if steady_tolerance is not None:
+        options[f"{rule}_tolerance"] = _number("steady_tolerance", steady_tolerance)
+    if steady_min_blows is not None:
+        options[f"{rule}_min_blows"] = _count("steady_min_blows", steady_min_blows)
+    options |= {
         "max_steps": _count("max_steps", max_steps),
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
         "record_gauge": bool(gauge),
@@ -117,6 +117,8 @@ def simulate(
         raw = _core.simulate(ps.vector(), options, progress)
     except _core.CoreParameterError as e:
         _, name, value, rule = e.args
+        # this function's arguments name the stop's rule steady_* too
+        name = {"stop_tolerance": "steady_tolerance", "stop_min_blows": "steady_min_blows"}.get(name, name)
         raise ParameterError(name, value, rule) from None
     except _core.CoreSimulationError as e:
         message, time_s, state = e.args

@@ -243,6 +243,7 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     st.set_item("rhs_evaluations", o.rhs_evaluations)?;
     st.set_item("wall_time_s", o.wall_time_s)?;
     st.set_item("end_time_s", o.end_time_s)?;
+    st.set_item("stopped_at_steady", o.stopped_at_steady)?;
     d.set_item("stats", st)?;
     d.set_item("warnings", o.warnings)?;
     Ok(d)
@@ -267,6 +268,8 @@ fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
             "stop_at_steady" => o.stop_at_steady = v.extract()?,
             "steady_tolerance" => o.steady_tolerance = v.extract()?,
             "steady_min_blows" => o.steady_min_blows = v.extract()?,
+            "stop_tolerance" => o.stop_tolerance = v.extract()?,
+            "stop_min_blows" => o.stop_min_blows = v.extract()?,
             "ideal_valve" => o.ideal_valve = v.extract()?,
             "record_gauge" => o.record_gauge = v.extract()?,
             other => return Err(PyValueError::new_err(format!("unknown simulation option '{other}'"))),
@@ -408,11 +411,19 @@ fn default_tolerances() -> (f64, f64) {
     (rockdrill_core::simulate::DEFAULT_RTOL, rockdrill_core::simulate::DEFAULT_ATOL)
 }
 
+/// The default steady-state rules: (window tolerance, window blows, stop tolerance, stop blows).
+#[pyfunction]
+fn steady_rules() -> (f64, usize, f64, usize) {
+    let o = Options::default();
+    (o.steady_tolerance, o.steady_min_blows, o.stop_tolerance, o.stop_min_blows)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreParameterError", m.py().get_type::<CoreParameterError>())?;
     m.add("CoreSimulationError", m.py().get_type::<CoreSimulationError>())?;
     m.add_function(wrap_pyfunction!(parameter_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(steady_rules, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(layout, m)?)?;
     m.add_function(wrap_pyfunction!(output_specs, m)?)?;

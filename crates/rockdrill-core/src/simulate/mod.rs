@@ -7,7 +7,7 @@ mod options;
 mod run;
 mod summary;
 
-pub use options::{Options, DEFAULT_ATOL, DEFAULT_RTOL};
+pub use options::{Options, DEFAULT_ATOL, DEFAULT_RTOL, STOP_MIN_BLOWS, STOP_TOLERANCE};
 pub(crate) use options::solver_settings;
 pub(crate) use run::{failure, initial_mode, Run};
 pub use summary::{Summary, SUMMARY_METRICS};
@@ -52,6 +52,8 @@ pub struct Outcome {
     pub gauges: Vec<BlowGauge>,
     pub stats: Stats,
     pub end_time_s: f64,
+    /// The run ended when its blows met the stop's rule ([`Options::stop_at_steady`]).
+    pub stopped_at_steady: bool,
     pub wall_time_s: f64,
     pub rhs_evaluations: usize,
     pub warnings: Vec<String>,
@@ -78,9 +80,11 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     let mut run = Run::new(&model, options, &initial_mode, &y0);
     let start_snapshot = run.snapshot(0.0, &initial_mode, &y0);
 
+    let mut stopped_at_steady = false;
     let result = with_integrator(&model, &mode, &scale(&y0), options.duration_s, &settings, |integ| -> Result<(), SimulationError> {
         let mut n = 0usize;
         let mut blows_checked = 0usize;
+        let stopped = &mut stopped_at_steady;
         loop {
             n += 1;
             if n.is_multiple_of(256) && started.elapsed().as_secs_f64() > options.max_wall_time_s {
@@ -93,7 +97,8 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                 StepOutcome::Done => return Ok(()),
                 StepOutcome::Step if options.stop_at_steady && run.rec.blows.len() > blows_checked => {
                     blows_checked = run.rec.blows.len();
-                    if detect_steady(&run.rec.blows, options.steady_tolerance, options.steady_min_blows).is_some() {
+                    if detect_steady(&run.rec.blows, options.stop_tolerance, options.stop_min_blows).is_some() {
+                        *stopped = true;
                         return Ok(());
                     }
                 }
@@ -112,7 +117,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     let audit_run = Audit::between(&start_snapshot, &end_snapshot);
     let rec = run.rec;
     let mut warnings = Vec::new();
-    let w = summary::window(&rec.blows, options, end_time);
+    let w = summary::window(&rec.blows, options, stopped_at_steady, end_time);
     warnings.extend(w.warning);
     // blow k ends at primary impact k+1; the window starts at primary impact `first`
     let audit_steady = if w.count > 0 { Some(Audit::between(&rec.snapshots[w.first], &rec.snapshots[w.first + w.count])) } else { None };
@@ -131,6 +136,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
         gauges: run.gauges,
         stats,
         end_time_s: end_time,
+        stopped_at_steady,
         wall_time_s,
         rhs_evaluations,
         warnings,

@@ -16,10 +16,16 @@ pub struct Options {
     pub atol: f64,
     pub max_steps: usize,
     pub max_wall_time_s: f64,
-    /// Stop as soon as the steady state holds for `steady_min_blows` blows.
-    pub stop_at_steady: bool,
+    /// The steady state a full window averages: the longest tail of at least `steady_min_blows`
+    /// blows each alike the one before to `steady_tolerance` ([`crate::metrics::detect_steady`]).
     pub steady_tolerance: f64,
     pub steady_min_blows: usize,
+    /// Stop as soon as `stop_min_blows` blows are alike to `stop_tolerance`. The stop's rule is
+    /// stricter than the window's: the blows still drift slowly once alike (README, Studies).
+    /// A run that never meets it runs its whole duration and is judged by the window's rule.
+    pub stop_at_steady: bool,
+    pub stop_tolerance: f64,
+    pub stop_min_blows: usize,
     /// Replace the spool's dynamics by the constant-pressure theory's ideal valve (see
     /// [`crate::model::ValveMode`]), for comparison with that theory.
     pub ideal_valve: bool,
@@ -37,9 +43,11 @@ impl Default for Options {
             atol: DEFAULT_ATOL,
             max_steps: 5_000_000,
             max_wall_time_s: 600.0,
-            stop_at_steady: false,
             steady_tolerance: 5e-3,
             steady_min_blows: 8,
+            stop_at_steady: false,
+            stop_tolerance: STOP_TOLERANCE,
+            stop_min_blows: STOP_MIN_BLOWS,
             ideal_valve: false,
             record_gauge: false,
         }
@@ -49,6 +57,12 @@ impl Default for Options {
 /// Default accuracy, chosen by the convergence study (README "Accuracy").
 pub const DEFAULT_RTOL: f64 = 1e-4;
 pub const DEFAULT_ATOL: f64 = 1e-3;
+
+/// The steady stop's default rule, from the study of the stopped metrics against the full 3 s
+/// window's (`benchmarks/steady.py`, README "Studies", wave contact, 8 designs): 16 blows
+/// alike to 0.5 % were up to 1.2 % off (impact power), 24 alike to 0.2 % at most 0.31 %.
+pub const STOP_TOLERANCE: f64 = 2e-3;
+pub const STOP_MIN_BLOWS: usize = 24;
 
 impl Options {
     pub fn check(&self) -> Result<(), ParamError> {
@@ -73,11 +87,16 @@ impl Options {
         if !(self.max_wall_time_s.is_finite() && self.max_wall_time_s > 0.0) {
             return bad("max_wall_time", self.max_wall_time_s, "must be positive");
         }
-        if !(self.steady_tolerance.is_finite() && self.steady_tolerance > 0.0 && self.steady_tolerance < 1.0) {
-            return bad("steady_tolerance", self.steady_tolerance, "must be in (0, 1)");
-        }
-        if self.steady_min_blows < 2 {
-            return bad("steady_min_blows", self.steady_min_blows as f64, "must be at least 2");
+        for (name, tol, blows_name, blows) in [
+            ("steady_tolerance", self.steady_tolerance, "steady_min_blows", self.steady_min_blows),
+            ("stop_tolerance", self.stop_tolerance, "stop_min_blows", self.stop_min_blows),
+        ] {
+            if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+                return bad(name, tol, "must be in (0, 1)");
+            }
+            if blows < 2 {
+                return bad(blows_name, blows as f64, "must be at least 2");
+            }
         }
         Ok(())
     }
@@ -125,6 +144,8 @@ mod tests {
             (Options { max_wall_time_s: -1.0, ..Options::default() }, "max_wall_time"),
             (Options { steady_tolerance: 1.0, ..Options::default() }, "steady_tolerance"),
             (Options { steady_min_blows: 1, ..Options::default() }, "steady_min_blows"),
+            (Options { stop_tolerance: 0.0, ..Options::default() }, "stop_tolerance"),
+            (Options { stop_min_blows: 0, ..Options::default() }, "stop_min_blows"),
         ];
         for (o, name) in bad {
             let e = o.check().unwrap_err();

@@ -41,8 +41,9 @@ outputs! {
     }
 }
 
-/// The blows the summary averages: the steady state's, or, when there is none, the last
-/// `steady_min_blows` with a warning that says so.
+/// The blows the summary averages: the steady state's (by the stop's rule if the run stopped
+/// on it, else by the window's), or, when there is none, the last `steady_min_blows` with a
+/// warning that says so.
 pub(crate) struct Window {
     pub steady: Option<Steady>,
     pub first: usize,
@@ -50,8 +51,12 @@ pub(crate) struct Window {
     pub warning: Option<String>,
 }
 
-pub(crate) fn window(blows: &[Blow], options: &Options, end_time_s: f64) -> Window {
-    let steady = detect_steady(blows, options.steady_tolerance, options.steady_min_blows);
+pub(crate) fn window(blows: &[Blow], options: &Options, stopped_at_steady: bool, end_time_s: f64) -> Window {
+    let steady = if stopped_at_steady {
+        detect_steady(blows, options.stop_tolerance, options.stop_min_blows)
+    } else {
+        detect_steady(blows, options.steady_tolerance, options.steady_min_blows)
+    };
     match steady {
         Some(s) => Window { steady, first: s.first, count: s.count, warning: None },
         None => {
@@ -177,16 +182,34 @@ mod tests {
         let options = Options::default();
         // a start-up transient of 5 rising blows, then 12 alike
         let blows: Vec<Blow> = (0..17).map(|i| blow(i, if i < 5 { 4.0 + i as f64 * 0.3 } else { 6.0 }, 0.025)).collect();
-        let w = window(&blows, &options, 0.5);
+        let w = window(&blows, &options, false, 0.5);
         assert_eq!((w.first, w.count), (5, 12));
         assert!(w.steady.is_some() && w.warning.is_none());
         // a drifting run: the last steady_min_blows, said
         let drifting: Vec<Blow> = (0..12).map(|i| blow(i, 4.0 + i as f64 * 0.2, 0.025)).collect();
-        let w = window(&drifting, &options, 0.3);
+        let w = window(&drifting, &options, false, 0.3);
         assert_eq!((w.first, w.count), (12 - options.steady_min_blows, options.steady_min_blows));
         assert!(w.steady.is_none() && w.warning.as_deref().is_some_and(|m| m.contains("12 blows")));
         // fewer blows than that: all of them
-        let w = window(&drifting[..3], &options, 0.1);
+        let w = window(&drifting[..3], &options, false, 0.1);
         assert_eq!((w.first, w.count), (0, 3));
+    }
+
+    #[test]
+    fn a_run_stopped_at_its_steady_state_averages_the_tail_that_met_the_stops_rule() {
+        let options = Options::default();
+        // a transient, 6 blows jittering by 0.3 % (alike to the window's 0.5 %, not to the
+        // stop's 0.2 %), then 24 identical blows
+        let v = |i: usize| match i {
+            0..=4 => 4.0 + 0.3 * i as f64,
+            5..=10 => 6.0 * if i % 2 == 1 { 1.0015 } else { 0.9985 },
+            _ => 6.0,
+        };
+        let blows: Vec<Blow> = (0..35).map(|i| blow(i, v(i), 0.025)).collect();
+        let full = window(&blows, &options, false, 1.0);
+        assert_eq!((full.first, full.count), (5, 30));
+        let stopped = window(&blows, &options, true, 1.0);
+        assert_eq!((stopped.first, stopped.count), (10, 25));
+        assert!(stopped.steady.is_some() && stopped.warning.is_none());
     }
 }
