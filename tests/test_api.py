@@ -121,3 +121,33 @@ def test_the_time_series_is_written_as_parquet_unless_csv_is_asked(reference, tm
     with pytest.raises(rd.ParameterError) as e:
         r.write(tmp_path / "c", plots=False, series_format="xlsx")
     assert e.value.name == "series_format"
+
+
+def test_the_gauge_follows_the_series_format_and_its_files_agree(reference, tmp_path):
+    import numpy as np
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    r = rd.simulate(reference, duration=0.1, output_interval=1e-3, gauge=True)
+    for fmt, files in {"parquet": {"gauge.parquet"}, "csv": {"gauge.csv"}, "both": {"gauge.csv", "gauge.parquet"}}.items():
+        names = {p.name for p in r.write(tmp_path / fmt, plots=False, series_format=fmt)}
+        assert {n for n in names if n.startswith("gauge")} == files, fmt
+    csv = pd.read_csv(tmp_path / "both" / "gauge.csv", engine="python")  # Python floats: exact
+    readers = {"pandas": pd.read_parquet(tmp_path / "both" / "gauge.parquet"),
+               "pyarrow": pq.read_table(tmp_path / "both" / "gauge.parquet").to_pandas()}
+    try:
+        import polars
+
+        readers["polars"] = polars.read_parquet(tmp_path / "both" / "gauge.parquet").to_pandas()
+    except ImportError:
+        pass
+    assert "force [N]" in csv.columns and "primary [-]" in csv.columns and len(csv) == len(r.gauge) > 1000
+    for reader, table in readers.items():
+        assert list(table.columns) == list(csv.columns), reader
+        assert table["primary [-]"].dtype == bool and table["primary [-]"].any(), reader
+        for c in csv.columns:
+            assert np.array_equal(table[c].to_numpy(), csv[c].to_numpy()), (reader, c)
+    attrs = readers["pandas"].attrs
+    assert attrs["units"]["force"] == "N" and attrs["gauge_position_m"] == r.gauge.attrs["gauge_position_m"]
+    series = pd.read_parquet(tmp_path / "parquet" / "series.parquet")
+    assert np.array_equal(series["front_pressure [Pa]"].to_numpy(), r.series["front_pressure"].to_numpy())

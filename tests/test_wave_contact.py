@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 
+import pyarrow.parquet as pq
 import pytest
 
 import rockdrill as rd
@@ -65,7 +66,8 @@ def test_simulate_json_and_out_carry_the_waves(tmp_path):
     assert p.returncode == 0, p.stderr
     m = json.loads(p.stdout)
     assert all(m[k] is not None for k in WAVE_KEYS)
-    for name in ("gauge.csv", "gauge.parquet", "gauge_waves.png"):
+    for name in ("gauge.parquet", "gauge_waves.png"):
         assert (tmp_path / "run" / name).stat().st_size > 0, name
-    head = (tmp_path / "run" / "gauge.csv").read_text().splitlines()[0]
+    assert not (tmp_path / "run" / "gauge.csv").exists(), "the gauge follows --series-format (Parquet by default)"
+    head = pq.read_schema(tmp_path / "run" / "gauge.parquet").names
     assert "force [N]" in head and "impact_time [s]" in head

@@ -68,6 +68,31 @@ def write_parquet(df, path: str | Path, **kwargs) -> Path:
     return atomic_write(path, lambda f: df.to_parquet(f, **kwargs))
 
 
+def write_series_parquet(df, path: str | Path, repeated: tuple[str, ...] = ()) -> Path:
+    """A long table of floats (time series, gauge traces) as Parquet, without its index, its
+    columns handed to pyarrow as they are (pandas' own conversion costs a quarter of the write
+    even when it copies nothing). pyarrow's default tries a dictionary on every column and, for
+    measured floats, gives up on it after most of the write's time; here only the columns in
+    `repeated` (a few values many times, e.g. each blow's impact time) are dictionary-encoded, the
+    other floats are byte-stream-split (their bytes grouped by significance, so that the
+    compressor finds repeats) and compressed with snappy, the format's default codec, which every
+    Parquet reader knows. For a 30 s run this takes a third of the default's time and three
+    quarters of its space (benchmarks/writing.py). `df.attrs` is kept where pandas keeps it
+    (`pandas.read_parquet` gives it back)."""
+    import json
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({str(c): df[c].to_numpy() for c in df.columns})
+    if df.attrs:
+        table = table.replace_schema_metadata({"PANDAS_ATTRS": json.dumps(df.attrs)})
+    encoding = {c: "BYTE_STREAM_SPLIT" for c, f in zip(table.column_names, table.schema)
+                if c not in repeated and pa.types.is_floating(f.type)}
+    return atomic_write(path, lambda f: pq.write_table(table, f, compression="snappy", use_dictionary=list(repeated),
+                                                       column_encoding=encoding))
+
+
 def write_csv(df, path: str | Path, **kwargs) -> Path:
     return atomic_write(path, lambda f: df.to_csv(f, **kwargs))
 

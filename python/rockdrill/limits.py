@@ -14,9 +14,10 @@ import os
 from .errors import ParameterError
 
 # Peak memory per time-series value of `simulate(..., output_interval=...)`: the core's buffer
-# (8 bytes), the DataFrame built from it (8), and the copy `Result.write` heads and writes (8),
-# plus pandas' temporaries. Measured (peak RSS above the interpreter's, 1.17e7 values: 0.3 s of
-# the reference drill at 1 us): 23 bytes per value to run and tabulate, 32 with `write`; 40
+# (8 bytes), the DataFrame's columns built from it (8), which `Result.write` hands to pyarrow
+# without a copy, and the encoded file's buffers. Measured (peak RSS above the interpreter's,
+# 1.32e7 values: 0.3 s of the reference drill at 1 us): 16.4 bytes per value to run and tabulate,
+# 17.2 with `write` (23 and 32 when the DataFrame was one block and the write copied it); 40
 # leaves headroom.
 BYTES_PER_SERIES_VALUE = 40
 # Peak memory per design of a study: its task (changes, key), its row (about 40 metrics) and its

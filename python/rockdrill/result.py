@@ -54,10 +54,35 @@ def _finite_or_none(x: Any) -> Any:
     return x
 
 
+# the strain gauge's columns (the core's order) and their units
+GAUGE_UNITS = {"impact_time": "s", "primary": "", "time": "s", "force": "N", "strain": "", "incident_force": "N",
+               "reflected_force": "N"}
+# gauge columns with a few values, each many times (one per blow), worth a dictionary in Parquet
+_GAUGE_REPEATED = ("impact_time", "primary", "time")
+_TRANSPOSE_ROWS = 4096  # rows of the core's table transposed at a time: 1.4 MB of 44 columns, in cache
+
+
+def _columns(rows, names: list[str]) -> dict:
+    """The columns of the core's row-major table, each a contiguous array (a DataFrame holds them
+    as they are, pyarrow writes them without another copy). Transposed a block of rows at a time:
+    gathering each column from the whole table reads it once per column, five times slower."""
+    import numpy as np
+
+    columns = np.empty((rows.shape[1], rows.shape[0]))
+    for start in range(0, rows.shape[0], _TRANSPOSE_ROWS):
+        columns[:, start:start + _TRANSPOSE_ROWS] = rows[start:start + _TRANSPOSE_ROWS].T
+    return dict(zip(names, columns))
+
+
+def header(name: str, unit: str | None) -> str:
+    """A file's column header, `name [unit]` (`[-]` for a pure number)."""
+    return f"{name} [{unit or '-'}]"
+
+
 def headed(df) -> "Any":
     """A copy with `name [unit]` column headers (for files)."""
     units = df.attrs.get("units", {})
-    return df.rename(columns={c: f"{c} [{units.get(c) or '-'}]" for c in df.columns})
+    return df.rename(columns={c: header(c, units.get(c)) for c in df.columns})
 
 
 @dataclass(frozen=True)
@@ -138,8 +163,8 @@ class Result:
         if "series_values" not in self._raw:
             return None
         cols = self._raw["series_columns"]
-        df = pd.DataFrame(self._raw["series_values"], columns=[c for c, _ in cols])
-        df.insert(0, "time", self._raw["series_time"])
+        df = pd.DataFrame({"time": self._raw["series_time"], **_columns(self._raw["series_values"], [c for c, _ in cols])},
+                          copy=False)
         df.attrs["units"] = {"time": "s", **{c: u for c, u in cols}}
         return df
 
@@ -152,11 +177,10 @@ class Result:
 
         if "gauge_values" not in self._raw:
             return None
-        cols = ["impact_time", "primary", "time", "force", "strain", "incident_force", "reflected_force"]
-        df = pd.DataFrame(self._raw["gauge_values"], columns=cols)
-        df["primary"] = df["primary"].astype(bool)
-        df.attrs["units"] = {"impact_time": "s", "primary": "", "time": "s", "force": "N", "strain": "",
-                             "incident_force": "N", "reflected_force": "N"}
+        columns = _columns(self._raw["gauge_values"], list(GAUGE_UNITS))
+        columns["primary"] = columns["primary"] != 0
+        df = pd.DataFrame(columns, copy=False)
+        df.attrs["units"] = dict(GAUGE_UNITS)
         df.attrs["gauge_position_m"] = self._raw["gauge_position_m"]
         df.attrs["impedance_N_s_m"] = self._raw["gauge_impedance_N_s_m"]
         return df
@@ -206,11 +230,12 @@ class Result:
 
     def write(self, out_dir: str | Path, plots: bool = True, lock: bool = True, series_format: str = "parquet") -> list[Path]:
         """Blow table, impacts and energy audit (CSV with `name [unit]` headers, and Parquet), the
-        time series (`series_format`: "parquet", the default, "csv" or "both"; a long series as
-        CSV takes ten times as long to write), the metrics and, if asked, the paper's plots as
-        PNG. Each file is written whole or not at all (`files.atomic_write`); the folder is locked
-        while this writes (`lock=False`: the caller holds the lock)."""
-        from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet
+        time series and the strain gauge's traces (`series_format`: "parquet", the default, "csv"
+        or "both"; a long series as CSV takes over ten times as long to write), the metrics
+        and, if asked, the paper's plots as PNG. Each file is written whole or not at all
+        (`files.atomic_write`); the folder is locked while this writes (`lock=False`: the caller
+        holds the lock)."""
+        from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet, write_series_parquet
 
         if series_format not in SERIES_FORMATS:
             from .errors import ParameterError
@@ -222,17 +247,21 @@ class Result:
             written = []
             tables = {"blows": self.blows, "impacts": self.impacts,
                       "energy_audit": self.audit.table() if self.audit else self.audit_run.table()}
-            if self.series is not None:
-                tables["series"] = self.series
-            if self.gauge is not None:
-                tables["gauge"] = self.gauge
             for name, df in tables.items():
                 h = headed(df)
-                formats = SERIES_FORMATS[series_format] if name == "series" else ("csv", "parquet")
+                written.append(write_csv(h, out / f"{name}.csv", index=False))
+                written.append(write_parquet(h, out / f"{name}.parquet", index=False))
+            series = {"series": (self.series, ()), "gauge": (self.gauge, _GAUGE_REPEATED)}
+            for name, (df, repeated) in series.items():
+                if df is None:
+                    continue
+                h = headed(df)
+                formats = SERIES_FORMATS[series_format]
                 if "csv" in formats:
                     written.append(write_csv(h, out / f"{name}.csv", index=False))
                 if "parquet" in formats:
-                    written.append(write_parquet(h, out / f"{name}.parquet", index=False))
+                    units = df.attrs["units"]
+                    written.append(write_series_parquet(h, out / f"{name}.parquet", tuple(header(c, units[c]) for c in repeated)))
             written.append(atomic_write(out / "metrics.json", self.to_json() + "\n"))
             if plots and self.series is not None:
                 from .plots import save_overview

@@ -31,6 +31,27 @@ def _progress(duration: float):
     return show
 
 
+def _load_writers():
+    """A thread importing what `Result.write` and its plots need (pandas, pyarrow, matplotlib:
+    about 2 s) while the core runs, which releases the interpreter: on a second core the import
+    is done by the time the files are written. Join it before writing (no import runs in two
+    threads at once); a failed import is left to the writer to report."""
+    import threading
+
+    def load() -> None:
+        try:
+            import pandas  # noqa: F401
+            import pyarrow.parquet  # noqa: F401
+
+            from .. import plots  # noqa: F401
+        except Exception:  # noqa: BLE001 - the writer imports them again and says what is wrong
+            pass
+
+    thread = threading.Thread(target=load, name="rockdrill-load-writers", daemon=True)
+    thread.start()
+    return thread
+
+
 def format_metrics(m: dict) -> str:
     """The steady metrics as the core declares them (label, display unit, format), then the audit's closure."""
     from ..outputs import summary_metrics
@@ -52,9 +73,9 @@ def simulate(
     set_: Sets = [],
     duration: Duration = 3.0,
     json_out: JsonOutput = False,
-    out: out_option("Write blow table, impacts, audit and strain-gauge traces (CSV and Parquet), time series (--series-format), metrics and PNG plots here.") = None,
+    out: out_option("Write blow table, impacts and audit (CSV and Parquet), the time series and strain-gauge traces (--series-format), metrics and PNG plots here.") = None,
     output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
-    series_format: str = typer.Option("parquet", "--series-format", help="Time series in --out as parquet, csv or both (CSV takes ten times as long to write)."),
+    series_format: str = typer.Option("parquet", "--series-format", help="Time series and strain-gauge traces in --out as parquet, csv or both (CSV takes over ten times as long to write)."),
     until_steady: bool = typer.Option(False, "--until-steady", help="Stop once the blows have stopped changing (16 alike blows), before --duration."),
     steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of 'alike blows' (default 0.005)."),
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
@@ -88,6 +109,7 @@ def simulate(
         made = not out.exists()
         lock = OutputLock(output_dir(out))
     written = False
+    writers = _load_writers() if out is not None else None
     try:
         r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
                 gauge=out is not None, progress=_progress(duration), **steady)
@@ -101,6 +123,7 @@ def simulate(
             for w in r.warnings:
                 typer.echo(f"warning: {w}", err=True)
         if out is not None:
+            writers.join()
             with writing("--out", out):
                 files = r.write(out, lock=False, series_format=series_format)
             written = True
