@@ -1,8 +1,15 @@
 """Study executor benchmark (not part of the tests): the same sweep (32 designs, each stopped at
 its steady state, the studies' default) run serially and on a local process pool (designs in
-batches, `executor.batch_size`), pair by pair in one process; prints both times and the speedup.
+batches of decreasing size, `executor.batch_sizes`), and with `--baseline-batch N` also on a pool
+of fixed batches of N (the earlier scheduling), round by round in one process; prints the times,
+the speedups (median, min, max) and where the pool loses: the share of the time its workers
+spend in the core (the rest: start-up, hand-overs, the last designs' imbalance, and each design's
+Python work, which serial has too: its own share is printed) and how much longer each design's
+core run takes beside another than alone (the machine: shared caches, other users' load).
+Speedup = serial time x workers x share in the core / serial core time / side-by-side slowdown.
 
-    python benchmarks/studies.py [--designs 32] [--workers 2] [--duration 3] [--full-window] [--repeat 3] [--json]
+    python benchmarks/studies.py [--designs 32] [--workers 2] [--duration 3] [--full-window] [--repeat 3]
+                                 [--batch N] [--baseline-batch 4] [--json]
 """
 
 from __future__ import annotations
@@ -14,7 +21,21 @@ import statistics
 import time
 
 from rockdrill.studies import PoolExecutor, SerialExecutor, latin_hypercube, sweep
-from rockdrill.studies.executor import batch_size
+from rockdrill.studies.executor import batch_sizes
+
+
+def pool_fixed_cost(workers: int) -> float:
+    """A pool's start, a trivial item per worker and its close: what a pool costs beyond its work."""
+    t0 = time.perf_counter()
+    with PoolExecutor(workers) as pool:
+        pool.map(abs, range(workers))
+    return time.perf_counter() - t0
+
+
+def timed_sweep(designs, options, executor):
+    t0 = time.perf_counter()
+    study = sweep(designs, "reference", options, executor, progress=False)
+    return time.perf_counter() - t0, study.table
 
 
 def main(argv=None):
@@ -23,34 +44,58 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--duration", type=float, default=3.0)
     ap.add_argument("--full-window", action="store_true", help="run every design for the whole duration")
-    ap.add_argument("--batch", type=int, default=None, help="designs per pool task (default: executor.batch_size; 1: unbatched)")
-    ap.add_argument("--repeat", type=int, default=3, help="serial/pool pairs; medians are reported")
+    ap.add_argument("--batch", type=int, default=None, help="fixed designs per pool task (default: executor.batch_sizes)")
+    ap.add_argument("--baseline-batch", type=int, default=None, help="also run a pool of fixed batches of this size")
+    ap.add_argument("--repeat", type=int, default=3, help="rounds; medians are reported")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     designs = latin_hypercube(["S_R=26:31", "P_H=6:8"], a.designs, seed=1)
     options = {"duration": a.duration, "stop_at_steady": not a.full_window}
-    serial_t, pool_t, ratios, same = [], [], [], True
-    for _ in range(a.repeat):  # pairs, so that a drift of the machine's speed cancels in the ratio
-        t0 = time.perf_counter()
-        serial = sweep(designs, "reference", options, SerialExecutor(), progress=False)
-        serial_t.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        with PoolExecutor(a.workers, a.batch) as pool:  # start-up of the pool included
-            pooled = sweep(designs, "reference", options, pool, progress=False)
-        pool_t.append(time.perf_counter() - t0)
-        ratios.append(serial_t[-1] / pool_t[-1])
-        same &= serial.table.drop(columns="wall_time_s").equals(pooled.table.drop(columns="wall_time_s"))
+    pools = {f"pool of {a.workers}": a.batch}
+    if a.baseline_batch:
+        pools[f"pool of {a.workers}, fixed batches of {a.baseline_batch}"] = a.baseline_batch
+    sweep(designs[:2], "reference", options, SerialExecutor(), progress=False)  # imports and caches, before any timing
+    load = os.getloadavg()[0]
+    serial_t, times, busy, slowdown, same = [], {k: [] for k in pools}, {k: [] for k in pools}, {k: [] for k in pools}, True
+    fixed, serial_busy = [], []
+    for _ in range(a.repeat):  # rounds, so that a drift of the machine's speed cancels in the ratios
+        t, serial = timed_sweep(designs, options, SerialExecutor())
+        serial_t.append(t)
+        serial_busy.append(serial.wall_time_s.sum() / t)
+        for name, batch in pools.items():
+            t0 = time.perf_counter()
+            with PoolExecutor(a.workers, batch) as pool:  # start-up and close of the pool included
+                _, pooled = timed_sweep(designs, options, pool)
+            times[name].append(time.perf_counter() - t0)
+            busy[name].append(pooled.wall_time_s.sum() / (a.workers * times[name][-1]))
+            slowdown[name].append(pooled.wall_time_s.sum() / serial.wall_time_s.sum())
+            same &= serial.drop(columns="wall_time_s").equals(pooled.drop(columns="wall_time_s"))
+        fixed.append(pool_fixed_cost(a.workers))
     report = {"designs": a.designs, "workers": a.workers, "repeat": a.repeat, "stop_at_steady": not a.full_window,
-              "batch_size": a.batch or batch_size(designs, a.workers), "serial_median_s": statistics.median(serial_t),
-              "pool_median_s": statistics.median(pool_t), "speedup_median": statistics.median(ratios),
-              "speedup_min": min(ratios), "speedup_max": max(ratios), "identical_rows": same}
+              "load_average_start": load, "load_average_end": os.getloadavg()[0],
+              "batch_sizes": [a.batch] if a.batch else list(batch_sizes(a.designs, a.workers)),
+              "serial_median_s": statistics.median(serial_t), "serial_busy_share_median": statistics.median(serial_busy),
+              "pool_fixed_cost_median_s": statistics.median(fixed),
+              "identical_rows": same, "pools": {}}
+    for name in pools:
+        ratios = [s / p for s, p in zip(serial_t, times[name])]
+        report["pools"][name] = {"median_s": statistics.median(times[name]), "speedup_median": statistics.median(ratios),
+                                 "speedup_min": min(ratios), "speedup_max": max(ratios),
+                                 "busy_share_median": statistics.median(busy[name]),
+                                 "side_by_side_slowdown_median": statistics.median(slowdown[name])}
     if a.json:
         print(json.dumps(report))
-    else:
-        stop = "each stopped at its steady state" if not a.full_window else "full window"
-        print(f"{a.designs} designs of {a.duration:g} s ({stop}), batches of {report['batch_size']}, {a.repeat} pairs: serial median {report['serial_median_s']:.2f} s, "
-              f"pool of {a.workers} (start-up included) median {report['pool_median_s']:.2f} s: speedup median "
-              f"{report['speedup_median']:.2f}x (min {min(ratios):.2f}, max {max(ratios):.2f}); rows identical: {same}")
+        return
+    stop = "each stopped at its steady state" if not a.full_window else "full window"
+    print(f"{a.designs} designs of {a.duration:g} s ({stop}), {a.repeat} rounds, load average {load:.1f} -> "
+          f"{report['load_average_end']:.1f}: serial median {report['serial_median_s']:.2f} s (in the core "
+          f"{report['serial_busy_share_median']:.1%} of the time); a pool's fixed cost "
+          f"(start, {a.workers} trivial items, close) {report['pool_fixed_cost_median_s'] * 1e3:.0f} ms; rows identical: {same}")
+    for name, r in report["pools"].items():
+        sizes = [pools[name]] if pools[name] else report["batch_sizes"]
+        print(f"  {name} (batches {sizes}): median {r['median_s']:.2f} s, speedup median "
+              f"{r['speedup_median']:.2f}x (min {r['speedup_min']:.2f}, max {r['speedup_max']:.2f}); workers in the core "
+              f"{r['busy_share_median']:.1%} of the time, designs {r['side_by_side_slowdown_median']:.2f}x as long as alone")
 
 
 if __name__ == "__main__":

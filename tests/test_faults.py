@@ -110,11 +110,13 @@ def test_a_task_that_kills_its_pool_worker_is_handed_to_lost_and_the_rest_finish
 
 
 def test_a_batched_pool_gives_every_item_once_in_place_and_finds_the_killer_in_its_batch():
-    from rockdrill.studies.executor import batch_size
+    from rockdrill.studies.executor import batch_sizes
 
     items = [f"x{i}" for i in range(40)]
     items[23] = "die"
-    assert batch_size(items, 2) == 5  # 40 items on 2 workers: five per task
+    sizes = list(batch_sizes(40, 2))  # a quarter of what is left per task, down to single items
+    assert sizes[:3] == [10, 8, 6] and sizes[-4:] == [1, 1, 1, 1] and sum(sizes) == 40  # "die" is in the third
+    assert sizes == sorted(sizes, reverse=True)
     with PoolExecutor(2) as ex:
         got = ex.map(die_on, items, lost=lambda x, why: f"lost {x}")
         seen = [i for i, _ in ex.as_completed(die_on, [f"y{i}" for i in range(40)])]
