@@ -110,6 +110,11 @@ def test_a_run_stopped_at_its_steady_state_says_so_and_matches_the_full_window(r
     with pytest.raises(rd.ParameterError) as e:
         rd.simulate(reference, duration=0.1, stop_at_steady=True, steady_tolerance=1.5)
     assert e.value.name == "steady_tolerance"
+    with pytest.raises(rd.ParameterError, match="integer of at least 2") as e:
+        rd.simulate(reference, duration=0.1, stop_at_steady=True, steady_min_blows=1)
+    with pytest.raises(rd.ParameterError, match="True or False") as e:
+        rd.simulate(reference, duration=0.1, stop_at_steady="no")
+    assert e.value.name == "stop_at_steady"
 
 
 def test_the_time_series_is_written_as_parquet_unless_csv_is_asked(reference, tmp_path):
@@ -126,6 +131,9 @@ def test_the_time_series_is_written_as_parquet_unless_csv_is_asked(reference, tm
     with pytest.raises(rd.ParameterError) as e:
         r.write(tmp_path / "c", plots=False, series_format="xlsx")
     assert e.value.name == "series_format"
+    # a second write in the other format leaves no file of the first beside it
+    names = {p.name for p in r.write(tmp_path / "b", plots=False)}
+    assert (tmp_path / "b" / "series.parquet").exists() and not (tmp_path / "b" / "series.csv").exists()
 
 
 def test_the_gauge_follows_the_series_format_and_its_files_agree(reference, tmp_path):

@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -64,7 +65,15 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
     assert not (d / "series.csv").exists(), "the series is Parquet unless CSV is asked for"
     run("simulate", "--duration", "0.05", "--out", str(tmp_path / "csv"), "--series-format", "csv")
     assert pd.read_csv(tmp_path / "csv" / "series.csv").shape[1] == series.shape[1]
-    assert "--series-format" in run("simulate", "--series-format", "xlsx", check_code=2).stderr
+    assert "--series-format" in run("simulate", "--series-format", "xlsx", "--out", str(tmp_path / "x"), check_code=2).stderr
+    assert "applies only with --out" in run("simulate", "--series-format", "csv", check_code=2).stderr
+    # a file where the folder should be is named as such
+    (tmp_path / "afile").write_text("")
+    assert "is not a folder" in run("simulate", "--duration", "0.01", "--out", str(tmp_path / "afile"), check_code=2).stderr
+    # the files are as readable as the umask makes any new file (0644 under 022)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert {(p.stat().st_mode & 0o777) for p in d.iterdir() if not p.name.startswith(".")} == {0o666 & ~mask}
 
 
 def test_until_steady_stops_early_and_says_how_many_blows():
@@ -74,7 +83,10 @@ def test_until_steady_stops_early_and_says_how_many_blows():
     assert loose["blows"] <= m["blows"]
     assert "stopped there" in run("simulate", "--duration", "2", "--until-steady").stdout
     assert "--steady-tol" in run("simulate", "--steady-tol", "0.01", check_code=2).stderr
-    assert "steady_tolerance" in run("simulate", "--until-steady", "--steady-tol", "2", check_code=2).stderr
+    # the library's argument is named as the option the user typed
+    assert "--steady-tol = 2.0: must be in (0, 1)" in run("simulate", "--until-steady", "--steady-tol", "2", check_code=2).stderr
+    # a stop asked for and not reached is said
+    assert "stop's rule was not met" in run("simulate", "--duration", "0.6", "--until-steady").stdout
 
 
 def test_params_lists_every_parameter_with_provenance():

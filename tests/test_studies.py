@@ -63,6 +63,14 @@ def test_failing_designs_are_recorded_and_do_not_stop_the_study(tmp_path):
     assert study.table.status[0] == "failed" and "SimulationError" in study.table.error[0]
 
 
+@pytest.mark.parametrize("options, name", [({"steady_tolerance": 0}, "steady_tolerance"), ({"bogus": 1}, "options['bogus']"),
+                                           ({"duration": -1.0}, "duration")])
+def test_bad_study_options_are_refused_before_any_design_runs(options, name):
+    with pytest.raises(ParameterError) as e:
+        sweep([{"S_R": "28.5"}, {"S_R": "27"}], "reference", {**FAST, **options}, SerialExecutor(), progress=False)
+    assert e.value.name == name
+
+
 
 def test_interrupted_study_resumes_without_losing_or_redoing_designs(tmp_path):
     out = tmp_path / "study.parquet"

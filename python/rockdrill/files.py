@@ -21,6 +21,16 @@ from .errors import ParameterError
 LOCK_NAME = ".rockdrill.lock"
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+# a new file's mode, as open() would give it (mkstemp's temporary files are 0600)
+FILE_MODE = 0o666 & ~_umask()
+
+
 def atomic_write(path: str | Path, data: bytes | str | Callable[[BinaryIO], None]) -> Path:
     """Writes `data` (or what `data(file)` writes) to `path` through a unique temporary file in
     the same folder."""
@@ -34,6 +44,7 @@ def atomic_write(path: str | Path, data: bytes | str | Callable[[BinaryIO], None
                 f.write(data.encode("utf-8") if isinstance(data, str) else data)
             f.flush()
             os.fsync(f.fileno())
+            os.fchmod(f.fileno(), FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         with suppress(OSError):
@@ -53,6 +64,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         with suppress(OSError):
@@ -100,6 +112,8 @@ def write_csv(df, path: str | Path, **kwargs) -> Path:
 def output_dir(path: str | Path, option: str = "--out") -> Path:
     """The folder `path` (made if missing); the user's own link to a folder is followed."""
     path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ParameterError(option, str(path), "is not a folder")
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:

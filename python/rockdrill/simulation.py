@@ -95,14 +95,14 @@ def simulate(
         "ideal_valve": valve == "ideal",
         "rtol": d_rtol if rtol is None else _number("rtol", rtol),
         "atol": d_atol if atol is None else _number("atol", atol),
-        "stop_at_steady": bool(stop_at_steady),
+        "stop_at_steady": _flag("stop_at_steady", stop_at_steady),
     }
     # the rule given is the stop's when stopping, else the window's; the other keeps its default
-    rule = "stop" if stop_at_steady else "steady"
+    rule = "stop" if options["stop_at_steady"] else "steady"
     if steady_tolerance is not None:
         options[f"{rule}_tolerance"] = _number("steady_tolerance", steady_tolerance)
     if steady_min_blows is not None:
-        options[f"{rule}_min_blows"] = _count("steady_min_blows", steady_min_blows)
+        options[f"{rule}_min_blows"] = _count("steady_min_blows", steady_min_blows, least=2)
     options |= {
         "max_steps": _count("max_steps", max_steps),
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
@@ -160,7 +160,13 @@ def _number(name: str, value: object) -> float:
     return float(value)
 
 
-def _count(name: str, value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ParameterError(name, value, "must be a positive integer")
+def _count(name: str, value: object, least: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise ParameterError(name, value, "must be a positive integer" if least == 1 else f"must be an integer of at least {least}")
+    return value
+
+
+def _flag(name: str, value: object) -> bool:
+    if not isinstance(value, bool):
+        raise ParameterError(name, value, "must be True or False")
     return value

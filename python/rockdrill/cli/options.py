@@ -15,7 +15,7 @@ ParamsArg = Annotated[str, typer.Argument(help="A built-in parameter set name or
 BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
 Sets = Annotated[List[str], typer.Option("--set", help="NAME=VALUE: change a parameter (canonical name or paper symbol; the value may carry a unit). Repeatable.")]
 Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).")]
-DesignDuration = Annotated[float, typer.Option("--duration", help="Simulated time per design (s).")]
+DesignDuration = Annotated[float, typer.Option("--duration", help="Longest simulated time per design (s); each design stops once its blows are steady (24 alike to 0.2 %).")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
 JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]
 # how a study runs its designs: sweep, optimize, sensitivity and calibrate-metrics
@@ -56,6 +56,18 @@ def writing(option: str, path: Path):
         yield
     except OSError as e:
         raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
+
+
+@contextmanager
+def named_as_options(options: dict[str, str]):
+    """A ParameterError from the library names its argument (`steady_tolerance`); the user typed
+    the option (`--steady-tol`)."""
+    try:
+        yield
+    except ParameterError as e:
+        if e.name not in options:
+            raise
+        raise ParameterError(options[e.name], e.value, e.rule, e.source) from None
 
 
 def positive(option: str, value: float) -> float:

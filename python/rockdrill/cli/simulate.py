@@ -10,7 +10,7 @@ import typer
 from ..errors import ParameterError
 from .app import app
 from .main import FAILED, fail
-from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, out_option, positive, writing
+from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, named_as_options, out_option, positive, writing
 
 
 def _table(rows: list[tuple[str, str, str]]) -> str:
@@ -52,15 +52,17 @@ def _load_writers():
     return thread
 
 
-def format_metrics(m: dict) -> str:
-    """The steady metrics as the core declares them (label, display unit, format), then the audit's closure."""
+def format_metrics(m: dict, until_steady: bool = False) -> str:
+    """The steady metrics as the core declares them (label, display unit, format), then the
+    audit's closure. `until_steady`: the run was asked to stop at its steady state."""
     from ..outputs import summary_metrics
 
     rows = [(o.label, o.shown(m.get(o.key)), o.display_unit) for o in summary_metrics()]
     rows.append(("energy balance error", "n/a" if m.get("energy_balance_error") is None else f"{m['energy_balance_error']:.1e}", ""))
     if m["steady_state"]:
         state = f"steady state over the last {m['steady_blows']} of {m['blows']} blows" + (" (period doubling: alternating blows)" if m["period"] == 2 else "") \
-            + (" (stopped there)" if m.get("stopped_at_steady") else "")
+            + (" (stopped there)" if m.get("stopped_at_steady") else
+               " (the stop's rule was not met: ran the whole --duration)" if until_steady else "")
     else:
         state = f"NOT steady after {m['simulated_s']:.2f} s: averages of the last {m['blows'] and min(8, m['blows'])} blows"
     head = f"{m['parameter_set']}: {m['simulated_s']:.2f} s simulated in {m['wall_time_s']:.2f} s; {state}"
@@ -75,7 +77,7 @@ def simulate(
     json_out: JsonOutput = False,
     out: out_option("Write blow table, impacts and audit (CSV and Parquet), the time series and strain-gauge traces (--series-format), metrics and PNG plots here.") = None,
     output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
-    series_format: str = typer.Option("parquet", "--series-format", help="Time series and strain-gauge traces in --out as parquet, csv or both (CSV takes over ten times as long to write)."),
+    series_format: Optional[str] = typer.Option(None, "--series-format", help="Time series and strain-gauge traces in --out as parquet (the default), csv or both (CSV takes over ten times as long to write)."),
     until_steady: bool = typer.Option(False, "--until-steady", help="Stop once the blows have stopped changing (24 alike blows), before --duration."),
     steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of 'alike blows' (default 0.002)."),
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
@@ -92,14 +94,20 @@ def simulate(
     budget(memory_budget)
     p = load_with(params, set_)
     positive("--output-interval", output_interval)
+    if series_format is not None and out is None:
+        raise ParameterError("--series-format", series_format, "applies only with --out")
+    series_format = series_format or "parquet"
     if series_format not in SERIES_FORMATS:
         raise ParameterError("--series-format", series_format, f"must be one of {', '.join(SERIES_FORMATS)}")
     if steady_tol is not None and not until_steady:
         raise ParameterError("--steady-tol", steady_tol, "applies only with --until-steady")
     steady = {"stop_at_steady": True, "steady_tolerance": steady_tol} if until_steady else {}
+    options = {"steady_tolerance": "--steady-tol", "duration": "--duration", "rtol": "--rtol", "atol": "--atol",
+               "method": "--method", "output_interval": "--output-interval"}
     if out is not None:  # the output and its series checked before the run, the folder locked for it
-        run(p, duration=min(duration, 1e-4) if duration > 0 else duration, output_interval=None, method=method,
-            rtol=rtol, atol=atol, **steady)
+        with named_as_options(options):
+            run(p, duration=min(duration, 1e-4) if duration > 0 else duration, output_interval=None, method=method,
+                rtol=rtol, atol=atol, **steady)
         from ..simulation import check_series_memory
 
         check_series_memory(duration, output_interval, "--output-interval")
@@ -111,15 +119,16 @@ def simulate(
     written = False
     writers = _load_writers() if out is not None else None
     try:
-        r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
-                gauge=out is not None, progress=_progress(duration), **steady)
+        with named_as_options(options):
+            r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
+                    gauge=out is not None, progress=_progress(duration), **steady)
         if sys.stderr.isatty() and duration >= 5.0:
             sys.stderr.write("\r" + " " * 40 + "\r")
         m = r.metrics()
         if json_out:
             typer.echo(json.dumps(m))
         else:
-            typer.echo(format_metrics(m))
+            typer.echo(format_metrics(m, until_steady))
             for w in r.warnings:
                 typer.echo(f"warning: {w}", err=True)
         if out is not None:

@@ -78,8 +78,36 @@ def evaluate(task: Task) -> dict[str, Any]:
 STUDY_DEFAULTS = {"stop_at_steady": True}
 
 
+_checked_options: set[str] = set()
+
+
+def check_options(base: ParameterSet, options: dict) -> None:
+    """A study's simulation options, checked before any design runs (a bad one would otherwise
+    fail every design): each must be an argument of `simulate` with a valid value, tried on the
+    base drill for a moment of simulated time; once per base and options (an optimiser asks
+    for its tasks one design at a time)."""
+    import inspect
+
+    key = design_key(base.vector(), {}, options)
+    if key in _checked_options:
+        return
+
+    allowed = set(inspect.signature(simulate).parameters) - {"params", "progress", "output_interval"}
+    for name in options:
+        if name not in allowed:
+            raise ParameterError(f"options[{name!r}]", options[name], f"is not a simulation option; the options are {', '.join(sorted(allowed))}")
+    duration = options.get("duration", 3.0)
+    try:
+        simulate(base, **{**options, "duration": min(duration, 1e-4) if isinstance(duration, (int, float)) and duration > 0 else duration,
+                          "output_interval": None, "gauge": False})
+    except SimulationError:
+        pass  # the options are valid; the designs' own runs say what the solver makes of them
+    _checked_options.add(key)
+
+
 def tasks_for(designs: list[dict[str, str]], base: ParameterSet, options: dict, keep_curves: bool = False) -> list[Task]:
     options = {**STUDY_DEFAULTS, **options}
+    check_options(base, options)
     out = []
     for changes in designs:
         try:
