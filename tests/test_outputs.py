@@ -1,6 +1,8 @@
 """The outputs as the core declares them: each display factor is its units' conversion, keys are
 unique, and what a run reports is what the declaration lists."""
 
+from pathlib import Path
+
 import pytest
 
 from rockdrill.outputs import blow_fields, energy_terms, series_columns, summary_metrics
@@ -23,6 +25,11 @@ def test_a_run_reports_what_is_declared(reference_run):
     m = reference_run.metrics()
     assert set(METRIC_KEYS) <= set(METRIC_NAMES) <= set(m)
     assert {o.key for o in summary_metrics()} <= set(m)
+    # the keys that say how the run went are each named in the README, after the output table
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    after_table = readme.split("<!-- output-table:end -->")[1].split("\n## ")[0]
+    for key in set(m) - {o.key for o in summary_metrics()}:
+        assert f"`{key}`" in after_table, key
     assert list(reference_run.blows.columns) == [o.key for o in blow_fields()] + ["steady"]
     assert list(reference_run.series.columns[-len(series_columns()):]) == [o.key for o in series_columns()]
     audit = reference_run.audit
