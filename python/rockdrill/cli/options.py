@@ -15,7 +15,8 @@ ParamsArg = Annotated[str, typer.Argument(help="A built-in parameter set name or
 BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
 Sets = Annotated[List[str], typer.Option("--set", help="NAME=VALUE: change a parameter (canonical name or paper symbol; the value may carry a unit). Repeatable.")]
 Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).")]
-DesignDuration = Annotated[float, typer.Option("--duration", help="Longest simulated time per design (s); each design stops once its blows are steady (24 alike to 0.2 %).")]
+StopAtSteady = Annotated[bool, typer.Option("--stop-at-steady/--full-window", help="End each run once its blows stop changing (24 blows alike to 0.2 %; metrics within 0.5 % of the full window), or run every design for the whole --duration.")]
+DesignDuration = Annotated[float, typer.Option("--duration", help="Longest simulated time per design (s): each stops once its blows are steady, unless --full-window.")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
 JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]
 # how a study runs its designs: sweep, optimize, sensitivity and calibrate-metrics
@@ -99,8 +100,9 @@ def where_kept(out: Optional[Path], what: str = "evaluated designs") -> str:
 
 
 def check_options(p, options: dict) -> None:
-    """Bad simulation options fail before the study starts, not once per design."""
-    from ..simulation import simulate
+    """Bad simulation options fail before the study starts (its executor, its folder), named as
+    the options the user typed."""
+    from ..studies.sweep import check_options as check
 
-    simulate(p, duration=min(options["duration"], 1e-4) if options["duration"] > 0 else options["duration"],
-             output_interval=None, method=options["method"], rtol=options["rtol"], atol=options["atol"])
+    with named_as_options({"duration": "--duration", "rtol": "--rtol", "atol": "--atol", "method": "--method"}):
+        check(p, options)

@@ -10,7 +10,7 @@ from ..errors import ParameterError, StudyError
 from .app import app
 from .main import FAILED, fail
 from .options import (BaseSet, DesignDuration, Duration, ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout,
-                      PoolWorkers, Progress, SchedulerAddress, Seed, budget, check_options, design_variables, where_kept,
+                      PoolWorkers, Progress, SchedulerAddress, Seed, StopAtSteady, budget, check_options, design_variables, where_kept,
                       load_with, open_executor, out_option, writing)
 
 
@@ -47,7 +47,7 @@ def sweep(
     lhs: Optional[int] = typer.Option(None, "--lhs", help="Latin hypercube of N designs over the NAME=LO:HI ranges instead of a grid."),
     seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
     duration: DesignDuration = 3.0,
-    stop_at_steady: bool = typer.Option(True, "--stop-at-steady/--full-window", help="End each run once its blows stop changing (24 blows alike to 0.2 %; metrics within 0.5 % of the full window), or run every design for the whole --duration."),
+    stop_at_steady: StopAtSteady = True,
     json_out: JsonOutput = False,
     plots: Optional[Path] = typer.Option(None, "--plots", help="Write overlay and metric plots (PNG) to this directory."),
     executor: ExecutorName = "pool",
@@ -108,6 +108,7 @@ def optimize(
     maxiter: int = typer.Option(15, "--maxiter", help="Generations."),
     seed: Seed = 0,
     duration: DesignDuration = 3.0,
+    stop_at_steady: StopAtSteady = True,
     out: out_option("Directory: evaluated designs (kept for reruns), result JSON, Pareto plot.") = None,
     json_out: JsonOutput = False,
     executor: ExecutorName = "pool",
@@ -131,11 +132,11 @@ def optimize(
         check_metric(pareto_with, "--pareto")
     constraints = [Constraint.parse(c) for c in constraint]
     check_counts(popsize=popsize, maxiter=maxiter)
-    check_options(p, {"duration": duration, "stop_at_steady": True, "method": "bdf", "rtol": None, "atol": None})
+    options = {"duration": duration, "stop_at_steady": stop_at_steady}
+    check_options(p, options)
     if out is not None:
         output_dir(out)
     ex = open_executor(executor, workers, scheduler, no_worker_timeout)
-    options = {"duration": duration, "stop_at_steady": True}
     shown = progress and not json_out
     try:
         if pareto_with:
@@ -220,6 +221,7 @@ def sensitivity(
     samples: int = typer.Option(8, "--samples", help="Morris trajectories, or Sobol base samples (a power of 2)."),
     base: BaseSet = "reference",
     duration: DesignDuration = 3.0,
+    stop_at_steady: StopAtSteady = True,
     seed: Seed = 0,
     out: out_option("Directory for the table (CSV) and bar plots (PNG).") = None,
     json_out: JsonOutput = False,
@@ -240,9 +242,9 @@ def sensitivity(
         raise ParameterError("--method", method, "must be morris or sobol")
     p = load(base)
     variables = design_variables(var)
-    check_options(p, {"duration": duration, "stop_at_steady": True, "method": "bdf", "rtol": None, "atol": None})
+    check_options(p, {"duration": duration, "stop_at_steady": stop_at_steady})
     store = out / "designs" if out is not None else None
-    model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": True},
+    model = sa.DrillModel(p, variables, list(metric), {"duration": duration, "stop_at_steady": stop_at_steady},
                           str(store) if store else None)
     if out is not None:
         output_dir(out)
