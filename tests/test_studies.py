@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import rockdrill as rd
@@ -252,5 +253,11 @@ def test_sweep_cli_json_contract_and_bad_input(tmp_path):
     assert [r["S_R"] for r in rows] == [26.5, 28.5]
     for k in rd.METRIC_KEYS:
         assert all(k in r for r in rows)
+    # the JSON holds the table's values exactly (pandas' to_json would keep 10 digits), and each
+    # design's warnings as a list
+    table = pd.read_parquet(tmp_path / "s.parquet")
+    assert [r["impact_velocity_m_s"] for r in rows] == list(table.impact_velocity_m_s)
+    assert all(isinstance(r["warnings"], list) for r in rows)
+    assert [len(r["warnings"]) for r in rows] == [len([w for w in cell.split("; ") if w]) for cell in table.warnings]
     bad = subprocess.run([sys.executable, "-m", "rockdrill.cli", "sweep", "S_R=1:2"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "LO:HI:N" in bad.stderr and "Traceback" not in bad.stderr

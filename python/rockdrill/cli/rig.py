@@ -8,6 +8,7 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
+from .tables import records_json
 from .options import JsonOutput, MemoryBudget, Progress, Seed, Sets, budget, load_with, out_option, where_kept, writing
 
 
@@ -127,7 +128,7 @@ def compare_rig(
     table, rig, model, model_rec = compare(rec, p, anti_alias=anti_alias)
     _warn(rig["warnings"])
     if json_out:
-        typer.echo(table.to_json(orient="records"))
+        typer.echo(records_json(table))
     else:
         typer.echo(f"{_described(recording, rec)} against {p.name}:")
         typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))

@@ -9,6 +9,7 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
+from .tables import records_json
 from .main import FAILED, fail
 from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, named_as_options, out_option, positive, writing
 
@@ -246,7 +247,7 @@ def params(
         return
     df = p.table()
     if json_out:
-        typer.echo(df.to_json(orient="records"))
+        typer.echo(records_json(df))
         return
     if markdown:
         typer.echo(p.markdown())

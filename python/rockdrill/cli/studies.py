@@ -9,6 +9,7 @@ import typer
 from ..errors import ParameterError, StudyError
 from .app import app
 from .main import FAILED, fail
+from .tables import records_json
 from .options import (BaseSet, DesignDuration, Duration, ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout,
                       PoolWorkers, Progress, SchedulerAddress, Seed, StopAtSteady, budget, check_options, design_variables, where_kept,
                       load_with, open_executor, out_option, writing)
@@ -82,7 +83,7 @@ def sweep(
         ex.close()
     table = study.table
     if json_out:
-        typer.echo(table.to_json(orient="records"))
+        typer.echo(records_json(table))
     else:
         typer.echo(format_study(table, study.names))
         failed = int((table.status != "ok").sum())
@@ -268,7 +269,7 @@ def sensitivity(
     finally:
         ex.close()
     if json_out:
-        typer.echo(res.table.to_json(orient="records"))
+        typer.echo(records_json(res.table))
     else:
         typer.echo(f"{method}: {res.samples} designs evaluated")
         typer.echo(res.table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))

@@ -43,6 +43,15 @@ def given_value(name: str, raw: str) -> float | str:
     return in_bare_unit(name, si)
 
 
+# a design's warnings in one table cell (none of the simulator's warnings contains it)
+WARNING_SEPARATOR = "; "
+
+
+def split_warnings(cell: str) -> list[str]:
+    """The warnings a table cell joins."""
+    return [w for w in cell.split(WARNING_SEPARATOR) if w]
+
+
 def evaluate(task: Task) -> dict[str, Any]:
     """One design's row (runs in a worker). Never raises for a bad design: it records it."""
     row: dict[str, Any] = {"design_id": task.key}
@@ -57,7 +66,7 @@ def evaluate(task: Task) -> dict[str, Any]:
         r = simulate(params, **opts)
         m = r.metrics()
         row.update({k: v for k, v in m.items() if k not in ("warnings", "parameter_set")})
-        row["warnings"] = "; ".join(m["warnings"])
+        row["warnings"] = WARNING_SEPARATOR.join(m["warnings"])
         row["status"], row["error"] = "ok", ""
         if task.keep_curves and r.series is not None:
             from ..plots import window
