@@ -84,7 +84,7 @@ def test_until_steady_stops_early_and_says_how_many_blows():
     assert "stopped there" in run("simulate", "--duration", "2", "--until-steady").stdout
     assert "--steady-tol" in run("simulate", "--steady-tol", "0.01", check_code=2).stderr
     # the library's argument is named as the option the user typed
-    assert "--steady-tol = 2.0: must be in (0, 1)" in run("simulate", "--until-steady", "--steady-tol", "2", check_code=2).stderr
+    assert "--steady-tol = 0.5: must be in (0, 0.05]" in run("simulate", "--until-steady", "--steady-tol", "0.5", check_code=2).stderr
     # a stop asked for and not reached is said
     assert "stop's rule was not met" in run("simulate", "--duration", "0.6", "--until-steady").stdout
 

@@ -159,8 +159,21 @@ def test_an_output_in_use_by_another_run_is_refused(tmp_path, capsys):
     finally:
         holder.unlock()
     assert not out.exists()
+    assert not (tmp_path / "s.parquet.d" / ".rockdrill.lock").exists(), "a released lock removes its file"
     study = sweep(grid(["S_R=28.5"]), "reference", FAST, SerialExecutor(), out, progress=False)
     assert len(study.table) == 1, "free again once the other run ends"
+
+
+def test_a_lock_file_left_by_a_killed_run_is_taken_and_removed(tmp_path):
+    # a killed run leaves its file but not its lock (the kernel drops a dead process's locks)
+    (tmp_path / ".rockdrill.lock").write_text("99999999")
+    lock = OutputLock(tmp_path)
+    assert (tmp_path / ".rockdrill.lock").read_text() == str(os.getpid())
+    with pytest.raises(ParameterError, match=r"in use by another rockdrill run \(pid %d\)" % os.getpid()):
+        OutputLock(tmp_path)
+    lock.release()
+    assert os.listdir(tmp_path) == []
+    OutputLock(tmp_path).release()  # and taken again
 
 
 def test_writes_never_follow_planted_symbolic_links(tmp_path, capsys):
@@ -214,7 +227,7 @@ def test_design_and_rig_outputs_never_follow_planted_links(tmp_path, reference):
     fmu.export(reference, out / "drill.fmu")
     assert all((victims / n).read_text() == "precious" for n in names), "a write went through a planted link"
     assert not any((out / n).is_symlink() for n in names)
-    assert sorted(os.listdir(out)) == sorted(names + [".rockdrill.lock"]), "no temporary file left"
+    assert sorted(os.listdir(out)) == sorted(names), "no temporary file left, and the lock's file removed"
     with OutputLock(out), pytest.raises(ParameterError, match="in use by another rockdrill run"):
         acc.plot_bode(dyn, out)
 
@@ -500,7 +513,7 @@ def test_rig_and_design_commands_write_through_files(capsys, tmp_path, small_rec
     code, _, err = cli(capsys, "compare-rig", small_recording, "--out", out)
     assert code == 0, err
     assert all((victims / n).read_text() == "precious" for n in names)
-    assert sorted(os.listdir(out)) == sorted(names + [".rockdrill.lock"]) and not any((out / n).is_symlink() for n in names)
+    assert sorted(os.listdir(out)) == sorted(names) and not any((out / n).is_symlink() for n in names)
     assert json.loads((out / "summary.json").read_text())["blows"] >= 8
     with OutputLock(out):
         code, _, err = cli(capsys, "analyze", small_recording, "--out", out)
@@ -512,3 +525,22 @@ def test_rig_and_design_commands_write_through_files(capsys, tmp_path, small_rec
         assert code == 2 and "--out" in err and err.count("\n") == 1, (command, err)
     code, _, err = cli(capsys, "calibrate", small_recording, "--free", "rock_stiffness_N_m", "--out", blocked / "f.toml")
     assert code == 2 and "--out" in err and err.count("\n") == 1, err
+
+
+def test_a_lock_whose_holder_removes_it_meanwhile_is_taken_on_the_new_file(tmp_path, monkeypatch):
+    import fcntl
+
+    holder = OutputLock(tmp_path)
+    real, calls = fcntl.flock, []
+
+    def flock(fd, op):
+        if not calls:
+            holder.release()  # the holder ends between this run's open and its lock
+        calls.append(fd)
+        return real(fd, op)
+
+    monkeypatch.setattr(fcntl, "flock", flock)
+    lock = OutputLock(tmp_path)
+    assert len(calls) == 2, "the first lock was on the removed file: taken again on a new one"
+    assert (tmp_path / ".rockdrill.lock").read_text() == str(os.getpid())
+    lock.release()

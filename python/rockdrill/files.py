@@ -165,28 +165,47 @@ def locked_output(path: str | Path, option: str = "--out") -> Iterator[Path]:
 
 class OutputLock:
     """An exclusive lock on an output folder for as long as a run writes there (released when the
-    run ends, even by a kill: the kernel drops a dead process's locks)."""
+    run ends, even by a kill: the kernel drops a dead process's locks). Its file is removed on
+    release, so a finished output holds only what the run wrote; a killed run's file stays, free
+    to take."""
 
     def __init__(self, directory: str | Path, option: str = "--out"):
         import fcntl
 
         self.path = Path(directory) / LOCK_NAME
-        try:
-            self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
-        except OSError as e:
-            raise ParameterError(option, str(directory), f"cannot be locked for writing: {e.strerror or e}") from None
-        try:
-            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            holder = os.pread(self._fd, 32, 0).decode(errors="replace").strip() or "?"
+        while True:
+            try:
+                self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+            except OSError as e:
+                raise ParameterError(option, str(directory), f"cannot be locked for writing: {e.strerror or e}") from None
+            try:
+                fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                holder = os.pread(self._fd, 32, 0).decode(errors="replace").strip() or "?"
+                os.close(self._fd)
+                raise ParameterError(option, str(directory), f"is in use by another rockdrill run (pid {holder}); "
+                                     "wait for it to end or choose another output") from None
+            if self._is_the_file_at_path():
+                break
+            # the run that held it removed the file between our open and our lock: the lock is on
+            # a file no other run can find, so take the one at the path now
             os.close(self._fd)
-            raise ParameterError(option, str(directory), f"is in use by another rockdrill run (pid {holder}); "
-                                 "wait for it to end or choose another output") from None
         os.ftruncate(self._fd, 0)
         os.pwrite(self._fd, str(os.getpid()).encode(), 0)
 
+    def _is_the_file_at_path(self) -> bool:
+        try:
+            return os.path.samestat(os.fstat(self._fd), os.stat(self.path, follow_symlinks=False))
+        except FileNotFoundError:
+            return False
+
     def release(self) -> None:
         if self._fd is not None:
+            # removed while still held, so no other run can have locked the file being removed
+            try:
+                os.unlink(self.path)
+            except OSError:
+                pass  # the output stays valid with the file left in it
             os.close(self._fd)  # closing drops the lock
             self._fd = None
 

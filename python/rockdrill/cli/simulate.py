@@ -80,7 +80,7 @@ def simulate(
     output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
     series_format: Optional[str] = typer.Option(None, "--series-format", help="Time series and strain-gauge traces in --out as parquet (the default), csv or both (CSV takes over ten times as long to write)."),
     until_steady: bool = typer.Option(False, "--until-steady", help="Stop once the blows have stopped changing (24 alike blows), before --duration."),
-    steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of 'alike blows' (default 0.002)."),
+    steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of 'alike blows', at most 0.05 (default 0.002)."),
     method: str = typer.Option("bdf", "--method", help="Integrator: bdf or esdirk34."),
     rtol: Optional[float] = typer.Option(None, "--rtol", help="Relative tolerance (default: from the convergence study)."),
     atol: Optional[float] = typer.Option(None, "--atol", help="Absolute tolerance on scaled states (mm, m/s, MPa, mL, L/s)."),

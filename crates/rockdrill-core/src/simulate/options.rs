@@ -64,6 +64,10 @@ pub const DEFAULT_ATOL: f64 = 1e-3;
 pub const STOP_TOLERANCE: f64 = 2e-3;
 pub const STOP_MIN_BLOWS: usize = 24;
 
+/// The loosest "alike": at 5 % the reference drill's window already takes in the last start-up
+/// blows (its impact velocity 1.1 % below the full window's; at 10 %, 2.6 %).
+pub const MAX_STEADY_TOLERANCE: f64 = 0.05;
+
 impl Options {
     pub fn check(&self) -> Result<(), ParamError> {
         let bad = |n: &str, v: f64, r: &str| Err(ParamError::new(n, v, r.to_string()));
@@ -91,8 +95,8 @@ impl Options {
             ("steady_tolerance", self.steady_tolerance, "steady_min_blows", self.steady_min_blows),
             ("stop_tolerance", self.stop_tolerance, "stop_min_blows", self.stop_min_blows),
         ] {
-            if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
-                return bad(name, tol, "must be in (0, 1)");
+            if !(tol.is_finite() && tol > 0.0 && tol <= MAX_STEADY_TOLERANCE) {
+                return bad(name, tol, "must be in (0, 0.05]: blows further apart are not a steady state");
             }
             if blows < 2 {
                 return bad(blows_name, blows as f64, "must be at least 2");
@@ -143,6 +147,7 @@ mod tests {
             (Options { max_steps: 0, ..Options::default() }, "max_steps"),
             (Options { max_wall_time_s: -1.0, ..Options::default() }, "max_wall_time"),
             (Options { steady_tolerance: 1.0, ..Options::default() }, "steady_tolerance"),
+            (Options { steady_tolerance: 0.06, ..Options::default() }, "steady_tolerance"),
             (Options { steady_min_blows: 1, ..Options::default() }, "steady_min_blows"),
             (Options { stop_tolerance: 0.0, ..Options::default() }, "stop_tolerance"),
             (Options { stop_min_blows: 0, ..Options::default() }, "stop_min_blows"),
