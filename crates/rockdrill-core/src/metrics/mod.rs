@@ -54,6 +54,8 @@ outputs! {
         rear_peak_time_s: f64, "s" => "rear_peak_time", "ms" * 1e3, "{:.2f}", "rear peak time"; "Time from the cycle's start (previous impact) to the rear pressure peak"
         peak_hp_line_flow_m3_s: f64, "m^3/s" => "peak_hp_line_flow", "L/min" * 6e4, "{:.1f}", "peak HP line flow"; "Largest flow (signed) in the HP accumulator line"
         min_chamber_pressure_Pa: f64, "Pa" => "min_chamber_pressure", "MPa" * 1e-6, "{:.2f}", "lowest chamber pressure"; "Lowest front or rear chamber pressure of the cycle"
+        front_vacuum_time_s: f64, "s" => "front_vacuum_time", "ms" * 1e3, "{:.2f}", "front chamber at vacuum"; "Time of the cycle the front chamber spent near vacuum (below 10 kPa absolute: cavitation)"
+        rear_vacuum_time_s: f64, "s" => "rear_vacuum_time", "ms" * 1e3, "{:.2f}", "rear chamber at vacuum"; "Time of the cycle the rear chamber spent near vacuum (below 10 kPa absolute: cavitation)"
         secondary_impacts: usize, "" => "secondary_impacts", "" * 1.0, "{:.0f}", "secondary impacts"; "Impacts after this blow before the piston reached the return signal"
         secondary_energy_J: f64, "J" => "secondary_energy", "J" * 1.0, "{:.1f}", "secondary energy"; "Energy the secondary impacts delivered"
         energy_to_rock_J: f64, "J" => "energy_to_rock", "J" * 1.0, "{:.1f}", "energy to rock"; "Work on the rock of this blow's primary impact (wave contact; NaN with restitution)"
@@ -106,7 +108,7 @@ impl Blow {
             peak_front_pressure_Pa: 20e6, peak_rear_pressure_Pa: 18e6, peak_return_signal_pressure_Pa: 17e6,
             peak_stroke_signal_pressure_Pa: 17e6, peak_supply_pressure_Pa: 19e6, min_supply_pressure_Pa: 16e6,
             front_peak_time_s: 5e-3, rear_peak_time_s: 15e-3, peak_hp_line_flow_m3_s: 1e-3, min_chamber_pressure_Pa: 0.5e6,
-            secondary_impacts: index % 2, secondary_energy_J: 0.0,
+            front_vacuum_time_s: 0.1 * interval_s, rear_vacuum_time_s: 0.0, secondary_impacts: index % 2, secondary_energy_J: 0.0,
             energy_to_rock_J: nan, transfer_efficiency: nan, transfer_efficiency_with_rebound: nan, penetration_m: nan,
             peak_shank_stress_Pa: nan, contact_time_s: nan, blow_hydraulic_work_J: nan, blow_coupling_error_J: nan,
         }

@@ -4,6 +4,8 @@
 
 use super::energy::Snapshot;
 use super::{Blow, ImpactEvent, WaveBlow};
+use crate::fluid::bulk::P_CAVITY;
+use crate::fluid::P_ATM;
 use crate::model::{Model, N_STATES, PC1, PC2, PF, PR, PS, QH, X, Y};
 
 
@@ -20,6 +22,8 @@ struct Cycle {
     min_s: f64,
     min_chamber: f64,
     peak_qh: f64,
+    vacuum_f: f64,
+    vacuum_r: f64,
 }
 
 impl Cycle {
@@ -27,6 +31,7 @@ impl Cycle {
         Cycle {
             start, stroke: 0.0, switch_return: f64::NAN, peak_f: (f64::MIN, start), peak_r: (f64::MIN, start),
             peak_c1: f64::MIN, peak_c2: f64::MIN, peak_s: f64::MIN, min_s: f64::MAX, min_chamber: f64::MAX, peak_qh: 0.0,
+            vacuum_f: 0.0, vacuum_r: 0.0,
         }
     }
 }
@@ -51,6 +56,20 @@ pub struct Recorder<'m> {
 fn crossing(t0: f64, a0: f64, t1: f64, a1: f64, level: f64) -> f64 {
     if a1 == a0 { t1 } else { t0 + (level - a0) / (a1 - a0) * (t1 - t0) }
 }
+
+/// The time between `t0` and `t1` that `a`, linear between `a0` and `a1`, spends below `level`.
+fn time_below(t0: f64, a0: f64, t1: f64, a1: f64, level: f64) -> f64 {
+    match (a0 < level, a1 < level) {
+        (true, true) => t1 - t0,
+        (false, false) => 0.0,
+        (true, false) => crossing(t0, a0, t1, a1, level) - t0,
+        (false, true) => t1 - crossing(t0, a0, t1, a1, level),
+    }
+}
+
+/// Gauge pressure below which a chamber counts as at vacuum: where its free air stops
+/// expanding isothermally ([`P_CAVITY`] absolute), the cavity's onset in the oil model.
+const VACUUM_Pa: f64 = P_CAVITY - P_ATM;
 
 impl<'m> Recorder<'m> {
     pub fn new(model: &'m Model) -> Self {
@@ -95,6 +114,10 @@ impl<'m> Recorder<'m> {
             }
         }
         let c = &mut self.cycle;
+        if let Some((t0, y0)) = self.last {
+            c.vacuum_f += time_below(t0, y0[PF], t, y[PF], VACUUM_Pa);
+            c.vacuum_r += time_below(t0, y0[PR], t, y[PR], VACUUM_Pa);
+        }
         c.stroke = c.stroke.max(y[X]);
         if y[PF] > c.peak_f.0 {
             c.peak_f = (y[PF], t);
@@ -133,6 +156,7 @@ impl<'m> Recorder<'m> {
                     peak_supply_pressure_Pa: c.peak_s, min_supply_pressure_Pa: c.min_s,
                     front_peak_time_s: c.peak_f.1 - c.start, rear_peak_time_s: c.peak_r.1 - c.start,
                     peak_hp_line_flow_m3_s: c.peak_qh, min_chamber_pressure_Pa: c.min_chamber,
+                    front_vacuum_time_s: c.vacuum_f, rear_vacuum_time_s: c.vacuum_r,
                     secondary_impacts: 0, secondary_energy_J: 0.0,
                     energy_to_rock_J: f64::NAN, transfer_efficiency: f64::NAN, transfer_efficiency_with_rebound: f64::NAN, penetration_m: f64::NAN,
                     peak_shank_stress_Pa: f64::NAN, contact_time_s: f64::NAN, blow_hydraulic_work_J: f64::NAN, blow_coupling_error_J: f64::NAN,

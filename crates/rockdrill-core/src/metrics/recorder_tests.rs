@@ -4,6 +4,7 @@
 
 use super::energy::Snapshot;
 use super::{detect_steady, Recorder};
+use crate::fluid::P_ATM;
 use crate::model::{Model, StoredEnergy, N_POWERS, N_STATES, PF, PR, PS, X, Y};
 use crate::params::test_drill;
 
@@ -33,7 +34,7 @@ fn ramp(t: f64, start: f64, from: f64, to: f64) -> f64 {
 }
 
 /// One cycle from `t0` of length `period`: x = amplitude sin(pi phase), front pressure
-/// peaking at 0.3 of the cycle. A signal the piston does not reach opens at infinity: the
+/// peaking at 0.3 of the cycle and pulled to vacuum (0 absolute) from 0.6 to 0.7 of it. A signal the piston does not reach opens at infinity: the
 /// spool stays where it is.
 fn cycle(rec: &mut Recorder, model: &Model, t0: f64, period: f64, amplitude: f64, peak_front: f64) {
     let (s_r, s_s, stroke) = (model.params.return_signal_position_m, model.params.stroke_signal_position_m, model.valve.stroke);
@@ -48,7 +49,7 @@ fn cycle(rec: &mut Recorder, model: &Model, t0: f64, period: f64, amplitude: f64
         y[X] = amplitude * (std::f64::consts::PI * phase).sin().max(0.0);
         // the spool goes to the impact position after the return signal, back after the stroke signal
         y[Y] = if t < fall + DELAY { ramp(t, rise + DELAY, 0.0, stroke) } else { ramp(t, fall + DELAY, stroke, 0.0) };
-        y[PF] = peak_front * (-((phase - 0.3) / 0.05).powi(2)).exp();
+        y[PF] = if (0.6..0.7).contains(&phase) { -P_ATM } else { peak_front * (-((phase - 0.3) / 0.05).powi(2)).exp() };
         y[PR] = 1e6;
         y[PS] = 18e6;
         rec.on_sample(t, &y);
@@ -94,6 +95,10 @@ fn primary_impacts_split_the_run_into_blows() {
         assert!((b.valve_switch_return_s - want_return).abs() < 1e-7, "{} {want_return}", b.valve_switch_return_s);
         assert!((b.valve_switch_impact_s - want_impact).abs() < 1e-7, "{} {want_impact}", b.valve_switch_impact_s);
         assert_eq!(b.secondary_impacts, 0);
+        // the front chamber at vacuum a tenth of the cycle (its entry and exit placed between
+        // samples), the rear never
+        assert!((b.front_vacuum_time_s - 0.1 * period).abs() < DT, "{}", b.front_vacuum_time_s);
+        assert!(b.min_chamber_pressure_Pa == -P_ATM && b.rear_vacuum_time_s == 0.0);
     }
     // the tool received every impact's energy; the last rebound is held until release
     assert!((rec.tool_energy - 5.0 * 0.5 * m * (v_i * v_i - v_b * v_b)).abs() < 1e-9);

@@ -24,6 +24,8 @@ outputs! {
         peak_rear_pressure_Pa: f64, "Pa" => "peak_rear_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak rear pressure"; "Mean of each cycle's highest rear chamber pressure"
         peak_return_signal_pressure_Pa: f64, "Pa" => "peak_signal_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak signal pressure"; "Mean of each cycle's highest return signal pressure"
         mean_supply_pressure_Pa: f64, "Pa" => "mean_supply_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "mean supply pressure"; "Hydraulic input power / pump flow over the averaged cycles"
+        front_vacuum_fraction: f64, "" => "front_vacuum_fraction", "" * 1.0, "{:.1%}", "front chamber at vacuum"; "Share of the cycle the front chamber spends near vacuum (below 10 kPa absolute: cavitation), mean time / mean interval"
+        rear_vacuum_fraction: f64, "" => "rear_vacuum_fraction", "" * 1.0, "{:.1%}", "rear chamber at vacuum"; "Share of the cycle the rear chamber spends near vacuum (below 10 kPa absolute: cavitation), mean time / mean interval"
         peak_hp_line_flow_m3_s: f64, "m^3/s" => "peak_hp_line_flow_L_min", "L/min" * 6e4, "{:.1f}", "peak HP line flow"; "Mean of each cycle's largest HP accumulator line flow"
         hydraulic_input_power_W: f64, "W" => "hydraulic_input_power_kW", "kW" * 1e-3, "{:.2f}", "hydraulic input power"; "Pump power (supply pressure x pump flow) over the averaged cycles"
         efficiency: f64, "" => "efficiency", "" * 1.0, "{:.1%}", "efficiency (impact/input)"; "Impact power / hydraulic input power"
@@ -105,6 +107,8 @@ pub(crate) fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, a
         valve_switch_impact_s: m(|b| b.valve_switch_impact_s),
         valve_switch_return_s: m(|b| b.valve_switch_return_s),
         peak_hp_line_flow_m3_s: m(|b| b.peak_hp_line_flow_m3_s),
+        front_vacuum_fraction: m(|b| b.front_vacuum_time_s) / interval,
+        rear_vacuum_fraction: m(|b| b.rear_vacuum_time_s) / interval,
         front_peak_time_s: m(|b| b.front_peak_time_s),
         rear_peak_time_s: m(|b| b.rear_peak_time_s),
         secondary_impacts_per_blow: m(|b| b.secondary_impacts as f64),
@@ -146,6 +150,8 @@ mod tests {
         assert!((s.frequency_Hz - 40.0).abs() < 1e-9);
         assert!((s.impact_velocity_m_s - 7.0).abs() < 1e-12);
         assert!((s.secondary_impacts_per_blow - 0.5).abs() < 1e-12);
+        // at vacuum 2 ms of the first cycle and 3 ms of the second: 2.5 ms of the 25 ms cycle
+        assert!((s.front_vacuum_fraction - 0.1).abs() < 1e-12 && s.rear_vacuum_fraction == 0.0);
         // without an audit there is no input power
         assert!(s.hydraulic_input_power_W.is_nan() && s.efficiency.is_nan() && s.mean_supply_pressure_Pa.is_nan());
     }
