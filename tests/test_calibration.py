@@ -200,6 +200,15 @@ def test_a_rig_summary_is_a_point_with_its_spreads_as_tolerances(tmp_path):
     assert Point.from_rig(summary, ["frequency_Hz"]).targets[0].tolerance == pytest.approx(0.2)
 
 
+@pytest.mark.parametrize("metric", ["stroke_mm", "rebound_velocity_m_s", "valve_switch_return_ms", "valve_switch_impact_ms"])
+def test_a_rig_point_refuses_a_metric_the_analysis_reads_otherwise_than_the_simulator(tmp_path, metric):
+    # on a recording generated from the reference itself these miss the model by 1-57 %: a fit would
+    # move away from the truth (`rockdrill calibrate` reads the model like the rig and takes them)
+    summary = {metric: 1.0, f"{metric}_std": 0.1, "frequency_Hz": 40.0, "blows": 30}
+    with pytest.raises(ParameterError, match=rf"point 'rig': metrics = '{metric}': is read from a recording otherwise.*rockdrill calibrate"):
+        Point.from_rig(summary, [metric, "frequency_Hz"], name="rig")
+
+
 @pytest.mark.parametrize("text, match", [
     ('[[point]]\ntargets = { impact_velocity_ms = 7.5 }\n', "is not a metric; did you mean impact_velocity_m_s"),
     ('[[point]]\nset = { S_Rx = 28 }\ntargets = { frequency_Hz = { value = 40, tolerance = 1 } }\n', "unknown parameter"),

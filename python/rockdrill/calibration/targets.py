@@ -24,7 +24,8 @@ residual is (model - target) / tolerance):
     relief_pressure_Pa = { range = "16 MPa:26 MPa", why = "..." }
 
 A rig point's targets are the recording's means with their blow-to-blow spread as tolerance (at
-least 0.5 % of the value, as for `rockdrill calibrate`). Paths are relative to the file."""
+least 0.5 % of the value, as for `rockdrill calibrate`), of the metrics the analysis reads as
+the simulator computes them (not `RIG_READ_DIFFERENTLY`). Paths are relative to the file."""
 
 from __future__ import annotations
 
@@ -40,8 +41,20 @@ from ..params import convert, resolve_name
 from ..result import check_metric
 
 RIG_FLOOR = 0.005  # a rig target's tolerance is never below 0.5 % of its value (a clean rig's spread can be tiny)
-RIG_METRICS = ("impact_velocity_m_s", "frequency_Hz", "stroke_mm", "peak_front_pressure_MPa", "peak_rear_pressure_MPa",
+RIG_METRICS = ("impact_velocity_m_s", "frequency_Hz", "peak_front_pressure_MPa", "peak_rear_pressure_MPa",
                "peak_signal_pressure_MPa")
+# A rig point is compared with the simulator's own metrics, so it may not take a metric the
+# recording's analysis measures another way: on a recording generated from the reference drill
+# itself these miss the model by 1-57 % (chi2/dof 7 at the truth). `rockdrill calibrate` and
+# `compare-rig` read the model the way they read the rig, and take them all.
+RIG_READ_DIFFERENTLY = {
+    "stroke_mm": "the analysis zeroes the displacement at the piston's lowest position, 0.9 mm past the impact plane with the wave contact",
+    "rebound_velocity_m_s": "the analysis fits the velocity over 0.25 ms after the piston leaves, while the oil already acts on it",
+    "valve_switch_return_ms": "the analysis sees no spool and takes the width of the signal-pressure pulse; the simulator times the spool",
+    "valve_switch_impact_ms": "the analysis sees no spool and takes the front pressure's rise; the simulator times the spool",
+    "front_peak_time_ms": "the analysis starts the cycle at the impact it fits to the filtered, sampled displacement",
+    "rear_peak_time_ms": "the analysis starts the cycle at the impact it fits to the filtered, sampled displacement",
+}
 _FILE_KEYS = {"title", "source", "base", "tolerance", "point", "free"}
 _POINT_KEYS = {"name", "set", "targets", "checks", "analyze", "metrics"}
 
@@ -70,6 +83,10 @@ class Point:
         targets = []
         for m in chosen:
             check_metric(m, f"{where}: metrics")
+            if m in RIG_READ_DIFFERENTLY:
+                raise ParameterError(f"{where}: metrics", m, f"is read from a recording otherwise than the simulator computes it "
+                                     f"({RIG_READ_DIFFERENTLY[m]}): fit it with `rockdrill calibrate REC`, which reads the model "
+                                     "the way it reads the rig")
             v = summary.get(m)
             if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ParameterError(f"{where}: {m}", v, "the recording's analysis has no value for this metric")
