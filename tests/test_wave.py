@@ -138,3 +138,24 @@ def test_blow_unwritable_out_is_bad_input(tmp_path):
     f.write_text("x")
     p = run("blow", "--velocity", "8", "--out", str(f / "sub"), check_code=2)
     assert "--out" in p.stderr and p.stderr.strip().count("\n") == 0
+
+
+def test_a_long_blow_stops_at_ctrl_c(tmp_path):
+    # a 40 m string in 0.05 mm cells: 800 000 cells and about 10^6 steps, an hour's work
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    cmd = [sys.executable, "-m", "rockdrill.cli", "blow", "--velocity", "7", "--set", "rod_length_m=40",
+           "--set", "wave_cell_length_m=0.05 mm"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    time.sleep(4)  # started and inside the waves
+    assert p.poll() is None
+    p.send_signal(signal.SIGINT)
+    try:
+        _, err = p.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise AssertionError("the blow did not stop within 20 s of Ctrl-C") from None
+    assert p.returncode == 130 and "Traceback" not in err, err  # as simulate and the studies end at Ctrl-C

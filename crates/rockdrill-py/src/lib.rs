@@ -320,7 +320,7 @@ fn simulate<'py>(py: Python<'py>, values: Vec<f64>, options: Option<&Bound<'py, 
 #[pyfunction]
 #[pyo3(signature = (values, velocity_m_s, classical=false, max_window_s=10e-3))]
 fn blow<'py>(py: Python<'py>, values: Vec<f64>, velocity_m_s: f64, classical: bool, max_window_s: f64) -> PyResult<Bound<'py, PyDict>> {
-    use rockdrill_core::wave::{strike, BlowSettings, Steel, SteelKind};
+    use rockdrill_core::wave::{strike_with_progress, BlowSettings, Steel, SteelKind};
     let p = params_from(values)?;
     if !(velocity_m_s.is_finite() && velocity_m_s > 0.0 && velocity_m_s <= 100.0) {
         return Err(param_err(&ParamError::new("velocity", velocity_m_s, "must be in (0, 100] m/s".into())));
@@ -329,13 +329,26 @@ fn blow<'py>(py: Python<'py>, values: Vec<f64>, velocity_m_s: f64, classical: bo
         return Err(param_err(&ParamError::new("max_window", max_window_s, "must be in (0, 1] s".into())));
     }
     let kind = if classical { SteelKind::Classical } else { SteelKind::Drill };
-    let (steel, o) = py.detach(|| {
+    let mut pending: Option<PyErr> = None;
+    let struck = py.detach(|| {
+        // now and then take the GIL to let Ctrl-C (or another pending signal) stop the blow
+        let mut check = |_t: f64| match Python::attach(|py| py.check_signals()) {
+            Ok(()) => true,
+            Err(e) => {
+                pending = Some(e);
+                false
+            }
+        };
         guarded("blow", || {
             let steel = Steel::from_params(&p, kind)?;
-            let o = strike(&steel, velocity_m_s, &BlowSettings { max_window_s, record_gauge: true });
-            Ok((steel, o))
+            let o = strike_with_progress(&steel, velocity_m_s, &BlowSettings { max_window_s, record_gauge: true }, &mut check);
+            Ok(o.map(|o| (steel, o)))
         })
     })?;
+    // a blow stops early only for a pending signal, which is raised here (KeyboardInterrupt)
+    let Some((steel, o)) = struck else {
+        return Err(pending.unwrap_or_else(|| CoreSimulationError::new_err(("internal error in blow: stopped with no signal".to_string(), f64::NAN, Vec::<f64>::new()))));
+    };
     let d = PyDict::new(py);
     for (k, v) in [
         ("impact_velocity_m_s", o.impact_velocity_m_s), ("impact_energy_J", o.impact_energy_J),

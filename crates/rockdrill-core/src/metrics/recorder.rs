@@ -69,7 +69,7 @@ fn time_below(t0: f64, a0: f64, t1: f64, a1: f64, level: f64) -> f64 {
 
 /// Gauge pressure below which a chamber counts as at vacuum: where its free air stops
 /// expanding isothermally ([`P_CAVITY`] absolute), the cavity's onset in the oil model.
-const VACUUM_Pa: f64 = P_CAVITY - P_ATM;
+const VACUUM_GAUGE_PA: f64 = P_CAVITY - P_ATM;
 
 impl<'m> Recorder<'m> {
     pub fn new(model: &'m Model) -> Self {
@@ -115,8 +115,8 @@ impl<'m> Recorder<'m> {
         }
         let c = &mut self.cycle;
         if let Some((t0, y0)) = self.last {
-            c.vacuum_f += time_below(t0, y0[PF], t, y[PF], VACUUM_Pa);
-            c.vacuum_r += time_below(t0, y0[PR], t, y[PR], VACUUM_Pa);
+            c.vacuum_f += time_below(t0, y0[PF], t, y[PF], VACUUM_GAUGE_PA);
+            c.vacuum_r += time_below(t0, y0[PR], t, y[PR], VACUUM_GAUGE_PA);
         }
         c.stroke = c.stroke.max(y[X]);
         if y[PF] > c.peak_f.0 {

@@ -19,6 +19,6 @@ pub mod gauge;
 pub mod line;
 pub mod rock;
 
-pub use blow::{strike, BlowOutcome, BlowRun, BlowSettings, Wave};
+pub use blow::{strike, strike_with_progress, BlowOutcome, BlowRun, BlowSettings, Wave};
 pub use coupled::CoupledBlow;
 pub use drill::{Steel, SteelKind};
