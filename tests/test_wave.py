@@ -140,15 +140,15 @@ def test_blow_unwritable_out_is_bad_input(tmp_path):
     assert "--out" in p.stderr and p.stderr.strip().count("\n") == 0
 
 
-def test_a_long_blow_stops_at_ctrl_c(tmp_path):
-    # a 40 m string in 0.05 mm cells: 800 000 cells and about 10^6 steps, an hour's work
+@pytest.mark.parametrize("command", [["blow", "--velocity", "7", "--set", "rod_length_m=40"],
+                                     ["simulate", "--duration", "0.1", "--set", "rod_length_m=20"]])
+def test_a_long_blow_stops_at_ctrl_c(tmp_path, command):
+    # a 20-40 m string in 0.05 mm cells: 400 000-800 000 cells and about 10^6 steps a blow, an
+    # hour's work, most of it inside one solver step for simulate
     import signal
-    import subprocess
-    import sys
     import time
 
-    cmd = [sys.executable, "-m", "rockdrill.cli", "blow", "--velocity", "7", "--set", "rod_length_m=40",
-           "--set", "wave_cell_length_m=0.05 mm"]
+    cmd = [sys.executable, "-m", "rockdrill.cli", *command, "--set", "wave_cell_length_m=0.05 mm"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     time.sleep(4)  # started and inside the waves
     assert p.poll() is None

@@ -19,7 +19,7 @@ use crate::model::{scale, unscale, Model};
 use crate::params::Params;
 use crate::solve::{with_integrator, Stats, StepOutcome};
 use crate::wave::gauge::Gauge;
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::time::Instant;
 
 /// The strain gauge's trace through one wave blow.
@@ -77,7 +77,19 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     let initial_mode = initial_mode(&model, options, &y0);
     let mode = Cell::new(initial_mode);
     let settings = solver_settings(&model, options);
+    // shared by the loop below and the run, which asks it within a long stretch of waves
+    let progress = RefCell::new(progress);
+    let keep_going = |t: f64| -> Result<(), String> {
+        if started.elapsed().as_secs_f64() > options.max_wall_time_s {
+            return Err(format!("wall-time limit of {} s reached", options.max_wall_time_s));
+        }
+        if !(progress.borrow_mut())(t) {
+            return Err("interrupted".into());
+        }
+        Ok(())
+    };
     let mut run = Run::new(&model, options, &initial_mode, &y0);
+    run.keep_going = Some(Box::new(keep_going));
     let start_snapshot = run.snapshot(0.0, &initial_mode, &y0);
 
     let mut stopped_at_steady = false;
@@ -90,7 +102,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
             if n.is_multiple_of(256) && started.elapsed().as_secs_f64() > options.max_wall_time_s {
                 return Err(failure(integ, format!("wall-time limit of {} s reached", options.max_wall_time_s)));
             }
-            if n.is_multiple_of(PROGRESS_EVERY) && !progress(integ.t()) {
+            if n.is_multiple_of(PROGRESS_EVERY) && !(progress.borrow_mut())(integ.t()) {
                 return Err(failure(integ, "interrupted".into()));
             }
             match run.advance(&model, integ, &mode).map_err(|e| failure(integ, e))?.0 {

@@ -28,6 +28,9 @@ pub(crate) struct Run<'m> {
     /// The wave blow under way, if any.
     pub(super) blow: Option<CoupledBlow<'m>>,
     pub(super) gauges: Vec<BlowGauge>,
+    /// Asked now and then during a long stretch of waves within one solver step, with the
+    /// time reached: an error stops the run (Ctrl-C, the wall-time limit).
+    pub(crate) keep_going: Option<Box<dyn FnMut(f64) -> Result<(), String> + 'm>>,
 }
 
 /// The discrete state a run starts in.
@@ -50,6 +53,7 @@ impl<'m> Run<'m> {
             energy: RunningIntegral::new(0.0, model.powers(mode, y0)),
             blow: None,
             gauges: Vec::new(),
+            keep_going: None,
         };
         run.rec.on_sample(0.0, y0);
         run
@@ -148,7 +152,8 @@ impl<'m> Run<'m> {
         let mut ys = [0.0; N_STATES];
         integ.interpolate(t, &mut ys)?;
         let force = driven.evaluate(&m.at(t), &unscale(&ys)).piston.total;
-        Ok(blow.advance_to(t, force))
+        let keep_going = &mut self.keep_going;
+        blow.advance_to(t, force, &mut |tw| keep_going.as_mut().map_or(Ok(()), |k| k(tw)))
     }
 
     /// Event `index` was found at `te` inside the last step: moves the solver back to it,

@@ -41,6 +41,9 @@ pub struct CoupledBlow<'s> {
 /// shank after it rests there, pressed by the oil (the reference blow ends after 2.4).
 const MAX_WINDOW_ROUND_TRIPS: f64 = 6.0;
 
+/// Wave cell updates between the checks of [`CoupledBlow::advance_to`] (some milliseconds).
+const CHECK_CELL_UPDATES: usize = 1 << 22;
+
 /// The oil's piston follows the waves' centre of mass as a critically damped follower of this
 /// time constant (at least two solver steps, so that the follower is stable).
 const FOLLOW_TIME_S: f64 = 10e-6;
@@ -69,12 +72,20 @@ impl<'s> CoupledBlow<'s> {
     /// Steps the waves up to `t_s`, where the oil's rearward force on the piston is
     /// `oil_force_N`. Returns the time the blow ended if it ended on the way (the waves are not
     /// stepped past it): once the waves say it is over and the piston has cleared the impact
-    /// plane, or at once if it stays on the shank.
-    pub fn advance_to(&mut self, t_s: f64, oil_force_N: f64) -> Option<f64> {
+    /// plane, or at once if it stays on the shank. Now and then (every [`CHECK_CELL_UPDATES`]
+    /// cell updates: a fine steel can take minutes for one solver step) it asks `keep_going`
+    /// with the waves' time, and stops with its error.
+    pub fn advance_to(&mut self, t_s: f64, oil_force_N: f64, keep_going: &mut dyn FnMut(f64) -> Result<(), String>) -> Result<Option<f64>, String> {
         let (t0, f0) = self.last;
         let force = -oil_force_N;
         let dt = self.run.wave.steel.line.dt;
+        let every = (CHECK_CELL_UPDATES / self.run.wave.steel.line.impedance.len().max(1)).max(1);
+        let mut steps = 0usize;
         loop {
+            steps += 1;
+            if steps % every == 0 {
+                keep_going(self.start_s + self.run.wave.time_s)?;
+            }
             let t_next = self.start_s + self.run.wave.time_s + dt;
             if t_next > t_s {
                 break;
@@ -89,11 +100,11 @@ impl<'s> CoupledBlow<'s> {
             };
             if over {
                 self.last = (t_next, f);
-                return Some(t_next);
+                return Ok(Some(t_next));
             }
         }
         self.last = (t_s, force);
-        None
+        Ok(None)
     }
 
     /// The oil's books at an accepted state: position `x_m` and rearward force `force_N` on the
@@ -134,5 +145,32 @@ impl<'s> CoupledBlow<'s> {
 
     pub fn outcome(self) -> BlowOutcome {
         self.run.outcome()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::test_drill;
+    use crate::wave::SteelKind;
+
+    #[test]
+    fn a_long_stretch_of_waves_asks_to_keep_going_and_stops_with_its_error() {
+        let mut p = test_drill();
+        p.wave_cell_length_m = 0.5e-3; // fine enough to be asked within the blow's first 0.1 ms
+        let steel = Steel::from_params(&p, SteelKind::Drill).unwrap();
+        let every = (CHECK_CELL_UPDATES / steel.line.impedance.len()) as f64;
+        let mut blow = CoupledBlow::new(&steel, 8.0, 0.0, 0.0, 0.0, false);
+        let (mut asked, mut last) = (0, 0.0);
+        let reached = blow.advance_to(1e-3, 0.0, &mut |t| {
+            asked += 1;
+            last = t;
+            if asked == 3 { Err("stop here".into()) } else { Ok(()) }
+        });
+        assert_eq!(reached, Err("stop here".to_string()));
+        assert!((last / steel.line.dt - 3.0 * every).abs() < 2.0, "asked at {last} s, every {every} steps");
+        // never asked over a shorter stretch
+        let mut fresh = CoupledBlow::new(&steel, 8.0, 0.0, 0.0, 0.0, false);
+        assert_eq!(fresh.advance_to(steel.line.dt * (every - 2.0), 0.0, &mut |_| Err("asked".into())), Ok(None));
     }
 }
