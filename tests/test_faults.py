@@ -544,3 +544,22 @@ def test_a_lock_whose_holder_removes_it_meanwhile_is_taken_on_the_new_file(tmp_p
     assert len(calls) == 2, "the first lock was on the removed file: taken again on a new one"
     assert (tmp_path / ".rockdrill.lock").read_text() == str(os.getpid())
     lock.release()
+
+
+def _square(x):
+    return x * x
+
+
+@pytest.mark.parametrize("interrupted", [False, True])
+def test_a_closed_pool_leaves_no_thread_for_the_exit_to_race(interrupted):
+    # the pool's manager thread, left running after close, raced the interpreter's exit hook for
+    # its wake-up pipe: "Exception ignored ... OSError: [Errno 9] Bad file descriptor", now and then
+    ex = PoolExecutor(workers=2)
+    results = ex.as_completed(_square, list(range(8)))
+    got = [next(results)[1]]
+    manager = ex._pool._executor_manager_thread  # started with the first work
+    if not interrupted:  # else a study stopped with work in flight, as by Ctrl-C
+        got += [r for _, r in results]
+        assert sorted(got) == [x * x for x in range(8)]
+    ex.close()
+    assert manager is not None and not manager.is_alive()

@@ -229,12 +229,17 @@ class PoolExecutor(SerialExecutor):
         """Ends the workers now: a finished study has nothing running, an interrupted one keeps
         what finished, and waiting for long runs to end would make Ctrl-C slow."""
         processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        manager = getattr(self._pool, "_executor_manager_thread", None)
         self._pool.shutdown(wait=False, cancel_futures=True)
         for p in processes:
             if p.is_alive():
                 p.terminate()
         for p in processes:
             p.join(5)
+        # the pool's manager thread ends once its workers have: left running, it raced the
+        # interpreter's exit hook for its wake-up pipe ("Exception ignored ... Bad file descriptor")
+        if manager is not None:
+            manager.join(5)
 
     def close(self) -> None:
         self._stop()
