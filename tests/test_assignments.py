@@ -28,6 +28,26 @@ def test_a_bare_number_is_in_the_names_unit_and_a_trailing_unit_applies_to_all()
         assert bounds(name, text, "test") == pytest.approx((0.026, 0.031)), spec
 
 
+def test_a_unit_may_follow_its_number_without_a_space(reference):
+    assert convert("wave_cell_length_m", "1mm") == pytest.approx(1e-3)
+    assert convert("P_H", "6MPa") == pytest.approx(6e6)
+    assert convert("S_R", "26mm") == pytest.approx(0.026)
+    assert convert("S_R", "1e-3m") == pytest.approx(1e-3)  # the exponent belongs to the number
+    assert convert("S_R", "2.65E+1mm") == pytest.approx(0.0265)
+    assert convert("Q", "140L/min") == pytest.approx(140e-3 / 60)
+    assert convert("entrained_air_fraction", "0.5%") == pytest.approx(0.005)
+    assert reference.replace(assignments(["S_R=30.5mm"]))["S_R"] == pytest.approx(0.0305)
+    assert si("S_R", values("S_R", "26mm,28mm")) == pytest.approx([0.026, 0.028])
+    assert si("S_R", values("S_R", "2.6,2.8cm")) == pytest.approx([0.026, 0.028])  # a trailing unit for the bare ones
+    assert si("P_H", values("P_H", "6:8:3MPa")) == pytest.approx([6e6, 7e6, 8e6])
+    assert si("P_H", values("P_H", "6MPa,70bar")) == pytest.approx([6e6, 7e6])
+    assert bounds("S_R", "26:31mm", "test") == pytest.approx((0.026, 0.031))
+    assert bounds("S_R", "26mm:3.1cm", "test") == pytest.approx((0.026, 0.031))
+    for text in ("28.5.3 mm", "1e-3.5m", "mm26", "1,5mm"):  # still not a number and a unit
+        with pytest.raises(ParameterError, match="must be a number, optionally followed by a unit"):
+            convert("S_R", text)
+
+
 def test_every_command_reads_the_same_rule(reference):
     # --set
     changes = assignments(["S_R=2.95 cm", "P_H=70 bar"])

@@ -95,7 +95,9 @@ def test_memory_limits_refuse_before_any_work_with_the_estimate(capsys, tmp_path
     err = bad(capsys, "sweep", "S_R=26:31:100000000", "--out", tmp_path / "s.parquet", fragment="1e+08 designs")
     assert "GB of memory" in err and not list(tmp_path.iterdir())
     bad(capsys, "sweep", "S_R=26:31:1000", "P_H=6:8:1000", fragment="1e+06 designs", *["--memory-budget", "1 GB"])
-    bad(capsys, "sweep", "S_R=26,27", "--memory-budget", "lots", fragment="--memory-budget")
+    err = bad(capsys, "sweep", "S_R=26,27", "--memory-budget", "lots", fragment="--memory-budget")
+    assert "e.g. '2 GB'" in err, err  # a memory for the example, not a length
+    bad(capsys, "sweep", "S_R=26:31:1000", "P_H=6:8:1000", fragment="1e+06 designs", *["--memory-budget", "1GB"])
     bad(capsys, "sensitivity", "--var", "S_R=26:30", "--samples", "1000000000", fragment="designs needs about")
     bad(capsys, "optimize", "--var", "S_R=26:30", "--maxiter", "1000000000", fragment="designs needs about")
     with pytest.raises(ParameterError, match="samples"):

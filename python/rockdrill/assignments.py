@@ -18,7 +18,7 @@ from typing import Iterable
 
 from .errors import ParameterError
 from .params import convert, resolve_name, specs
-from .units import from_si
+from .units import from_si, number_and_unit
 
 
 def split(item: object, option: str, form: str = "NAME=VALUE", example: str = "S_R=28.5") -> tuple[str, str]:
@@ -56,19 +56,14 @@ def once(key: str, text: object, seen: dict[str, str], source: str) -> str:
 
 
 def split_unit(text: str) -> tuple[str, str]:
-    """'6,7,8 MPa' -> ('6,7,8', 'MPa'); '26:31:6' -> ('26:31:6', '')."""
-    parts = text.strip().rsplit(None, 1)
-    if len(parts) == 2 and not _is_number_list(parts[1]):
-        return parts[0], parts[1]
-    return text.strip(), ""
-
-
-def _is_number_list(s: str) -> bool:
-    try:
-        [float(x) for x in s.replace(":", ",").split(",") if x]
-        return True
-    except ValueError:
-        return False
+    """The unit after the last number: '6,7,8 MPa' -> ('6,7,8', 'MPa'); '6:8:3MPa' -> ('6:8:3',
+    'MPa'); '26:31:6' -> ('26:31:6', '')."""
+    text = text.strip()
+    cut = max(text.rfind(","), text.rfind(":")) + 1
+    last = number_and_unit(text[cut:])
+    if last is not None and last[1]:
+        return text[:cut] + last[0], last[1]
+    return text, ""
 
 
 def _bare(value: str) -> float | None:

@@ -55,7 +55,7 @@ def parse_budget(text: object, option: str = "--memory-budget") -> int:
     """Bytes of "2 GB", "512 MiB", "1e9" (bytes) and the like."""
     from .units import to_si
 
-    value = to_si(option, text, "byte", "byte")
+    value = to_si(option, text, "byte", "byte", example="2 GB")
     if not value >= 1e6:
         raise ParameterError(option, text, "must be at least 1 MB")
     return int(value)

@@ -8,6 +8,7 @@ pint, whose registry takes about 0.3 s to build; any other unit string goes to p
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 
 from .errors import ParameterError
@@ -54,10 +55,12 @@ def _dimension_name(unit: str) -> str:
             "kg/m^3": "a density", "deg": "an angle", "s/m": "an inverse velocity"}.get(unit, f"in {unit}")
 
 
-def to_si(name: str, value: object, si_unit: str, default_unit: str | None = None, source: str | None = None) -> float:
-    """Converts `value` (number, "number unit" string or pint quantity) to `si_unit`.
+def to_si(name: str, value: object, si_unit: str, default_unit: str | None = None, source: str | None = None,
+          example: str = "28.5 mm") -> float:
+    """Converts `value` (number, "number unit" or "numberunit" string, or pint quantity) to `si_unit`.
 
-    A bare number is taken in `default_unit` (or `si_unit` if none is given)."""
+    A bare number is taken in `default_unit` (or `si_unit` if none is given); `example` is the
+    value shown when text is not a number."""
     bare_unit = default_unit if default_unit is not None else si_unit
     if isinstance(value, bool):
         raise ParameterError(name, value, "must be a number, optionally with a unit (not true/false)", source)
@@ -68,7 +71,7 @@ def to_si(name: str, value: object, si_unit: str, default_unit: str | None = Non
         try:
             magnitude, unit = float(text), bare_unit
         except ValueError:
-            magnitude, unit = _split(name, text, source)
+            magnitude, unit = _split(name, text, source, example)
     elif _is_quantity(value):
         magnitude, unit = _quantity(name, value, source)
     else:
@@ -120,13 +123,36 @@ def _quantity(name: str, value, source: str | None) -> tuple[float, str]:
     return _float(name, magnitude, source), "" if units == "dimensionless" else units
 
 
-def _split(name: str, text: str, source: str | None) -> tuple[float, str]:
+# a number as Python writes it, then a unit glued to it ("26mm", "1e-3m", "2GB"): the unit starts
+# with a letter or % (not an exponent's e), so that "1e-3m" is 1e-3 m and "28.5.3 mm" or
+# "1e-3.5 m" stay refused
+_GLUED = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(?![eE][+-]?\d)((?:[^\W\d_]|%).*)", re.DOTALL)
+
+
+def number_and_unit(text: str) -> tuple[str, str] | None:
+    """'28.5 mm' and '28.5mm' -> ('28.5', 'mm'); '28.5' -> ('28.5', ''); None if `text` does not
+    start with a number."""
+    text = text.strip()
     parts = text.split(None, 1)
+    if parts and _is_float(parts[0]):
+        return parts[0], parts[1].strip() if len(parts) > 1 else ""
+    m = _GLUED.fullmatch(text)
+    return (m.group(1), m.group(2).strip()) if m else None
+
+
+def _is_float(text: str) -> bool:
     try:
-        magnitude = float(parts[0])
-    except (ValueError, IndexError):
-        raise ParameterError(name, text, "must be a number, optionally followed by a unit, e.g. '28.5 mm'", source) from None
-    return magnitude, parts[1].strip() if len(parts) > 1 else ""
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _split(name: str, text: str, source: str | None, example: str) -> tuple[float, str]:
+    split = number_and_unit(text)
+    if split is None:
+        raise ParameterError(name, text, f"must be a number, optionally followed by a unit, e.g. '{example}'", source)
+    return float(split[0]), split[1]
 
 
 def from_si(value: float, si_unit: str, unit: str) -> float:
