@@ -76,6 +76,26 @@ def test_channel_map_sign_zero_absolute_and_rate(tmp_path, degraded):
     assert np.allclose(rec["front_pressure"][ok], p[ok], atol=2.0)
 
 
+@pytest.mark.parametrize("suffix, own", [(".csv", "time channel 'time', 20000 Hz"), (".mf4", "time base of channel")])
+def test_a_rate_for_a_file_with_its_own_time_is_refused(capsys, tmp_path, degraded, suffix, own):
+    from cli_helpers import cli
+
+    f = generate.write(degraded, tmp_path / f"rig{suffix}")
+    code, out, err = cli(capsys, "analyze", f, "--rate", "10000")  # it once halved every time the file gave
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("error: --rate = '10000 Hz': is for a file without a time channel") and own in err, err
+    assert err.strip().endswith("leave out --rate"), err
+    with pytest.raises(ParameterError, match=r"time.rate = '10000 Hz': is for a file without a time channel"):
+        read(f, ChannelMap.from_dict({"time": {"rate": "10 kHz"}, "channels": {"piston_position": {"source": "piston_position"}}}))
+    # a file without time takes the rate
+    import pandas as pd
+
+    bare = tmp_path / "bare.generated.csv"
+    pd.DataFrame({"piston_position [mm]": degraded["piston_position"] * 1e3}).to_csv(bare, index=False)
+    code, out, err = cli(capsys, "analyze", bare, "--rate", "20000", "--json")
+    assert code == 0, err
+
+
 def _write_csv(path, text):
     path.write_text(text)
     return path

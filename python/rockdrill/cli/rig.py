@@ -15,7 +15,7 @@ from .options import JsonOutput, MemoryBudget, Progress, Seed, Sets, budget, loa
 # The options every command reading a recording shares.
 MapFile = Annotated[Optional[Path], typer.Option("--map", help="Channel map TOML (which channel is what, units, sign, zero).")]
 Channels = Annotated[List[str], typer.Option("--channel", help="NAME=SOURCE:UNIT[:SIGN], e.g. piston_position=Laser:mm:-1. Repeatable.")]
-RecordingRate = Annotated[Optional[float], typer.Option("--rate", help="Sample rate [Hz] when the file has no time channel.")]
+RecordingRate = Annotated[Optional[float], typer.Option("--rate", help="Sample rate [Hz] of a file without a time channel (refused for a file with its own).")]
 AntiAlias = Annotated[Optional[float], typer.Option("--anti-alias", help="The rig front end's anti-alias cutoff (Hz), applied to the model's curves.")]
 AllowGaps = Annotated[bool, typer.Option("--allow-gaps", help="Interpolate across missing-sample runs and time-base gaps beyond the limit instead of refusing the file.")]
 
@@ -31,7 +31,7 @@ def _read_recording(recording: Path, map_file: Optional[Path], channels: List[st
     if channels:
         cmap = cmap.with_overrides(channels)
     if rate is not None:
-        cmap = ChannelMap(cmap.channels, None, cmap.time_unit, rate)
+        cmap = ChannelMap(cmap.channels, None, cmap.time_unit, rate, "--rate")
     return read(recording, cmap, allow_gaps=allow_gaps)
 
 

@@ -75,25 +75,53 @@ def _listing(skipped: dict[str, str]) -> str:
 
 def _time(raw: Raw, cmap: ChannelMap, source: str):
     """(time values or None, the unit they are in): the map's time channel, else a channel named
-    like time, else the time base the format gives the piston channel, else the map's rate."""
+    like time, else the time base the format gives the piston channel, else the map's rate. A
+    rate is for a file without time: given for a file with its own, it is refused (it would
+    replace the file's time base, and every duration read from it, without a word)."""
+    own = _own_time(raw, cmap)
     if cmap.rate:
+        if own is not None:
+            what, _, (values, unit) = own
+            t = np.asarray(values, dtype=float).ravel()
+            span = np.ptp(t[np.isfinite(t)]) * _time_factor(cmap.time_unit or unit or "s", source) if np.isfinite(t).sum() > 1 else 0.0
+            its_rate = f", {(len(t) - 1) / span:.6g} Hz" if span > 0 else ""
+            raise ParameterError(cmap.rate_option, f"{cmap.rate:g} Hz", f"is for a file without a time channel, and {source} has "
+                                 f"its own ({what}{its_rate}): leave out {cmap.rate_option}")
         return None, "s"
-    name = cmap.time_channel
-    if name is not None and name not in raw.channels and name == "time":
-        found = [k for k in raw.channels if k.strip().lower() in TIME_NAMES]
-        name = found[0] if len(found) == 1 else name
-    if name is not None and name in raw.channels:
-        values, unit = raw.channels.pop(name)
+    if own is not None:
+        _, channel, (values, unit) = own
+        if channel is not None:
+            raw.channels.pop(channel)
         return values, unit or "s"
-    piston = cmap.channels["piston_position"].source
-    if piston in raw.times:
-        return raw.times[piston]
-    if raw.times and len({len(t) for t, _ in raw.times.values()}) == 1:
-        return next(iter(raw.times.values()))
+    name = cmap.time_channel
     if name is not None and name in raw.skipped:
         raise ParameterError("file", source, f"time channel '{name}' {raw.skipped[name]}")
     raise ParameterError("file", source, f"has no time channel '{cmap.time_channel}' and gives no time base; its channels: "
                          f"{_names(raw.channels)} (name the time channel in the map's [time] channel, or give its rate)")
+
+
+def _own_time(raw: Raw, cmap: ChannelMap):
+    """The file's own time, if it has one: (what it is, the channel holding it or None for the
+    format's time base, (values, unit)): the map's time channel, else the one channel named like
+    time, else the time base the format gives the piston channel (or every channel alike)."""
+    name = cmap.time_channel
+    if name is None or (name not in raw.channels and name == "time"):
+        found = [k for k in raw.channels if k.strip().lower() in TIME_NAMES]
+        name = found[0] if len(found) == 1 else name
+    if name is not None and name in raw.channels:
+        return f"time channel '{name}'", name, raw.channels[name]
+    piston = cmap.channels["piston_position"].source
+    if piston in raw.times:
+        return f"the time base of channel '{piston}'", None, raw.times[piston]
+    if raw.times and len({len(t) for t, _ in raw.times.values()}) == 1:
+        return "the time base of its channels", None, next(iter(raw.times.values()))
+    return None
+
+
+def _time_factor(unit: str, source: str) -> float:
+    from .recording import factor
+
+    return factor("time", unit, "s", source)
 
 
 def _one_time_base(raw: Raw, cmap: ChannelMap, time, source: str) -> None:

@@ -53,6 +53,7 @@ class ChannelMap:
     time_channel: str | None = "time"
     time_unit: str | None = None  # None: the unit the file states, else s
     rate: float | None = None  # Hz, when the file has no time channel
+    rate_option: str = "time.rate"  # where the rate was given, for its messages (the CLI's --rate)
 
     @classmethod
     def default(cls) -> "ChannelMap":
@@ -129,7 +130,7 @@ class ChannelMap:
             if not head or not last.strip():
                 raise ParameterError("--channel", s, "must be NAME=SOURCE:UNIT[:SIGN] with a source and a unit")
             chans[name] = ChannelSpec(head, last.strip(), sign, "impact" if name == "piston_position" else 0.0)
-        return ChannelMap(chans, self.time_channel, self.time_unit, self.rate)
+        return ChannelMap(chans, self.time_channel, self.time_unit, self.rate, self.rate_option)
 
 
 @dataclass
