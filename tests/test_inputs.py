@@ -58,6 +58,16 @@ BIG = "1" + "0" * 400
     (["sweep", "S_R=26,27", "--lhs", "0"], "--lhs"),
     (["sweep", "valve_topology=double_pilot", "--lhs", "3"], "choice parameter"),
     (["params", "--toml", "--set", "valve_topology=1"], "valve_topology"),
+    (["simulate", "--set", "FOO=3"], "FOO = '3' (in --set): unknown parameter"),  # the value typed, not the key again
+    (["simulate", "--set", "S_R=100", "--set", "P_H=7"], "(in --set S_R=100 --set P_H=7 on built-in 'reference'): plus"),
+    (["simulate", "--set", "S_R=-3"], "= '-3' (in --set): must be in (0, 1000] mm (that is (0, 1] m)"),  # in the unit typed
+    (["simulate", "--set", "S_R=-3 cm"], "must be in (0, 100] cm (that is (0, 1] m)"),
+    (["simulate", "--set", "return_signal_position_m=-3"], "(in --set): must be in (0, 1] m"),
+    (["accumulator", "--pressure", "3"], "--pressure = '3 MPa': must exceed the HP pre-charge (6 MPa)"),
+    (["size", "--energy", "250", "--velocity", "6", "--frequency", "40"], "--energy/--velocity = '250 J and 6 m/s': give the "
+                                                                           "impact energy or the impact velocity, not both"),
+    (["size", "--energy", "250", "--frequency", "40", "--max-pressure", "1"], "--max-pressure = '1 MPa': must exceed the "
+                                                                              "return pressure (1.5 MPa)"),
     (["size", "--energy", "1e9", "--frequency", "40"], "more than the pump's 140 L/min can deliver"),
     (["analyze", "nope.csv", "--map", "."], "map = '.': is a folder"),
     (["calibrate", "nope.csv", "--free", "S_R", "--free", "return_signal_position_m"], "given twice"),

@@ -79,6 +79,15 @@ def test_bad_values_name_parameter_value_and_rule(reference, change, name, fragm
     assert fragment in str(e.value)
 
 
+def test_replace_errors_name_the_changes_as_given(reference):
+    with pytest.raises(ParameterError, match=r"= '100 mm' \(in replace\(S_R=100\) on built-in 'reference'\): plus"):
+        reference.replace(S_R=100)  # a cross-parameter rule: the changes, not the base set alone
+    with pytest.raises(ParameterError, match=r"^FOO = 3 \(in replace\): unknown parameter"):
+        reference.replace(FOO=3)
+    with pytest.raises(ParameterError, match=r"\(in --set\): must be in \(0, 1000\] mm \(that is \(0, 1\] m\)"):
+        reference.with_changes({"S_R": "-3"}, "--set")
+
+
 def _write(tmp_path, body):
     f = tmp_path / "drill.toml"
     f.write_text(textwrap.dedent(body))

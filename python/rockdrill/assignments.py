@@ -37,7 +37,7 @@ def assignments(items: Iterable[str], option: str = "--set") -> dict[str, str]:
     seen: dict[str, str] = {}
     for item in items:
         key, text = split(item, option, example="S_R=28.5 or relief_pressure_Pa='18 MPa'")
-        canonical = resolve_name(key, option)
+        canonical = resolve_name(key, option, text)
         if canonical in seen:
             also = "" if seen[canonical] == key else f" (also as {seen[canonical]})"
             raise ParameterError(key, text, f"given twice{also} (in {option})")

@@ -31,7 +31,7 @@ from typing import Any, Iterator, Literal, Mapping, get_args
 
 from . import _core
 from .errors import ParameterError
-from .units import from_si, to_si
+from .units import from_si, number_and_unit, to_si
 
 Provenance = Literal["paper", "paper-text", "assumed", "calibrated", "derived", "user"]
 PROVENANCE = get_args(Provenance)
@@ -132,31 +132,38 @@ class ParameterSet(Mapping[str, float]):
             if key in merged:
                 raise ParameterError(key, raw, "given twice", "replace")
             merged[key] = raw
+        return self.with_changes(merged, "replace")
+
+    def with_changes(self, changes: Mapping[str, object], given_as: str = "replace") -> "ParameterSet":
+        """`replace`, its errors naming the changes as `given_as` took them: "--set" for the
+        CLI's (`return_signal_position_m = '100 mm' (in --set S_R=100 on built-in 'reference')`)."""
         entries = dict(self.entries)
         given: dict[str, str] = {}
-        for key, raw in merged.items():
+        for key, raw in changes.items():
             if not isinstance(key, str):
-                raise ParameterError("replace", key, "a parameter name must be a string", "replace")
-            name = resolve_name(key, "replace")
+                raise ParameterError(given_as, key, "a parameter name must be a string", given_as)
+            name = resolve_name(key, given_as, raw)
             if name in given:
-                raise ParameterError(key, raw, f"given twice (also as {given[name]})", "replace")
+                raise ParameterError(key, raw, f"given twice (also as {given[name]})", given_as)
             given[name] = key
-            value = convert(key, raw, "replace")
+            value = convert(key, raw, given_as)
             entries[name] = Entry(value, "user", f"changed from {self.entries[name].given}", str(raw))
-        label = ", ".join(f"{k}={v}" for k, v in merged.items())
-        out = ParameterSet(f"{self.name}+" + label if merged else self.name, entries, self.title, self.description, self.source)
-        out.check()
+        label = ", ".join(f"{k}={v}" for k, v in changes.items())
+        out = ParameterSet(f"{self.name}+" + label if changes else self.name, entries, self.title, self.description, self.source)
+        typed = " ".join(f"--set {k}={v}" for k, v in changes.items()) if given_as == "--set" else f"{given_as}({label})"
+        out.check(f"{typed} on {self.source or self.name}" if changes else None)
         return out
 
-    def check(self) -> None:
-        """Ranges and geometry, from the core; raises ParameterError."""
+    def check(self, where: str | None = None) -> None:
+        """Ranges and geometry, from the core; raises ParameterError naming `where` (default:
+        the set's source)."""
         try:
             _core.validate(self.vector())
         except _core.CoreParameterError as e:
             _, name, value, rule = e.args
             spec = specs().get(name)
             shown = value if spec is None else _shown(value, spec)
-            raise ParameterError(name, shown, rule, self.source or self.name) from None
+            raise ParameterError(name, shown, rule, where or self.source or self.name) from None
 
     def markdown(self) -> str:
         """The parameter table as Markdown (the README's table is this, for the reference set)."""
@@ -226,15 +233,19 @@ def _shown(si_value: float, spec: Spec) -> str:
     return f"{v:.6g}{unit}"
 
 
-def resolve_name(key: str, source: str | None = None) -> str:
-    """Canonical name of `key` (a canonical name or a paper symbol)."""
+_NO_VALUE = object()
+
+
+def resolve_name(key: str, source: str | None = None, value: object = _NO_VALUE) -> str:
+    """Canonical name of `key` (a canonical name or a paper symbol); an unknown one is refused
+    with the `value` given under it."""
     if key in specs():
         return key
     if key in aliases():
         return aliases()[key]
     close = _suggest(key)
     hint = f"; did you mean {close}?" if close else "; `rockdrill params` lists them"
-    raise ParameterError(key, key, f"unknown parameter{hint}", source)
+    raise ParameterError(key, key if value is _NO_VALUE else value, f"unknown parameter{hint}", source)
 
 
 def _suggest(key: str) -> str:
@@ -248,7 +259,7 @@ def _suggest(key: str) -> str:
 def convert(key: str, raw: object, source: str | None = None) -> float:
     """SI value of `raw` given under `key` (canonical name: bare numbers in SI; symbol: in the
     display unit)."""
-    name = resolve_name(key, source)
+    name = resolve_name(key, source, raw)
     spec = specs()[name]
     if spec.options:
         return _option_index(name, raw, spec, source)
@@ -256,8 +267,31 @@ def convert(key: str, raw: object, source: str | None = None) -> float:
     value = to_si(name, raw, spec.unit, default, source)
     low_ok = value > spec.min if spec.min_exclusive else value >= spec.min
     if not (low_ok and value <= spec.max):
-        raise ParameterError(name, raw, spec.rule, source)
+        raise ParameterError(name, raw, _range_rule(spec, _typed_unit(raw, default)), source)
     return value
+
+
+def _typed_unit(raw: object, bare_unit: str) -> str:
+    """The unit `raw` was given in: its own, else the unit of a bare number."""
+    if isinstance(raw, str):
+        split = number_and_unit(raw)
+        if split is not None and split[1]:
+            return split[1]
+    elif hasattr(raw, "units") and hasattr(raw, "magnitude"):
+        return str(raw.units)
+    return bare_unit
+
+
+def _range_rule(spec: Spec, unit: str) -> str:
+    """The range rule in the unit the value was typed in, then in SI as the core words it:
+    "must be in (0, 1000] mm (that is (0, 1] m)"."""
+    if not spec.unit or unit == spec.unit:
+        return spec.rule
+    try:
+        lo, hi = (from_si(v, spec.unit, unit) for v in (spec.min, spec.max))
+    except Exception:  # noqa: BLE001 - a unit pint read one way but not back: the SI rule alone
+        return spec.rule
+    return f"must be in {'(' if spec.min_exclusive else '['}{lo:.6g}, {hi:.6g}] {unit} (that is {spec.rule.removeprefix('must be in ')})"
 
 
 def _option_index(name: str, raw: object, spec: Spec, source: str | None) -> float:
@@ -303,7 +337,7 @@ def _load(name_or_path: str | PathLike, chain: tuple[str, ...]) -> ParameterSet:
     entries: dict[str, Entry] = dict(base.entries) if base else {}
     given: dict[str, str] = {}
     for key, item in doc.parameters.items():
-        name = resolve_name(key, source)
+        name = resolve_name(key, source, _value_of(item))
         if name in given:
             raise ParameterError(key, _value_of(item), f"given twice (also as {given[name]})", source)
         given[name] = key

@@ -7,7 +7,7 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
-from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, out_option, writing
+from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, named_as_options, out_option, writing
 
 
 @app.command()
@@ -98,8 +98,9 @@ def size(
     t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
     tol = checked("--tolerance", tolerance, "%", hi=50, factor=1e-2)
     p = load_with(base, set_)
-    e_t = sizing.target_energy(p, frequency, energy, velocity)
-    sizing.check_power(p, frequency, energy, velocity, max_p, p_ret)
+    with named_as_options({"target": "--energy/--velocity", "max_pressure": "--max-pressure"}):
+        e_t = sizing.target_energy(p, frequency, energy, velocity)
+        sizing.check_power(p, frequency, energy, velocity, max_p, p_ret)
     lock = OutputLock(output_dir(out)) if out is not None else None  # refused before any run if in use
     written: dict[int, str] = {}
     ratios = sizing.RATIOS
@@ -198,7 +199,8 @@ def accumulator(
         from ..files import check_writable_dir
 
         check_writable_dir(out)  # before the runs
-    dyn = acc.dynamics(p, ps, q_amp)
+    with named_as_options({"pressure": "--pressure"}):
+        dyn = acc.dynamics(p, ps, q_amp)
     m = calc.Machine.of(p)
     d = calc.forward(m, ps, p["lp_precharge_Pa"], t_v, friction=calc.estimated_friction(p, ps, p["lp_precharge_Pa"], 4.0),
                      check_stroke=False)

@@ -40,7 +40,7 @@ def load_with(params_name: str, set_: List[str]):
 
     p = load(params_name)
     changes = assignments(set_, "--set")
-    return p.replace(changes) if changes else p
+    return p.with_changes(changes, "--set") if changes else p
 
 
 def design_variables(specs: List[str]):

@@ -92,7 +92,7 @@ def dynamics(p: ParameterSet, pressure: float, flow_amplitude: float = 0.0, node
     `node_conductance` (m^3/s/Pa) is what leaves the node per Pa (e.g. an open relief valve)."""
     p0, v0, kappa = p["hp_precharge_Pa"], p["hp_volume_m3"], p["gas_polytropic_exponent"]
     if pressure <= p0:
-        raise ParameterError("pressure", pressure, f"must exceed the HP pre-charge ({p0 / 1e6:g} MPa): below it the diaphragm rests on its screen")
+        raise ParameterError("pressure", f"{pressure / 1e6:g} MPa", f"must exceed the HP pre-charge ({p0 / 1e6:g} MPa): below it the diaphragm rests on its screen")
     vg = v0 * (p0 / pressure) ** (1 / kappa)
     c = vg / (kappa * pressure)
     line = _core.derived(p.vector())  # the core's line: dp = turbulent Q|Q| + laminar Q, inertance rho l / A

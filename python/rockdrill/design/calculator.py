@@ -336,8 +336,10 @@ def proposal_at(base: ParameterSet, m0: Machine, r: float, a_f: float, x_sig: fl
 def target_velocity(base: ParameterSet, frequency: float, energy: float | None, velocity: float | None) -> float:
     """The target impact velocity, after checking the targets."""
     m0 = Machine.of(base)
-    if (energy is None) == (velocity is None):
-        raise ParameterError("target", energy if velocity is None else velocity, "give the impact energy or the impact velocity")
+    if energy is not None and velocity is not None:
+        raise ParameterError("target", f"{energy:g} J and {velocity:g} m/s", "give the impact energy or the impact velocity, not both")
+    if energy is None and velocity is None:
+        raise ParameterError("target", None, "give the impact energy or the impact velocity")
     for name, value in (("energy", energy), ("velocity", velocity), ("frequency", frequency)):
         if value is not None and not (math.isfinite(value) and value > 0):
             raise ParameterError(name, value, "must be a positive finite number")

@@ -168,6 +168,9 @@ def check_power(base: ParameterSet, frequency: float, energy: float | None, velo
     v_t = calc.target_velocity(base, frequency, energy, velocity)
     p_max = base["relief_pressure_Pa"] if max_pressure is None else max_pressure
     p0 = base["lp_precharge_Pa"] if return_pressure is None else return_pressure
+    if p_max <= p0:  # no pressure difference to drive the piston: not a power to compare with
+        raise ParameterError("max_pressure" if max_pressure is not None else "relief_pressure_Pa", f"{p_max / 1e6:g} MPa",
+                             f"must exceed the return pressure ({p0 / 1e6:g} MPa)")
     impact_power, supplied = 0.5 * m0.mass * v_t**2 * frequency, m0.pump_flow * (p_max - p0)
     if impact_power > supplied:
         raise ParameterError("targets", f"{0.5 * m0.mass * v_t**2:.4g} J at {frequency:g} Hz",
