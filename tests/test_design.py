@@ -191,8 +191,9 @@ def test_design_cli(tmp_path):
 
     m = json.loads(rd_cli("design", "--json").stdout)
     assert m["stroke_mm"] <= 57 and m["ideal_flow_L_min"] == pytest.approx(140, rel=1e-6) and m["matched_to_pump_flow"]
-    m = json.loads(rd_cli("design", "--json", "--pressure", "16", "--friction", "0", "--switching-time", "0").stdout)
-    assert m["return_signal_mm"] == pytest.approx(m["switch_position_mm"])
+    m = json.loads(rd_cli("design", "--json", "--pressure", "16", "--friction", "0", "--switching-time", "0.25").stdout)
+    assert m["switch_position_mm"] == pytest.approx(m["return_signal_mm"] + m["advance_mm"]) and m["advance_mm"] > 0
+    assert m["switching_time_ms"] == pytest.approx(0.25)  # zero is refused on the CLI (tests/test_inputs.py)
     a = json.loads(rd_cli("accumulator", "--json", "--pressure", "18", "--ripple", "2").stdout)
     assert a["natural_frequency_Hz"] > 0 and a["required_volume_mL"] > 0
     bad = rd_cli("design", "--set", "S_R=50", code=2)

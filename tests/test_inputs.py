@@ -68,6 +68,9 @@ BIG = "1" + "0" * 400
                                                                            "impact energy or the impact velocity, not both"),
     (["size", "--energy", "250", "--frequency", "40", "--max-pressure", "1"], "--max-pressure = '1 MPa': must exceed the "
                                                                               "return pressure (1.5 MPa)"),
+    (["design", "--switching-time", "0"], "--switching-time = '0 ms': must be positive"),
+    (["size", "--energy", "250", "--frequency", "40", "--switching-time", "0"], "--switching-time = '0 ms': must be positive"),
+    (["design", "--kv", "0"], "--kv = '0': must be positive"),
     (["size", "--energy", "1e9", "--frequency", "40"], "more than the pump's 140 L/min can deliver"),
     (["analyze", "nope.csv", "--map", "."], "map = '.': is a folder"),
     (["calibrate", "nope.csv", "--free", "S_R", "--free", "return_signal_position_m"], "given twice"),

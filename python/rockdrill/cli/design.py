@@ -29,8 +29,8 @@ def design(
 
     ps_in = checked("--pressure", pressure, "MPa", hi=100, factor=1e6)
     p0_in = checked("--return-pressure", return_pressure, "MPa", positive=False, lo=0, hi=50, factor=1e6)
-    t_v_in = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
-    k_v = checked("--kv", k_v, "", positive=False, lo=0, hi=0.49)
+    t_v_in = checked("--switching-time", switching_time, "ms", hi=50, factor=1e-3)
+    k_v = checked("--kv", k_v, "", hi=0.49)
     friction = checked("--friction", friction, "N", positive=False, lo=0)
     p = load_with(params, set_)
     if switching_time is not None and k_v is not None:
@@ -95,7 +95,7 @@ def size(
     frequency = checked("--frequency", frequency, "Hz", hi=500)
     max_p = checked("--max-pressure", max_pressure, "MPa", hi=100, factor=1e6)
     p_ret = checked("--return-pressure", return_pressure, "MPa", hi=50, factor=1e6)
-    t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
+    t_v = checked("--switching-time", switching_time, "ms", hi=50, factor=1e-3)
     tol = checked("--tolerance", tolerance, "%", hi=50, factor=1e-2)
     p = load_with(base, set_)
     with named_as_options({"target": "--energy/--velocity", "max_pressure": "--max-pressure"}):
@@ -193,7 +193,7 @@ def accumulator(
     ps = checked("--pressure", pressure, "MPa", hi=100, factor=1e6)
     q_amp = checked("--flow-amplitude", flow_amplitude, "L/min", positive=False, lo=0, hi=1e4, factor=1 / 6e4)
     dp = checked("--ripple", ripple, "MPa", hi=100, factor=1e6)
-    t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
+    t_v = checked("--switching-time", switching_time, "ms", hi=50, factor=1e-3)
     p = load_with(params, set_)
     if out is not None:
         from ..files import check_writable_dir
