@@ -59,6 +59,8 @@ BIG = "1" + "0" * 400
     (["sweep", "valve_topology=double_pilot", "--lhs", "3"], "choice parameter"),
     (["params", "--toml", "--set", "valve_topology=1"], "valve_topology"),
     (["simulate", "--set", "FOO=3"], "FOO = '3' (in --set): unknown parameter"),  # the value typed, not the key again
+    (["sweep", "FOO=1,2"], "FOO = '1,2' (in sweep): unknown parameter"),
+    (["optimize", "--var", "FOO=1:2"], "FOO = '1:2' (in --var): unknown parameter"),
     (["simulate", "--set", "S_R=100", "--set", "P_H=7"], "(in --set S_R=100 --set P_H=7 on built-in 'reference'): plus"),
     (["simulate", "--set", "S_R=-3"], "= '-3' (in --set): must be in (0, 1000] mm (that is (0, 1] m)"),  # in the unit typed
     (["simulate", "--set", "S_R=-3 cm"], "must be in (0, 100] cm (that is (0, 1] m)"),

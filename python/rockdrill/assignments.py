@@ -48,7 +48,7 @@ def assignments(items: Iterable[str], option: str = "--set") -> dict[str, str]:
 
 def once(key: str, text: object, seen: dict[str, str], source: str) -> str:
     """The canonical name of `key`, refused if `seen` (canonical -> key as given) already has it."""
-    canonical = resolve_name(key, source)
+    canonical = resolve_name(key, source, text)
     if canonical in seen:
         raise ParameterError(key, text, f"given twice (also as {seen[canonical]})", source)
     seen[canonical] = key
@@ -84,7 +84,7 @@ def values(key: str, given: object, source: str = "sweep") -> list:
     """The values of one `NAME=VALUES` (a list or LO:HI:N), each as the parameter set accepts it,
     checked before anything runs. A choice parameter's values are its options' names. From Python
     `given` may also be a sequence of numbers, strings or pint quantities."""
-    spec = specs()[resolve_name(key, source)]
+    spec = specs()[resolve_name(key, source, given)]
     if not isinstance(given, str):
         items = [_text(v) for v in (given if isinstance(given, (list, tuple)) else [given])]
         if not items:
@@ -139,7 +139,7 @@ def _range(key: str, text: str, body: str) -> list[str]:
 def bounds(key: str, given: object, source: str, form: str = "LO:HI") -> tuple[float, float]:
     """`LO:HI` (text, or from Python a (LO, HI) pair of numbers, strings or quantities) as SI
     values, LO < HI, each a valid value of the parameter."""
-    spec = specs()[resolve_name(key, source)]
+    spec = specs()[resolve_name(key, source, given)]
     if spec.options:
         raise ParameterError(key, given, f"is a choice parameter (one of {', '.join(spec.options)}): bounds are for "
                              "numbers; sweep its options by name", source)
