@@ -58,6 +58,21 @@ BIG = "1" + "0" * 400
     (["sweep", "S_R=26,27", "--lhs", "0"], "--lhs"),
     (["sweep", "valve_topology=double_pilot", "--lhs", "3"], "choice parameter"),
     (["params", "--toml", "--set", "valve_topology=1"], "valve_topology"),
+    (["simulate", "--set", "FOO=3"], "FOO = '3' (in --set): unknown parameter"),  # the value typed, not the key again
+    (["sweep", "FOO=1,2"], "FOO = '1,2' (in sweep): unknown parameter"),
+    (["optimize", "--var", "FOO=1:2"], "FOO = '1:2' (in --var): unknown parameter"),
+    (["simulate", "--set", "S_R=100", "--set", "P_H=7"], "(in --set S_R=100 --set P_H=7 on built-in 'reference'): plus"),
+    (["simulate", "--set", "S_R=-3"], "= '-3' (in --set): must be in (0, 1000] mm (that is (0, 1] m)"),  # in the unit typed
+    (["simulate", "--set", "S_R=-3 cm"], "must be in (0, 100] cm (that is (0, 1] m)"),
+    (["simulate", "--set", "return_signal_position_m=-3"], "(in --set): must be in (0, 1] m"),
+    (["accumulator", "--pressure", "3"], "--pressure = '3 MPa': must exceed the HP pre-charge (6 MPa)"),
+    (["size", "--energy", "250", "--velocity", "6", "--frequency", "40"], "--energy/--velocity = '250 J and 6 m/s': give the "
+                                                                           "impact energy or the impact velocity, not both"),
+    (["size", "--energy", "250", "--frequency", "40", "--max-pressure", "1"], "--max-pressure = '1 MPa': must exceed the "
+                                                                              "return pressure (1.5 MPa)"),
+    (["design", "--switching-time", "0"], "--switching-time = '0 ms': must be positive"),
+    (["size", "--energy", "250", "--frequency", "40", "--switching-time", "0"], "--switching-time = '0 ms': must be positive"),
+    (["design", "--kv", "0"], "--kv = '0': must be positive"),
     (["size", "--energy", "1e9", "--frequency", "40"], "more than the pump's 140 L/min can deliver"),
     (["analyze", "nope.csv", "--map", "."], "map = '.': is a folder"),
     (["calibrate", "nope.csv", "--free", "S_R", "--free", "return_signal_position_m"], "given twice"),
@@ -95,7 +110,9 @@ def test_memory_limits_refuse_before_any_work_with_the_estimate(capsys, tmp_path
     err = bad(capsys, "sweep", "S_R=26:31:100000000", "--out", tmp_path / "s.parquet", fragment="1e+08 designs")
     assert "GB of memory" in err and not list(tmp_path.iterdir())
     bad(capsys, "sweep", "S_R=26:31:1000", "P_H=6:8:1000", fragment="1e+06 designs", *["--memory-budget", "1 GB"])
-    bad(capsys, "sweep", "S_R=26,27", "--memory-budget", "lots", fragment="--memory-budget")
+    err = bad(capsys, "sweep", "S_R=26,27", "--memory-budget", "lots", fragment="--memory-budget")
+    assert "e.g. '2 GB'" in err, err  # a memory for the example, not a length
+    bad(capsys, "sweep", "S_R=26:31:1000", "P_H=6:8:1000", fragment="1e+06 designs", *["--memory-budget", "1GB"])
     bad(capsys, "sensitivity", "--var", "S_R=26:30", "--samples", "1000000000", fragment="designs needs about")
     bad(capsys, "optimize", "--var", "S_R=26:30", "--maxiter", "1000000000", fragment="designs needs about")
     with pytest.raises(ParameterError, match="samples"):

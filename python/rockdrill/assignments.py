@@ -18,7 +18,7 @@ from typing import Iterable
 
 from .errors import ParameterError
 from .params import convert, resolve_name, specs
-from .units import from_si
+from .units import from_si, number_and_unit
 
 
 def split(item: object, option: str, form: str = "NAME=VALUE", example: str = "S_R=28.5") -> tuple[str, str]:
@@ -37,7 +37,7 @@ def assignments(items: Iterable[str], option: str = "--set") -> dict[str, str]:
     seen: dict[str, str] = {}
     for item in items:
         key, text = split(item, option, example="S_R=28.5 or relief_pressure_Pa='18 MPa'")
-        canonical = resolve_name(key, option)
+        canonical = resolve_name(key, option, text)
         if canonical in seen:
             also = "" if seen[canonical] == key else f" (also as {seen[canonical]})"
             raise ParameterError(key, text, f"given twice{also} (in {option})")
@@ -48,7 +48,7 @@ def assignments(items: Iterable[str], option: str = "--set") -> dict[str, str]:
 
 def once(key: str, text: object, seen: dict[str, str], source: str) -> str:
     """The canonical name of `key`, refused if `seen` (canonical -> key as given) already has it."""
-    canonical = resolve_name(key, source)
+    canonical = resolve_name(key, source, text)
     if canonical in seen:
         raise ParameterError(key, text, f"given twice (also as {seen[canonical]})", source)
     seen[canonical] = key
@@ -56,19 +56,14 @@ def once(key: str, text: object, seen: dict[str, str], source: str) -> str:
 
 
 def split_unit(text: str) -> tuple[str, str]:
-    """'6,7,8 MPa' -> ('6,7,8', 'MPa'); '26:31:6' -> ('26:31:6', '')."""
-    parts = text.strip().rsplit(None, 1)
-    if len(parts) == 2 and not _is_number_list(parts[1]):
-        return parts[0], parts[1]
-    return text.strip(), ""
-
-
-def _is_number_list(s: str) -> bool:
-    try:
-        [float(x) for x in s.replace(":", ",").split(",") if x]
-        return True
-    except ValueError:
-        return False
+    """The unit after the last number: '6,7,8 MPa' -> ('6,7,8', 'MPa'); '6:8:3MPa' -> ('6:8:3',
+    'MPa'); '26:31:6' -> ('26:31:6', '')."""
+    text = text.strip()
+    cut = max(text.rfind(","), text.rfind(":")) + 1
+    last = number_and_unit(text[cut:])
+    if last is not None and last[1]:
+        return text[:cut] + last[0], last[1]
+    return text, ""
 
 
 def _bare(value: str) -> float | None:
@@ -89,7 +84,7 @@ def values(key: str, given: object, source: str = "sweep") -> list:
     """The values of one `NAME=VALUES` (a list or LO:HI:N), each as the parameter set accepts it,
     checked before anything runs. A choice parameter's values are its options' names. From Python
     `given` may also be a sequence of numbers, strings or pint quantities."""
-    spec = specs()[resolve_name(key, source)]
+    spec = specs()[resolve_name(key, source, given)]
     if not isinstance(given, str):
         items = [_text(v) for v in (given if isinstance(given, (list, tuple)) else [given])]
         if not items:
@@ -144,7 +139,7 @@ def _range(key: str, text: str, body: str) -> list[str]:
 def bounds(key: str, given: object, source: str, form: str = "LO:HI") -> tuple[float, float]:
     """`LO:HI` (text, or from Python a (LO, HI) pair of numbers, strings or quantities) as SI
     values, LO < HI, each a valid value of the parameter."""
-    spec = specs()[resolve_name(key, source)]
+    spec = specs()[resolve_name(key, source, given)]
     if spec.options:
         raise ParameterError(key, given, f"is a choice parameter (one of {', '.join(spec.options)}): bounds are for "
                              "numbers; sweep its options by name", source)

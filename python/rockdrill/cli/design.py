@@ -7,7 +7,7 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
-from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, out_option, writing
+from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, named_as_options, out_option, writing
 
 
 @app.command()
@@ -29,8 +29,8 @@ def design(
 
     ps_in = checked("--pressure", pressure, "MPa", hi=100, factor=1e6)
     p0_in = checked("--return-pressure", return_pressure, "MPa", positive=False, lo=0, hi=50, factor=1e6)
-    t_v_in = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
-    k_v = checked("--kv", k_v, "", positive=False, lo=0, hi=0.49)
+    t_v_in = checked("--switching-time", switching_time, "ms", hi=50, factor=1e-3)
+    k_v = checked("--kv", k_v, "", hi=0.49)
     friction = checked("--friction", friction, "N", positive=False, lo=0)
     p = load_with(params, set_)
     if switching_time is not None and k_v is not None:
@@ -95,11 +95,12 @@ def size(
     frequency = checked("--frequency", frequency, "Hz", hi=500)
     max_p = checked("--max-pressure", max_pressure, "MPa", hi=100, factor=1e6)
     p_ret = checked("--return-pressure", return_pressure, "MPa", hi=50, factor=1e6)
-    t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
+    t_v = checked("--switching-time", switching_time, "ms", hi=50, factor=1e-3)
     tol = checked("--tolerance", tolerance, "%", hi=50, factor=1e-2)
     p = load_with(base, set_)
-    e_t = sizing.target_energy(p, frequency, energy, velocity)
-    sizing.check_power(p, frequency, energy, velocity, max_p, p_ret)
+    with named_as_options({"target": "--energy/--velocity", "max_pressure": "--max-pressure"}):
+        e_t = sizing.target_energy(p, frequency, energy, velocity)
+        sizing.check_power(p, frequency, energy, velocity, max_p, p_ret)
     lock = OutputLock(output_dir(out)) if out is not None else None  # refused before any run if in use
     written: dict[int, str] = {}
     ratios = sizing.RATIOS
@@ -192,13 +193,14 @@ def accumulator(
     ps = checked("--pressure", pressure, "MPa", hi=100, factor=1e6)
     q_amp = checked("--flow-amplitude", flow_amplitude, "L/min", positive=False, lo=0, hi=1e4, factor=1 / 6e4)
     dp = checked("--ripple", ripple, "MPa", hi=100, factor=1e6)
-    t_v = checked("--switching-time", switching_time, "ms", positive=False, lo=0, hi=50, factor=1e-3)
+    t_v = checked("--switching-time", switching_time, "ms", hi=50, factor=1e-3)
     p = load_with(params, set_)
     if out is not None:
         from ..files import check_writable_dir
 
         check_writable_dir(out)  # before the runs
-    dyn = acc.dynamics(p, ps, q_amp)
+    with named_as_options({"pressure": "--pressure"}):
+        dyn = acc.dynamics(p, ps, q_amp)
     m = calc.Machine.of(p)
     d = calc.forward(m, ps, p["lp_precharge_Pa"], t_v, friction=calc.estimated_friction(p, ps, p["lp_precharge_Pa"], 4.0),
                      check_stroke=False)
