@@ -9,7 +9,7 @@ import typer
 from ..errors import ParameterError
 from .app import app
 from .tables import records_json
-from .options import JsonOutput, MemoryBudget, Progress, Seed, Sets, budget, load_with, out_option, where_kept, writing
+from .options import JsonOutput, MemoryBudget, Progress, Sets, budget, load_with, out_option, where_kept, writing
 
 
 # The options every command reading a recording shares.
@@ -225,7 +225,7 @@ def generate_recording(
     set_: Sets = [],
     duration: float = typer.Option(0.6, "--duration", help="Recorded time after the start-up (s)."),
     rate: float = typer.Option(20000.0, "--rate", help="Sample rate [Hz]."),
-    seed: Seed = 0,
+    seed: int = typer.Option(0, "--seed", help="Random seed of the degradation: the same seed gives the same noise, jitter and gaps."),
     mat73: bool = typer.Option(False, "--mat73", help="MATLAB v7.3 (HDF5) instead of v5 for .mat."),
 ) -> None:
     """A synthetic rig recording from the simulator, degraded like a rig's (labelled generated)."""
