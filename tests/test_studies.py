@@ -261,3 +261,86 @@ def test_sweep_cli_json_contract_and_bad_input(tmp_path):
     assert [len(r["warnings"]) for r in rows] == [len([w for w in cell.split("; ") if w]) for cell in table.warnings]
     bad = subprocess.run([sys.executable, "-m", "rockdrill.cli", "sweep", "S_R=1:2"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "LO:HI:N" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_sweep_table_marks_designs_that_are_not_steady(capsys):
+    from cli_helpers import cli
+
+    code, out, err = cli(capsys, "sweep", "S_R=26.5,30.5", "--duration", "0.3", "--executor", "serial", "--no-progress")
+    assert code == 0, err
+    rows = out.splitlines()[1:]
+    assert len(rows) == 2 and all(r.endswith("ok, NOT steady") for r in rows)
+    assert "2 of 2 designs did not reach a steady state within --duration 0.3 s" in err and "longer --duration" in err
+    # a design run to its steady state has neither the marker nor the line
+    code, out, err = cli(capsys, "sweep", "S_R=28.5", "--executor", "serial", "--no-progress")
+    assert code == 0 and out.splitlines()[1].endswith(" ok") and "steady" not in err
+
+
+def test_optimize_reports_failed_and_unsteady_designs(capsys, tmp_path):
+    from cli_helpers import cli
+
+    code, out, err = cli(capsys, "optimize", "--var", "S_R=26:100", "--popsize", "3", "--maxiter", "1", "--duration", "0.2",
+                         "--executor", "serial", "--out", tmp_path / "opt", "--json")
+    assert code == 0, err
+    result = json.loads(out)
+    stored = list(Store(tmp_path / "opt" / "designs").done().values())
+    failed = sum(r["status"] != "ok" for r in stored)
+    assert failed > 0 and result["failed"] == failed and result["evaluated"] == len(stored)
+    assert result["not_steady"] == sum(r["status"] == "ok" and not r["steady_state"] for r in stored) > 0
+    assert result["best_steady"] is False
+    assert any(f"{failed} of {len(stored)} evaluated designs failed" in w for w in result["warnings"])
+    assert any(w.startswith("the best design did not reach a steady state") for w in result["warnings"])
+
+
+def test_optimize_without_a_feasible_design_says_which_constraint_failed_by_how_much(capsys):
+    from cli_helpers import cli
+
+    args = ["optimize", "--var", "S_R=26:31", "--constraint", "stroke_mm<=57", "--constraint", "peak_rear_pressure_MPa<=35",
+            "--popsize", "1", "--maxiter", "1", "--duration", "0.3", "--executor", "serial", "--no-progress"]
+    code, out, err = cli(capsys, *args, "--json")
+    assert code == 1, err  # the study ran (its result is printed) but found nothing feasible
+    result = json.loads(out)
+    stroke, rear = result["constraints"]
+    assert result["success"] is False
+    assert stroke["met"] and stroke["value"] == result["best_metrics"]["stroke_mm"] <= 57
+    assert not rear["met"] and rear["value"] == result["best_metrics"]["peak_rear_pressure_MPa"] > 35
+    assert rear["by"] == pytest.approx(rear["value"] - 35)
+    assert f"peak_rear_pressure_MPa = {rear['value']:.4g} against peak_rear_pressure_MPa<=35" in result["message"]
+    code, out, err = cli(capsys, *args)
+    assert code == 1 and f"peak_rear_pressure_MPa<=35: {rear['value']:.4g}, VIOLATED by {rear['by']:.4g}" in out
+    assert "stroke_mm<=57" in out and "least-violating" in out
+
+
+def test_pareto_against_the_objective_itself_is_refused(capsys):
+    from cli_helpers import cli
+
+    code, out, err = cli(capsys, "optimize", "--var", "S_R=26:31", "--pareto", "impact_power_kW", "--executor", "serial")
+    assert code == 2 and "--pareto = 'impact_power_kW'" in err and "another metric than --metric" in err
+
+
+def test_sensitivity_and_compare_say_their_designs_are_not_steady(capsys):
+    from cli_helpers import cli
+
+    code, out, err = cli(capsys, "sensitivity", "--var", "S_R=26:30", "--samples", "2", "--duration", "0.3",
+                         "--executor", "serial", "--json")
+    assert code == 0, err
+    rows = json.loads(out)
+    assert rows[0]["designs"] == 4 and rows[0]["designs_not_steady"] == 4
+    code, out, err = cli(capsys, "compare", "reference", "--set", "S_R=30", "--duration", "0.3", "--json")
+    assert code == 0, err
+    assert json.loads(out)["warnings"] == [
+        "A (reference), B (reference+S_R=30) did not reach a steady state within --duration 0.3 s (NOT steady): their metrics "
+        "average the last blows and may still be changing; give a longer --duration"]
+    code, out, err = cli(capsys, "linear-vs-nonlinear", "--duration", "0.3")
+    assert code == 0 and "warning: the full model did not reach a steady state within --duration 0.3 s" in err
+
+
+def test_sweep_takes_an_executor_by_name():
+    designs = grid(["S_R=26.5,28.5"])
+    by_name = sweep(designs, "reference", {"duration": 0.2}, "serial", None, progress=False)
+    given = sweep(designs, "reference", {"duration": 0.2}, SerialExecutor(), None, progress=False)
+    assert _rows(by_name) == _rows(given) and len(by_name.table) == 2
+    with pytest.raises(ParameterError, match="must be serial or pool"):
+        sweep(designs, "reference", {"duration": 0.2}, "threads", None, progress=False)
+    with pytest.raises(ParameterError, match="must be an executor"):
+        sweep(designs, "reference", {"duration": 0.2}, 3, None, progress=False)

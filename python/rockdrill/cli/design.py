@@ -262,12 +262,18 @@ def linear_vs_nonlinear(
             ax.figure.tight_layout()
             write_figure(ax.figure, folder / "ideal_limit.png", dpi=100)
             plt.close(ax.figure)
+    from ..studies.steadiness import not_steady_note
+
+    note = not_steady_note([table.attrs["full_model"]], duration, ["the full model"])
     if json_out:
         typer.echo(json.dumps({"side_by_side": table.to_dict(orient="records"), "assumptions": assumptions,
-                               "ideal_limit": limit.to_dict(orient="records") if limit is not None else None}, default=float))
+                               "ideal_limit": limit.to_dict(orient="records") if limit is not None else None,
+                               "warnings": [note] if note else []}, default=float))
         return
     typer.echo("linear theory at the full model's pressures: " + ", ".join(f"{k} {v:.4g}" for k, v in assumptions.items()))
     typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if note:
+        typer.echo(f"warning: {note}", err=True)
     if out is not None:
         typer.echo("ideal limit (full model with ideal valve vs three-stage model):")
         typer.echo(limit[["level", "bulk_modulus_MPa", "worst_error"]].to_string(index=False))

@@ -23,6 +23,7 @@ _SWEEP_COLUMNS = [("impact_velocity_m_s", "v_i m/s"), ("frequency_Hz", "f Hz"), 
 
 def format_study(table, names: list[str]) -> str:
     from ..outputs import by_key, summary_metrics
+    from ..studies.steadiness import NOT_STEADY, is_steady
 
     metrics = by_key(summary_metrics())
     head = names + [c[1] for c in _SWEEP_COLUMNS] + ["status"]
@@ -32,12 +33,21 @@ def format_study(table, names: list[str]) -> str:
         for key, _ in _SWEEP_COLUMNS:
             v = r.get(key)
             cells.append("-" if v is None or v != v else metrics[key].format.format(v))
-        cells.append(r["status"] if r["status"] == "ok" else f"failed: {r['error'][:60]}")
+        cells.append(f"failed: {r['error'][:60]}" if r["status"] != "ok" else "ok" if is_steady(r) else f"ok, {NOT_STEADY}")
         rows.append(cells)
     widths = [max(len(h), *(len(c[i]) for c in rows)) for i, h in enumerate(head)]
     line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
     return "\n".join([line(head)] + [line(c) for c in rows])
 
+
+def _note_not_steady(rows: list[dict], duration: float, labels: Optional[list[str]] = None) -> Optional[str]:
+    """The line on designs that did not reach a steady state, on stderr (also returned, for JSON)."""
+    from ..studies.steadiness import not_steady_note
+
+    note = not_steady_note(rows, duration, labels)
+    if note:
+        typer.echo(f"warning: {note}", err=True)
+    return note
 
 
 @app.command()
@@ -89,6 +99,7 @@ def sweep(
         failed = int((table.status != "ok").sum())
         if failed:
             typer.echo(f"{failed} of {len(table)} designs failed (errors recorded in the table)", err=True)
+        _note_not_steady(table.to_dict(orient="records"), duration)
     if plots is not None:
         from ..files import output_dir
         from ..studies.plots import write_study_plots
@@ -125,12 +136,15 @@ def optimize(
     from ..params import load
     from ..result import check_metric
     from ..studies.optimize import Constraint, check_counts, optimize as run_de, pareto
+    from ..studies.steadiness import count_not_steady, is_steady, not_steady_note
 
     p = load(base)
     variables = design_variables(var)
     check_metric(metric, "--metric")
     if pareto_with:
         check_metric(pareto_with, "--pareto")
+        if pareto_with == metric:
+            raise ParameterError("--pareto", pareto_with, f"must be another metric than --metric ({metric}): a front needs two objectives")
     constraints = [Constraint.parse(c) for c in constraint]
     check_counts(popsize=popsize, maxiter=maxiter)
     options = {"duration": duration, "stop_at_steady": stop_at_steady}
@@ -143,7 +157,8 @@ def optimize(
         if pareto_with:
             res = pareto(p, variables, [(metric, not minimize), (pareto_with, False)], constraints, ex, options,
                          pop_size=2 * popsize, generations=maxiter, seed=seed, progress=shown)
-            result = {"front": res.front.to_dict(orient="records"), "evaluated": len(res.evaluated)}
+            rows = res.evaluated.to_dict(orient="records")
+            result = {"front": res.front.to_dict(orient="records"), "evaluated": len(rows)}
             if out is not None:
                 from ..studies.plots import write_pareto_plot
 
@@ -151,8 +166,10 @@ def optimize(
         else:
             res = run_de(p, variables, metric, not minimize, constraints, ex, options, popsize=popsize, maxiter=maxiter,
                          seed=seed, store_dir=str(out / "designs") if out else None, progress=shown)
+            rows = res.history.to_dict(orient="records")
             result = {"best": res.best, "metric": metric, "value": res.best_row.get(metric), "success": res.success,
-                      "message": res.message, "best_metrics": {k: v for k, v in res.best_row.items() if k != "design_id"}}
+                      "message": res.message, "constraints": res.checks, "best_steady": is_steady(res.best_row),
+                      "best_metrics": {k: v for k, v in res.best_row.items() if k != "design_id"}, "evaluated": len(rows)}
     except KeyboardInterrupt:
         kept = out / "designs" if out is not None and not pareto_with else None
         typer.echo(f"interrupted: {where_kept(kept)}", err=True)
@@ -162,6 +179,13 @@ def optimize(
         raise StudyError(f"{e}; {where_kept(kept)}") from None
     finally:
         ex.close()
+    failed = sum(1 for r in rows if r.get("status") != "ok")
+    notes = [f"{failed} of {len(rows)} evaluated designs failed (" + ("errors kept in " + str(out / "designs") if out is not None and not pareto_with
+                                                                         else "no metrics: they count as infeasible") + ")"] if failed else []
+    notes += [n for n in (not_steady_note(rows, duration),) if n]
+    if not pareto_with and res.best_row.get("status") == "ok":
+        notes += [n for n in (not_steady_note([res.best_row], duration, ["the best design"]),) if n]
+    result.update({"failed": failed, "not_steady": count_not_steady(rows), "warnings": notes})
     if out is not None:
         atomic_write(out / "result.json", json.dumps(result, default=str, indent=2))
     if json_out:
@@ -171,7 +195,18 @@ def optimize(
         typer.echo(res.front.to_string(index=False))
     else:
         typer.echo(f"{'best' if res.success else 'best found (not feasible)'}: " + ", ".join(f"{k}={v:.6g}" for k, v in res.best.items()))
-        typer.echo(f"{metric} = {result['value']}" + ("" if res.success else f"  ({res.message})"))
+        typer.echo(f"{metric} = {result['value']}")
+        for c in res.checks:
+            shown = "no value" if c["value"] is None else f"{c['value']:.4g}"
+            typer.echo(f"  {c['constraint']}: {shown}, " + ("met" if c["met"] else
+                                                          "VIOLATED" + (f" by {c['by']:.4g}" if c["by"] is not None else "")))
+        if not res.success:
+            typer.echo("no evaluated design meets every constraint: shown is the least-violating one" if res.checks else res.message)
+    if not json_out:
+        for n in notes:
+            typer.echo(f"warning: {n}", err=True)
+    if not pareto_with and not res.success:
+        raise typer.Exit(FAILED)  # the study ran, its result is written, but no design is feasible
 
 
 @app.command()
@@ -196,8 +231,12 @@ def compare(
             "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "mean_supply_pressure_MPa", "efficiency"]
     diff = {k: {"a": ma[k], "b": mb[k], "change": (mb[k] - ma[k]) if ma[k] is not None and mb[k] is not None else None,
                 "relative": (mb[k] / ma[k] - 1) if ma[k] and mb[k] is not None else None} for k in keys}
+    from ..studies.steadiness import not_steady_note, other_warnings
+
+    note = not_steady_note([ma, mb], duration, [f"A ({a.name})", f"B ({b.name})"])
+    warnings = [f"{label}: {w}" for label, m in (("A", ma), ("B", mb)) for w in other_warnings(m)]
     if json_out:
-        typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff}))
+        typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff, "warnings": ([note] if note else []) + warnings}))
     else:
         typer.echo(f"A = {a.name}\nB = {b.name}")
         shown = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731 - a design without steady blows has no metrics
@@ -206,6 +245,8 @@ def compare(
         typer.echo(f"  {'metric':<{w}}  {'A':>10}  {'B':>10}  {'B vs A':>8}")
         for r in rows:
             typer.echo(f"  {r[0]:<{w}}  {r[1]:>10}  {r[2]:>10}  {r[3]:>8}")
+        for line in ([note] if note else []) + warnings:
+            typer.echo(f"warning: {line}", err=True)
     if out is not None:
         from ..files import output_dir
         from ..plots import write_compare_plots
@@ -272,7 +313,12 @@ def sensitivity(
         typer.echo(records_json(res.table))
     else:
         typer.echo(f"{method}: {res.samples} designs evaluated")
-        typer.echo(res.table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        typer.echo(res.table.drop(columns=["designs", "designs_not_steady"]).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        from ..studies.steadiness import count_note
+
+        note = count_note(res.not_steady, res.samples, duration)
+        if note:
+            typer.echo(f"warning: {note}", err=True)
     if out is not None:
         import matplotlib.pyplot as plt
 

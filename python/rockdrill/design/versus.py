@@ -130,6 +130,7 @@ def side_by_side(params: ParameterSet, duration: float = 3.0):
         ("ideal flow / input flow [L/min]", m["hydraulic_input_power_kW"] * 1e3 / p_s * 6e4, lin.ideal_flow * 6e4, cls.flow * 6e4),
     ]
     table = pd.DataFrame(rows, columns=["metric", "full model", "linear (delay, friction)", "classical"])
+    table.attrs["full_model"] = m  # its metrics: the caller says whether they are steady
     assumptions = {"supply_pressure_MPa": p_s / 1e6, "return_pressure_MPa": p_t / 1e6, "reversal_delay_ms": t_v * 1e3,
                    "friction_N": friction}
     return table, assumptions

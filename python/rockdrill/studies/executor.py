@@ -365,3 +365,15 @@ def make_executor(kind: str = "pool", workers: int | None = None, scheduler: str
     if kind == "pool":
         return PoolExecutor(workers)
     raise ParameterError("--executor", kind, "must be serial or pool (or give --scheduler for Dask)")
+
+
+def given_executor(executor) -> tuple[Any, bool]:
+    """(executor, own) for a study function's `executor` argument: None or an executor as given,
+    or one made from a name as `--executor` takes it (serial, pool), which the caller then owns
+    and closes."""
+    if isinstance(executor, str):
+        return make_executor(executor), True
+    if executor is not None and not (hasattr(executor, "as_completed") and hasattr(executor, "map")):
+        raise ParameterError("executor", executor,
+                             "must be an executor (SerialExecutor, PoolExecutor, DaskExecutor) or its name: serial or pool")
+    return executor, False

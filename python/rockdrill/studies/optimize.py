@@ -20,6 +20,8 @@ from ..errors import ParameterError
 from ..limits import check_designs
 from ..params import ParameterSet
 from ..result import check_metric
+from .executor import given_executor
+from .steadiness import count_not_steady
 from .store import Store
 from .sweep import evaluate, lost_row, progress_bar, tasks_for
 
@@ -91,6 +93,21 @@ class Constraint:
             return cls(metric.strip(), lo, hi)
         raise ParameterError("--constraint", spec, "must be METRIC<=X, METRIC>=X or METRIC=LO:HI (e.g. stroke_mm<=57)")
 
+    def text(self) -> str:
+        """The constraint as given on the command line."""
+        if self.lo is not None and self.hi is not None:
+            return f"{self.metric}={self.lo:g}:{self.hi:g}"
+        return f"{self.metric}<={self.hi:g}" if self.hi is not None else f"{self.metric}>={self.lo:g}"
+
+    def check(self, m: dict) -> dict:
+        """The design's value against this constraint: {constraint, metric, value, met, by} (`by`: how far
+        past the violated bound, in the metric's unit; None if the design has no value)."""
+        v = m.get(self.metric)
+        if v is None or not math.isfinite(v):
+            return {"constraint": self.text(), "metric": self.metric, "value": None, "met": False, "by": None}
+        by = max(v - self.hi if self.hi is not None else 0.0, self.lo - v if self.lo is not None else 0.0)
+        return {"constraint": self.text(), "metric": self.metric, "value": float(v), "met": by <= 0, "by": float(max(by, 0.0))}
+
     def violation(self, m: dict) -> float:
         v = m.get(self.metric)
         if v is None or not math.isfinite(v):
@@ -155,17 +172,22 @@ class DesignObjective:
 class OptimizeResult:
     best: dict[str, float]
     best_row: dict[str, Any]
-    history: Any
-    success: bool  # the best design is feasible
+    history: Any  # DataFrame: every evaluation's row, in the order run (a replayed design's too)
+    success: bool  # the best design ran and meets every constraint
     converged: bool  # differential evolution met its tolerance within maxiter
     message: str
+    evaluated: int = 0  # evaluations this run (replayed from the store or simulated)
+    failed: int = 0  # of which the design failed (no metrics)
+    not_steady: int = 0  # of which the design ran without reaching a steady state
+    checks: list[dict] = field(default_factory=list)  # the best design against each constraint (Constraint.check)
 
 
 def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impact_power_kW", maximize: bool = True,
              constraints: list[Constraint] | None = None, executor=None, options: dict | None = None,
              popsize: int = 8, maxiter: int = 20, seed: int = 0, tol: float = 1e-3, store_dir: str | None = None,
              objective=None, progress: bool = False) -> OptimizeResult:
-    """Differential evolution (scipy) over `variables`; the executor evaluates each generation.
+    """Differential evolution (scipy) over `variables`; the executor (or its name: serial, pool;
+    None: in this process) evaluates each generation.
     With `store_dir`, every evaluated design is kept there (locked while this runs) and a rerun
     replays them; `progress` shows a bar of the evaluations on stderr."""
     import pandas as pd
@@ -178,35 +200,56 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
     if objective is None:
         check_metric(metric, "--metric")
     obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir)
-    rows: list[dict] = []
-    store = Store(store_dir).lock() if store_dir else None
+    rows: list[dict] = []  # every evaluation's row, in the order run
+    by_point: dict[tuple, dict] = {}
+    executor, own = given_executor(executor)
+    store = None
     # scipy's population: popsize per variable; the first generation, then up to maxiter more
     bar = progress_bar(popsize * len(variables) * (maxiter + 1), 0, progress, "evaluations")
 
     def workers(fn, xs):
         xs = list(xs)
-        out = executor.map(fn, xs, lost=lambda x, why: INFEASIBLE * 2) if executor is not None else [fn(x) for x in xs]
+        if isinstance(obj, DesignObjective):  # the rows come back, so the study can say what failed
+            lost = lambda x, why: {"status": "failed", "error": f"WorkerLost: {why}"}  # noqa: E731
+            got = executor.map(obj.row, xs, lost=lost) if executor is not None else [obj.row(x) for x in xs]
+            rows.extend(got)
+            by_point.update((tuple(map(float, x)), r) for x, r in zip(xs, got))
+            out = [obj.score(r) for r in got]
+        else:
+            out = executor.map(fn, xs, lost=lambda x, why: INFEASIBLE * 2) if executor is not None else [fn(x) for x in xs]
         bar.update(len(xs))
         return out
 
     try:
+        store = Store(store_dir).lock() if store_dir else None
         res = differential_evolution(obj, [(v.lo, v.hi) for v in variables], popsize=popsize, maxiter=maxiter, seed=seed,
                                      tol=tol, polish=False, updating="deferred", workers=workers, init="latinhypercube")
     finally:
         bar.close()
         if store is not None:
             store.unlock()
+        if own:
+            executor.close()
     best = {v.name: float(x) for v, x in zip(variables, res.x)}
     if isinstance(obj, DesignObjective):
-        best_row = obj.row(res.x)
-        if store_dir:
-            rows = list(Store(store_dir).done().values())
+        best_row = by_point.get(tuple(map(float, res.x))) or obj.row(res.x)
+        checks = [c.check(best_row) for c in obj.constraints] if best_row.get("status") == "ok" else []
     else:
-        best_row = {"objective": float(res.fun)}
-    history = pd.DataFrame(rows)
+        best_row, checks = {"objective": float(res.fun)}, []
     feasible = bool(res.fun < INFEASIBLE)
-    return OptimizeResult(best, best_row, history, feasible, bool(res.success),
-                          res.message if feasible else "no feasible design found: " + res.message)
+    failed = sum(1 for r in rows if r.get("status") != "ok")
+    if feasible:
+        message = res.message
+    elif rows and failed == len(rows):
+        message = f"every one of the {len(rows)} evaluated designs failed"
+    elif checks:
+        message = "no evaluated design meets the constraints; the least-violating one: " + ", ".join(
+            f"{c['metric']} = {c['value']:.4g} against {c['constraint']} (off by {c['by']:.4g})"
+            if c["value"] is not None else f"no value against {c['constraint']}" for c in checks if not c["met"])
+    else:
+        message = "no feasible design found"
+    return OptimizeResult(best, best_row, pd.DataFrame(rows), feasible, bool(res.success), message, len(rows), failed,
+                          count_not_steady(rows), checks)
 
 
 @dataclass
@@ -231,6 +274,7 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
     check_counts(popsize=pop_size, maxiter=generations)
     check_designs("--popsize/--maxiter", f"{pop_size}/{generations}", pop_size * generations)
     seen: list[dict] = []
+    executor, own = given_executor(executor)
     bar = progress_bar(pop_size * generations, 0, progress, "evaluations")
 
     class DrillProblem(Problem):
@@ -256,6 +300,8 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
         res = minimize(DrillProblem(), NSGA2(pop_size=pop_size), ("n_gen", generations), seed=seed, verbose=False)
     finally:
         bar.close()
+        if own:
+            executor.close()
     cols = [v.name for v in variables]
     if res.X is None:
         front = pd.DataFrame(columns=cols + [m for m, _ in objectives])

@@ -12,8 +12,9 @@ from ..errors import ParameterError
 from ..params import ParameterSet
 from ..limits import check_designs
 from ..result import check_metric
-from .executor import SerialExecutor
+from .executor import SerialExecutor, given_executor
 from .optimize import Variable
+from .steadiness import count_not_steady
 from .store import Store
 from .sweep import evaluate, progress_bar, tasks_for
 
@@ -39,7 +40,8 @@ class DrillModel:
         for m in self.metrics:
             check_metric(m, "--metric")
 
-    def __call__(self, x) -> list[float]:
+    def row(self, x) -> dict:
+        """The design's study row (runs in a worker)."""
         task = tasks_for([{v.name: repr(float(xi)) for v, xi in zip(self.variables, x)}], self.base, self.options)[0]
         store = Store(self.store_dir) if self.store_dir else None
         row = store.get(task.key) if store else None
@@ -47,7 +49,13 @@ class DrillModel:
             row = evaluate(task)
             if store:
                 store.put(task.key, row)
+        return row
+
+    def values(self, row: dict) -> list[float]:
         return [float(row[m]) if row.get("status") == "ok" and row.get(m) is not None else np.nan for m in self.metrics]
+
+    def __call__(self, x) -> list[float]:
+        return self.values(self.row(x))
 
 
 @dataclass
@@ -55,24 +63,37 @@ class SensitivityResult:
     method: str
     table: Any  # DataFrame: one row per (metric, parameter)
     samples: int
+    not_steady: int = 0  # sampled designs that ran without reaching a steady state
 
 
-def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, progress: bool) -> np.ndarray:
-    """Every sampled design, with a progress bar; a design whose worker died counts as failed."""
+def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, progress: bool) -> tuple[np.ndarray, int]:
+    """Every sampled design, with a progress bar; a design whose worker died counts as failed.
+    Also how many of the drill's designs did not reach a steady state."""
+    executor, own = given_executor(executor)
     ex = executor or SerialExecutor()
     ys: list = [None] * len(X)
-    store = Store(model.store_dir).lock() if getattr(model, "store_dir", None) else None
+    rows: list = []
+    drill = isinstance(model, DrillModel)  # its rows come back, so the study can say which were not steady
+    fn = model.row if drill else model
+    lost = (lambda x, why: {"status": "failed", "error": f"WorkerLost: {why}"}) if drill else (lambda x, why: [np.nan] * len(metrics))
+    store = None
     bar = progress_bar(len(X), 0, progress, "designs")
     try:
-        for i, y in ex.as_completed(model, list(X), lost=lambda x, why: [np.nan] * len(metrics)):
+        store = Store(model.store_dir).lock() if getattr(model, "store_dir", None) else None
+        for i, y in ex.as_completed(fn, list(X), lost=lost):
+            if drill:
+                rows.append(y)
+                y = model.values(y)
             ys[i] = y
             bar.update(1)
     finally:
         bar.close()
         if store is not None:
             store.unlock()
+        if own:
+            ex.close()
     Y = np.array(ys, dtype=float)
-    return Y if Y.ndim == 2 else Y[:, None]
+    return (Y if Y.ndim == 2 else Y[:, None]), count_not_steady(rows)
 
 
 def _check_failed(Y: np.ndarray, metrics: list[str]) -> None:
@@ -87,14 +108,15 @@ def _indices(method: str, problem: dict, X, model: Callable, metrics: list[str],
     """Runs the sampled designs, then one row per metric and parameter of `analyse(Y_metric)`'s fields."""
     import pandas as pd
 
-    Y = _evaluate_all(model, X, metrics, executor, progress)
+    Y, not_steady = _evaluate_all(model, X, metrics, executor, progress)
     _check_failed(Y, metrics)
     rows = []
     for j, m in enumerate(metrics):
         r = analyse(Y[:, j])
         for i, name in enumerate(problem["names"]):
-            rows.append({"metric": m, "parameter": name, **{f: r[f][i] for f in fields}})
-    return SensitivityResult(method, pd.DataFrame(rows), len(X))
+            rows.append({"metric": m, "parameter": name, **{f: r[f][i] for f in fields}, "designs": len(X),
+                         "designs_not_steady": not_steady})
+    return SensitivityResult(method, pd.DataFrame(rows), len(X), not_steady)
 
 
 def morris(model: Callable, variables: list[Variable], metrics: list[str], trajectories: int = 10, levels: int = 4,

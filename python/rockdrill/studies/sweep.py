@@ -14,7 +14,7 @@ from ..errors import ParameterError, SimulationError, StudyError
 from ..files import write_parquet
 from ..params import ParameterSet, convert, load, resolve_name, specs
 from ..simulation import simulate
-from .executor import SerialExecutor, make_executor
+from .executor import SerialExecutor, given_executor, make_executor
 from .store import Store, design_key
 
 # time-series columns kept per design for the overlay plots
@@ -210,7 +210,8 @@ class Study:
 
 def sweep(designs: list[dict[str, str]], base: ParameterSet | str = "reference", options: dict | None = None,
           executor=None, out: str | Path | None = None, progress: bool = True, keep_curves: bool = False) -> Study:
-    """Simulates every design. With `out` (a Parquet file), finished designs are kept in
+    """Simulates every design, on `executor` (an executor, or its name: serial or pool; by default
+    a pool for several designs). With `out` (a Parquet file), finished designs are kept in
     `<out>.d/` as they finish (rerunning the same study skips them) and the table at `out` is
     rewritten (atomically) as rows finish; `<out>.d/` is locked while the study runs."""
     import pandas as pd
@@ -218,9 +219,11 @@ def sweep(designs: list[dict[str, str]], base: ParameterSet | str = "reference",
     base = base if isinstance(base, ParameterSet) else load(base)
     options = dict(options or {})
     tasks = tasks_for(designs, base, options, keep_curves)
-    store = _open_store(out, tasks) if out else None
-    own = executor is None
+    executor, own = given_executor(executor)
+    own = own or executor is None
+    store = None
     try:
+        store = _open_store(out, tasks) if out else None
         executor = executor or make_executor("pool" if len(designs) > 1 else "serial")
         checkpoint = (lambda rows: _write_table(rows, Path(out))) if out else None
         rows = run_designs(tasks, executor, store, progress, checkpoint=checkpoint)
