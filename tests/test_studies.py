@@ -344,3 +344,13 @@ def test_sweep_takes_an_executor_by_name():
         sweep(designs, "reference", {"duration": 0.2}, "threads", None, progress=False)
     with pytest.raises(ParameterError, match="must be an executor"):
         sweep(designs, "reference", {"duration": 0.2}, 3, None, progress=False)
+
+
+@pytest.mark.parametrize("args", [["optimize", "--var", "S_R=26:31"], ["optimize", "--var", "S_R=26:31", "--pareto", "stroke_mm"],
+                                  ["sensitivity", "--var", "S_R=26:31"], ["sweep", "S_R=26:31", "--lhs", "2"]])
+@pytest.mark.parametrize("seed", ["-1", "4294967296"])
+def test_a_seed_numpy_cannot_take_is_refused(capsys, args, seed):
+    from cli_helpers import cli
+
+    code, out, err = cli(capsys, *args, "--seed", seed, "--executor", "serial")
+    assert code == 2 and f"--seed = {seed}: must be a whole number from 0 to 4294967295" in err

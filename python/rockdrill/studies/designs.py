@@ -54,6 +54,9 @@ def latin_hypercube(specs, n: int, seed: int = 0) -> list[dict[str, str]]:
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ParameterError("--lhs", n, "must be a whole number of at least 1")
     check_designs("--lhs", n, n)
+    from .optimize import check_seed
+
+    check_seed(seed)
     names, bounds = [], []
     seen: dict[str, str] = {}
     for name, values in _items(specs):

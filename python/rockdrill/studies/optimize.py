@@ -127,6 +127,15 @@ def check_counts(**counts: object) -> None:
             raise ParameterError(f"--{name}", n, "must be a whole number of at least 1")
 
 
+SEED_MAX = 2**32 - 1  # numpy's seeds (scipy, SALib and pymoo take theirs from it)
+
+
+def check_seed(seed: object) -> None:
+    """A random seed as numpy takes it: a whole number from 0 to 2**32 - 1."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= SEED_MAX:
+        raise ParameterError("--seed", seed, f"must be a whole number from 0 to {SEED_MAX}")
+
+
 def _changes(variables: list[Variable], x) -> dict[str, str]:
     return {v.name: repr(float(xi)) for v, xi in zip(variables, x)}
 
@@ -196,6 +205,7 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
     if not variables:
         raise ParameterError("--var", None, "give at least one design variable NAME=LO:HI")
     check_counts(popsize=popsize, maxiter=maxiter)
+    check_seed(seed)
     check_designs("--popsize/--maxiter", f"{popsize}/{maxiter}", popsize * len(variables) * (maxiter + 1))
     if objective is None:
         check_metric(metric, "--metric")
@@ -272,6 +282,7 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
     for m, _ in objectives:
         check_metric(m, "--metric/--pareto")
     check_counts(popsize=pop_size, maxiter=generations)
+    check_seed(seed)
     check_designs("--popsize/--maxiter", f"{pop_size}/{generations}", pop_size * generations)
     seen: list[dict] = []
     executor, own = given_executor(executor)

@@ -13,7 +13,7 @@ from ..params import ParameterSet
 from ..limits import check_designs
 from ..result import check_metric
 from .executor import SerialExecutor, given_executor
-from .optimize import Variable
+from .optimize import Variable, check_seed
 from .steadiness import count_not_steady
 from .store import Store
 from .sweep import evaluate, progress_bar, tasks_for
@@ -129,6 +129,7 @@ def morris(model: Callable, variables: list[Variable], metrics: list[str], traje
     if isinstance(trajectories, bool) or not isinstance(trajectories, int) or trajectories < 2:
         raise ParameterError("--samples", trajectories, "Morris needs at least 2 trajectories (a whole number)")
     check_designs("--samples", trajectories, trajectories * (len(variables) + 1))
+    check_seed(seed)
     X = sample.sample(problem, trajectories, num_levels=levels, seed=seed)
     return _indices("morris", problem, X, model, metrics, executor,
                     lambda y: analyze.analyze(problem, X, y, num_levels=levels, seed=seed), ("mu_star", "mu_star_conf", "sigma"),
@@ -146,6 +147,7 @@ def sobol(model: Callable, variables: list[Variable], metrics: list[str], base_s
     if isinstance(n, bool) or not isinstance(n, int) or n < 2 or n & (n - 1):
         raise ParameterError("--samples", n, "Sobol needs a power of 2 of at least 2 base samples (2, 4, 8, ...)")
     check_designs("--samples", n, n * (len(variables) + 2))
+    check_seed(seed)
     X = sample.sample(problem, base_samples, calc_second_order=False, seed=seed)
     return _indices("sobol", problem, X, model, metrics, executor,
                     lambda y: analyze.analyze(problem, y, calc_second_order=False, seed=seed), ("S1", "S1_conf", "ST", "ST_conf"),
