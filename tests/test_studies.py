@@ -288,7 +288,7 @@ def test_optimize_reports_failed_and_unsteady_designs(capsys, tmp_path):
     assert failed > 0 and result["failed"] == failed and result["evaluated"] == len(stored)
     assert result["not_steady"] == sum(r["status"] == "ok" and not r["steady_state"] for r in stored) > 0
     assert result["best_steady"] is False
-    assert any(f"{failed} of {len(stored)} evaluated designs failed" in w for w in result["warnings"])
+    assert any(f"{failed} of {len(stored)} evaluated designs failed and count as infeasible" in w for w in result["warnings"])
     assert any(w.startswith("the best design did not reach a steady state") for w in result["warnings"])
 
 

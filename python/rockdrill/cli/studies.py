@@ -179,12 +179,14 @@ def optimize(
         raise StudyError(f"{e}; {where_kept(kept)}") from None
     finally:
         ex.close()
-    failed = sum(1 for r in rows if r.get("status") != "ok")
-    notes = [f"{failed} of {len(rows)} evaluated designs failed (" + ("errors kept in " + str(out / "designs") if out is not None and not pareto_with
-                                                                         else "no metrics: they count as infeasible") + ")"] if failed else []
-    notes += [n for n in (not_steady_note(rows, duration),) if n]
+    errors = [str(r.get("error", "")) for r in rows if r.get("status") != "ok"]
+    failed = len(errors)
+    kept = f"; their errors are kept in {out / 'designs'}" if out is not None and not pareto_with else ""
+    notes = [f"{failed} of {len(rows)} evaluated designs failed and count as infeasible (the first: {errors[0]}){kept}"] if failed else []
+    notes.append(not_steady_note(rows, duration))
     if not pareto_with and res.best_row.get("status") == "ok":
-        notes += [n for n in (not_steady_note([res.best_row], duration, ["the best design"]),) if n]
+        notes.append(not_steady_note([res.best_row], duration, ["the best design"]))
+    notes = [n for n in notes if n]
     result.update({"failed": failed, "not_steady": count_not_steady(rows), "warnings": notes})
     if out is not None:
         atomic_write(out / "result.json", json.dumps(result, default=str, indent=2))
