@@ -354,3 +354,15 @@ def test_a_seed_numpy_cannot_take_is_refused(capsys, args, seed):
 
     code, out, err = cli(capsys, *args, "--seed", seed, "--executor", "serial")
     assert code == 2 and f"--seed = {seed}: must be a whole number from 0 to 4294967295" in err
+
+
+def test_optimize_progress_counts_scipy_s_smallest_population(capsys):
+    # differential evolution runs at least 5 designs a generation, whatever popsize x variables
+    res = optimize(None, [Variable("a", -1, 1)], objective=Bowl1(), executor=SerialExecutor(), popsize=2, maxiter=1, progress=True)
+    assert res.best and "10/10" in capsys.readouterr().err
+
+
+@dataclass
+class Bowl1:
+    def __call__(self, x):
+        return (x[0] - 0.3) ** 2

@@ -206,7 +206,9 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
         raise ParameterError("--var", None, "give at least one design variable NAME=LO:HI")
     check_counts(popsize=popsize, maxiter=maxiter)
     check_seed(seed)
-    check_designs("--popsize/--maxiter", f"{popsize}/{maxiter}", popsize * len(variables) * (maxiter + 1))
+    # scipy's population: popsize per variable, at least 5; the first generation, then up to maxiter more
+    evaluations = max(5, popsize * len(variables)) * (maxiter + 1)
+    check_designs("--popsize/--maxiter", f"{popsize}/{maxiter}", evaluations)
     if objective is None:
         check_metric(metric, "--metric")
     obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir)
@@ -214,8 +216,7 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
     by_point: dict[tuple, dict] = {}
     executor, own = given_executor(executor)
     store = None
-    # scipy's population: popsize per variable; the first generation, then up to maxiter more
-    bar = progress_bar(popsize * len(variables) * (maxiter + 1), 0, progress, "evaluations")
+    bar = progress_bar(evaluations, 0, progress, "evaluations")
 
     def workers(fn, xs):
         xs = list(xs)
