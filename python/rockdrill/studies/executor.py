@@ -378,7 +378,9 @@ def given_executor(executor) -> tuple[Any, bool]:
     and closes."""
     if isinstance(executor, str):
         return make_executor(executor), True
-    if executor is not None and not (hasattr(executor, "as_completed") and hasattr(executor, "map")):
+    # an executor, or anything with one of its two ways to run work (the calibration's global
+    # start hands the optimiser a `map` of its own)
+    if executor is not None and not (hasattr(executor, "as_completed") or hasattr(executor, "map")):
         raise ParameterError("executor", executor,
                              "must be an executor (SerialExecutor, PoolExecutor, DaskExecutor) or its name: serial or pool")
     return executor, False
