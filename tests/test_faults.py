@@ -563,3 +563,11 @@ def test_a_closed_pool_leaves_no_thread_for_the_exit_to_race(interrupted):
         assert sorted(got) == [x * x for x in range(8)]
     ex.close()
     assert manager is not None and not manager.is_alive()
+
+
+def test_a_sensitivity_study_with_failed_designs_says_why(capsys):
+    # S_R up to 80 mm: the return signal hole then opens beyond the stroke
+    code, _, err = cli(capsys, "sensitivity", "--var", "S_R=26:80", "--metric", "impact_power_kW", "--samples", "2",
+                       "--duration", "0.2", "--executor", "serial", "--no-progress")
+    assert code == 1 and err.count("\n") == 1, err
+    assert "sampled designs failed" in err and "the first: ParameterError: return_signal_position_m" in err and "narrow the --var ranges" in err

@@ -8,7 +8,7 @@ import typer
 
 from ..errors import ParameterError, StudyError
 from .app import app
-from .main import FAILED, fail
+from .main import FAILED
 from .tables import records_json
 from .options import (BaseSet, DesignDuration, Duration, ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout,
                       PoolWorkers, Progress, SchedulerAddress, Seed, StopAtSteady, budget, check_options, design_variables, where_kept,
@@ -305,10 +305,6 @@ def sensitivity(
         raise typer.Exit(130)
     except StudyError as e:
         raise StudyError(f"{e}; {where_kept(store)}") from None
-    except ParameterError as e:
-        if e.name != "ranges":
-            raise
-        fail(e, FAILED)
     finally:
         ex.close()
     if json_out:

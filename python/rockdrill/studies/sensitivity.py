@@ -8,7 +8,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, StudyError
 from ..params import ParameterSet
 from ..limits import check_designs
 from ..result import check_metric
@@ -66,9 +66,9 @@ class SensitivityResult:
     not_steady: int = 0  # sampled designs that ran without reaching a steady state
 
 
-def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, progress: bool) -> tuple[np.ndarray, int]:
+def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, progress: bool) -> tuple[np.ndarray, int, str | None]:
     """Every sampled design, with a progress bar; a design whose worker died counts as failed.
-    Also how many of the drill's designs did not reach a steady state."""
+    Also how many of the drill's designs did not reach a steady state, and the first failed one's error."""
     executor, own = given_executor(executor)
     ex = executor or SerialExecutor()
     ys: list = [None] * len(X)
@@ -93,14 +93,19 @@ def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, 
         if own:
             ex.close()
     Y = np.array(ys, dtype=float)
-    return (Y if Y.ndim == 2 else Y[:, None]), count_not_steady(rows)
+    first_error = next((r.get("error") for r in rows if r.get("status") != "ok" and r.get("error")), None)
+    return (Y if Y.ndim == 2 else Y[:, None]), count_not_steady(rows), first_error
 
 
-def _check_failed(Y: np.ndarray, metrics: list[str]) -> None:
+def _check_failed(Y: np.ndarray, metrics: list[str], first_error: str | None = None) -> None:
+    """The indices need every sampled design's metrics: a study with failed designs stops here."""
     bad = np.isnan(Y).any(axis=0)
     if bad.any():
         n = int(np.isnan(Y).any(axis=1).sum())
-        raise ParameterError("ranges", [m for m, b in zip(metrics, bad) if b], f"{n} of {len(Y)} sampled designs failed; narrow the ranges")
+        missing = ", ".join(m for m, b in zip(metrics, bad) if b)
+        why = f" (the first: {first_error})" if first_error else ""
+        raise StudyError(f"{n} of {len(Y)} sampled designs failed or lack {missing}{why}; the indices need every design: "
+                         "narrow the --var ranges")
 
 
 def _indices(method: str, problem: dict, X, model: Callable, metrics: list[str], executor, analyse: Callable,
@@ -108,8 +113,8 @@ def _indices(method: str, problem: dict, X, model: Callable, metrics: list[str],
     """Runs the sampled designs, then one row per metric and parameter of `analyse(Y_metric)`'s fields."""
     import pandas as pd
 
-    Y, not_steady = _evaluate_all(model, X, metrics, executor, progress)
-    _check_failed(Y, metrics)
+    Y, not_steady, first_error = _evaluate_all(model, X, metrics, executor, progress)
+    _check_failed(Y, metrics, first_error)
     rows = []
     for j, m in enumerate(metrics):
         r = analyse(Y[:, j])
