@@ -134,8 +134,14 @@ def simulate(
                 typer.echo(f"warning: {w}", err=True)
         if out is not None:
             writers.join()
+            shown = sys.stderr.isatty()  # the plots take some seconds: say what is going on
+            if shown:
+                sys.stderr.write(f"writing the tables, series and plots to {out} ...")
+                sys.stderr.flush()
             with writing("--out", out):
                 files = r.write(out, lock=False, series_format=series_format)
+            if shown:
+                sys.stderr.write("\r\033[K")
             written = True
             if not json_out:
                 typer.echo(f"wrote {len(files)} files to {out}")
