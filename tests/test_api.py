@@ -164,3 +164,9 @@ def test_the_gauge_follows_the_series_format_and_its_files_agree(reference, tmp_
     assert attrs["units"]["force"] == "N" and attrs["gauge_position_m"] == r.gauge.attrs["gauge_position_m"]
     series = pd.read_parquet(tmp_path / "parquet" / "series.parquet")
     assert np.array_equal(series["front_pressure [Pa]"].to_numpy(), r.series["front_pressure"].to_numpy())
+
+
+def test_steady_blows_counts_the_blows_averaged_with_or_without_a_steady_state(reference):
+    m = rd.simulate(reference, duration=0.3, output_interval=None).metrics()
+    # 0.3 s is start-up only: the last blows are averaged, and said to be
+    assert not m["steady_state"] and m["steady_blows"] == 8 and "the summary averages the last blows" in m["warnings"][0]

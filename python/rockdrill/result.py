@@ -212,7 +212,8 @@ class Result:
         for name, o in _SUMMARY_METRICS.items():
             m[o.key] = o.display(self.summary[name])
         m["energy_balance_error"] = self.audit.closure_error if self.audit else self.audit_run.closure_error
-        m["steady_blows"] = int(self.summary["averaged"]) if self.steady else 0
+        # how many blows the metrics average: the steady window's, or the last blows without one
+        m["steady_blows"] = int(self.summary["averaged"])
         m["steady_state"] = self.steady
         m["period"] = self.summary["period"]
         m["blows"] = len(self._raw["blows"])
