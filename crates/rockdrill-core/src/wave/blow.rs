@@ -312,15 +312,21 @@ pub fn strike(steel: &Steel, v_i: f64, settings: &BlowSettings) -> BlowOutcome {
     strike_with_progress(steel, v_i, settings, &mut |_| true).expect("a run that is never stopped ends")
 }
 
-/// Cell updates between calls of the progress callback: some milliseconds of work, however
-/// fine the steel (a step costs its number of cells, and a fine steel takes millions of steps).
-const PROGRESS_CELL_UPDATES: usize = 1 << 22;
+/// Cell updates between two looks at whether to go on (Ctrl-C, a time limit): some
+/// milliseconds of work, however fine the steel (a step costs its number of cells, and a fine
+/// steel takes millions of steps).
+const CHECK_CELL_UPDATES: usize = 1 << 22;
+
+/// Wave steps of `steel` between two such looks.
+pub(crate) fn steps_between_checks(steel: &Steel) -> usize {
+    (CHECK_CELL_UPDATES / steel.line.impedance.len().max(1)).max(1)
+}
 
 /// As [`strike`], calling `progress(t)` now and then with the waves' time; `None` if it
 /// returned false (the caller stopped the blow).
 pub fn strike_with_progress(steel: &Steel, v_i: f64, settings: &BlowSettings, progress: &mut dyn FnMut(f64) -> bool) -> Option<BlowOutcome> {
     let mut run = BlowRun::new(steel, v_i, settings);
-    let every = (PROGRESS_CELL_UPDATES / steel.line.impedance.len().max(1)).max(1);
+    let every = steps_between_checks(steel);
     let mut steps = 0usize;
     while run.step() {
         steps += 1;

@@ -17,7 +17,7 @@
 //! whatever the follower's time constant between 3 and 10 us: it is the rigid piston's, not
 //! the follower's).
 
-use super::blow::{BlowOutcome, BlowRun, BlowSettings};
+use super::blow::{steps_between_checks, BlowOutcome, BlowRun, BlowSettings};
 use super::drill::Steel;
 use crate::model::PistonMode;
 
@@ -40,9 +40,6 @@ pub struct CoupledBlow<'s> {
 /// Longest blow, in round trips of the waves through piston and string: a piston still on the
 /// shank after it rests there, pressed by the oil (the reference blow ends after 2.4).
 const MAX_WINDOW_ROUND_TRIPS: f64 = 6.0;
-
-/// Wave cell updates between the checks of [`CoupledBlow::advance_to`] (some milliseconds).
-const CHECK_CELL_UPDATES: usize = 1 << 22;
 
 /// The oil's piston follows the waves' centre of mass as a critically damped follower of this
 /// time constant (at least two solver steps, so that the follower is stable).
@@ -72,14 +69,14 @@ impl<'s> CoupledBlow<'s> {
     /// Steps the waves up to `t_s`, where the oil's rearward force on the piston is
     /// `oil_force_N`. Returns the time the blow ended if it ended on the way (the waves are not
     /// stepped past it): once the waves say it is over and the piston has cleared the impact
-    /// plane, or at once if it stays on the shank. Now and then (every [`CHECK_CELL_UPDATES`]
-    /// cell updates: a fine steel can take minutes for one solver step) it asks `keep_going`
+    /// plane, or at once if it stays on the shank. Now and then ([`steps_between_checks`]: a
+    /// fine steel can take minutes for one solver step) it asks `keep_going`
     /// with the waves' time, and stops with its error.
     pub fn advance_to(&mut self, t_s: f64, oil_force_N: f64, keep_going: &mut dyn FnMut(f64) -> Result<(), String>) -> Result<Option<f64>, String> {
         let (t0, f0) = self.last;
         let force = -oil_force_N;
         let dt = self.run.wave.steel.line.dt;
-        let every = (CHECK_CELL_UPDATES / self.run.wave.steel.line.impedance.len().max(1)).max(1);
+        let every = steps_between_checks(self.run.wave.steel);
         let mut steps = 0usize;
         loop {
             steps += 1;
@@ -159,7 +156,7 @@ mod tests {
         let mut p = test_drill();
         p.wave_cell_length_m = 0.5e-3; // fine enough to be asked within the blow's first 0.1 ms
         let steel = Steel::from_params(&p, SteelKind::Drill).unwrap();
-        let every = (CHECK_CELL_UPDATES / steel.line.impedance.len()) as f64;
+        let every = steps_between_checks(&steel) as f64;
         let mut blow = CoupledBlow::new(&steel, 8.0, 0.0, 0.0, 0.0, false);
         let (mut asked, mut last) = (0, 0.0);
         let reached = blow.advance_to(1e-3, 0.0, &mut |t| {
