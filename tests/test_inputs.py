@@ -55,6 +55,12 @@ BIG = "1" + "0" * 400
     (["sweep", "S_R=26,27", "return_signal_position_m=0.03"], "given twice"),
     (["sweep", "S_R=26,27", "--scheduler", "not a url"], "--scheduler"),
     (["sweep", "S_R=26,27", "--workers", "0"], "--workers"),
+    # an option that would be ignored is refused, as simulate --steady-tol without --until-steady
+    (["sweep", "S_R=26,27", "--workers", "2", "--executor", "serial"], "--workers = 2: sets the size of a pool"),
+    (["sweep", "S_R=26,27", "--seed", "3"], "--seed = 3: seeds the Latin hypercube: it applies only with --lhs"),
+    (["sweep", "S_R=26,27", "--out", "t.csv"], "--out = 't.csv': is written as a Parquet table: name it .parquet"),
+    (["params", "--json", "--markdown"], "--json and --markdown = 'both given': choose one output format"),
+    (["outputs", "--markdown", "--json"], "--json and --markdown = 'both given': choose one output format"),
     (["sweep", "S_R=26,27", "--lhs", "0"], "--lhs"),
     (["sweep", "valve_topology=double_pilot", "--lhs", "3"], "choice parameter"),
     (["params", "--toml", "--set", "valve_topology=1"], "valve_topology"),

@@ -83,9 +83,19 @@ def budget(text: Optional[str]) -> None:
     set_budget(text)  # None: the default (so one command's budget never carries over to the next)
 
 
+def one_format(**chosen: bool) -> None:
+    """At most one of the output formats named (their options without the dashes, e.g.
+    json=True, markdown=False): two would have one silently win."""
+    given = [f"--{name.replace('_', '-')}" for name, on in chosen.items() if on]
+    if len(given) > 1:
+        raise ParameterError(" and ".join(given), "both given", "choose one output format")
+
+
 def open_executor(executor: str, workers: Optional[int], scheduler: Optional[str], no_worker_timeout: float = 60.0):
     from ..studies import make_executor
 
+    if workers is not None and executor == "serial" and not scheduler:
+        raise ParameterError("--workers", workers, "sets the size of a pool: it applies with --executor pool, not serial")
     ex = make_executor(executor, workers, scheduler, no_worker_timeout)
     if scheduler:  # Dask logs a lost connection with tracebacks; the study reports it in one line
         import logging

@@ -11,7 +11,7 @@ from ..errors import ParameterError
 from .app import app
 from .tables import records_json
 from .main import FAILED, fail
-from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, named_as_options, out_option, positive, writing
+from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, named_as_options, one_format, out_option, positive, writing
 
 
 def _table(rows: list[tuple[str, str, str]]) -> str:
@@ -235,6 +235,7 @@ def params(
     out: out_option("With --toml: write the file here instead of printing it.") = None,
 ) -> None:
     """List every parameter with unit, paper symbol, value and provenance; or write them as a TOML file."""
+    one_format(json=json_out, markdown=markdown, toml=toml)
     p = load_with(name, set_)
     if out is not None and not toml:
         raise ParameterError("--out", str(out), "is for --toml (the table goes to stdout)")
@@ -273,6 +274,7 @@ def outputs(
     """List every output: the steady metrics (the keys of simulate --json), blow fields, series columns and energy terms."""
     from .. import outputs as out
 
+    one_format(json=json_out, markdown=markdown)
     if markdown:
         typer.echo(out.markdown())
         return

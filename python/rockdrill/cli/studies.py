@@ -56,7 +56,7 @@ def sweep(
     base: BaseSet = "reference",
     out: out_option("Parquet file of the rows; finished designs are kept beside it (<out>.d/) and skipped on rerun.") = None,
     lhs: Optional[int] = typer.Option(None, "--lhs", help="Latin hypercube of N designs over the NAME=LO:HI ranges instead of a grid."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
+    seed: Optional[int] = typer.Option(None, "--seed", help="Seed of the Latin hypercube (default 0)."),
     duration: DesignDuration = 3.0,
     stop_at_steady: StopAtSteady = True,
     json_out: JsonOutput = False,
@@ -77,8 +77,12 @@ def sweep(
     from ..studies import sweep as run_sweep
 
     budget(memory_budget)
+    if seed is not None and lhs is None:
+        raise ParameterError("--seed", seed, "seeds the Latin hypercube: it applies only with --lhs")
+    if out is not None and not out.is_dir() and out.suffix.lower() != ".parquet":  # a folder is said to be one later
+        raise ParameterError("--out", str(out), "is written as a Parquet table: name it .parquet (e.g. study.parquet)")
     p = load(base)
-    designs = latin_hypercube(specs, lhs, seed) if lhs is not None else grid(specs)
+    designs = latin_hypercube(specs, lhs, 0 if seed is None else seed) if lhs is not None else grid(specs)
     options = {"duration": duration, "stop_at_steady": stop_at_steady, "method": method, "rtol": rtol, "atol": atol}
     check_options(p, options)
     if plots is not None and plots.exists() and not plots.is_dir():
