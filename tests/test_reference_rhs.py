@@ -55,3 +55,28 @@ def test_states_cover_the_regimes(reference):
     # the control chamber's ports within 0.1 mm of opening, where edge, orifice and land all act
     for edge in (reference["return_signal_position_m"], reference["stroke_signal_position_m"]):
         assert (np.abs(ys[:, 0] - edge) < 0.1 * MM).any()
+
+
+# every option of each loss reading, one at a time, and all the alternatives at once with
+# parallel passages
+READINGS = [
+    {"passage_flow_law": "churchill"},
+    {"passage_flow_law": "laminar"},
+    {"piston_clamping_law": "sliding"},
+    {"fit_shear_law": "concentric"},
+    {"return_line_law": "laminar"},
+    {"passage_flow_law": "churchill", "passage_count": 3, "piston_clamping_law": "sliding",
+     "fit_shear_law": "concentric", "return_line_law": "laminar"},
+]
+
+
+@pytest.mark.parametrize("reading", READINGS, ids=lambda r: ",".join(f"{k}={v}" for k, v in r.items()))
+def test_rhs_and_powers_agree_for_every_loss_reading(reference, reading):
+    drill = reference.replace(**reading)
+    values = drill.vector()
+    p = dict(drill)
+    for y in random_states(200, seed=13):
+        dy_rust, pw_rust = map(np.array, _core.evaluate(values, list(y), "free"))
+        dy_np, pw_np = numpy_model.evaluate(p, y, "free")
+        np.testing.assert_allclose(dy_rust, dy_np, rtol=1e-9, atol=1e-300)
+        np.testing.assert_allclose(pw_rust, pw_np, rtol=1e-9, atol=1e-9 * np.abs(pw_np).max())

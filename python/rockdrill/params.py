@@ -51,6 +51,8 @@ class Spec:
     description: str
     options: tuple[str, ...] = ()
     """For a choice parameter, its options; the SI value is the option's index."""
+    integer: bool = False
+    """A count: the value must be a whole number."""
 
 
 @lru_cache(maxsize=1)

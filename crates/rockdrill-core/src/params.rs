@@ -23,6 +23,8 @@ pub struct ParamSpec {
     /// For a choice parameter, the names of its options; the value is the option's index.
     /// Empty for a number.
     pub options: &'static [&'static str],
+    /// A count: the value must be a whole number.
+    pub integer: bool,
 }
 
 impl ParamSpec {
@@ -32,7 +34,8 @@ impl ParamSpec {
             return format!("must be one of {}", self.options.join(", "));
         }
         let lo = if self.min_exclusive { "(" } else { "[" };
-        format!("must be in {lo}{}, {}] {}", fmt_num(self.min), fmt_num(self.max), self.unit)
+        let whole = if self.integer { "a whole number " } else { "" };
+        format!("must be {whole}in {lo}{}, {}] {}", fmt_num(self.min), fmt_num(self.max), self.unit)
     }
 
     pub fn check(&self, value: f64) -> Result<(), ParamError> {
@@ -40,8 +43,8 @@ impl ParamSpec {
         if !value.is_finite() {
             return Err(ParamError::new(self.name, value, "must be a finite number".into()));
         }
-        let not_an_option = !self.options.is_empty() && value.fract() != 0.0;
-        if below || value > self.max || not_an_option {
+        let not_whole = (!self.options.is_empty() || self.integer) && value.fract() != 0.0;
+        if below || value > self.max || not_whole {
             return Err(ParamError::new(self.name, value, self.rule()));
         }
         Ok(())
@@ -66,7 +69,7 @@ fn fmt_num(x: f64) -> String {
 macro_rules! parameters {
     ($( $group:literal {
         $( $field:ident : $unit:literal, $disp:literal, $sym:literal,
-           $lo:tt $min:expr, $max:expr $(, [$($opt:literal),+])? ; $desc:literal )*
+           $lo:tt $min:expr, $max:expr $(, [$($opt:literal),+])? $(, $int:ident)? ; $desc:literal )*
     } )*) => {
         /// All parameters of the drill model, SI units (the unit is the last part of each name).
         #[derive(Debug, Clone, PartialEq)]
@@ -76,7 +79,7 @@ macro_rules! parameters {
         pub static SPECS: &[ParamSpec] = &[ $( $( ParamSpec {
             name: stringify!($field), unit: $unit, display_unit: $disp, symbol: $sym,
             group: $group, min: $min, max: $max, min_exclusive: parameters!(@excl $lo),
-            description: $desc, options: &[$($($opt),+)?],
+            description: $desc, options: &[$($($opt),+)?], integer: parameters!(@int $($int)?),
         }, )* )* ];
 
         impl Params {
@@ -99,6 +102,8 @@ macro_rules! parameters {
     };
     (@excl gt) => { true };
     (@excl ge) => { false };
+    (@int integer) => { true };
+    (@int) => { false };
 }
 
 parameters! {
@@ -117,7 +122,8 @@ parameters! {
     relief_override_Pa: "Pa", "MPa", "", gt 1e3, 5e7; "Pressure rise above cracking at which the relief valve passes the full pump flow"
     supply_volume_m3: "m^3", "mL", "", gt 1e-7, 1.0; "Oil volume of the supply node (hose, passages, valve P port)"
     return_volume_m3: "m^3", "mL", "", gt 1e-7, 1.0; "Oil volume of the return node (passages, piston middle groove, valve T port)"
-    return_line_drop_Pa: "Pa", "MPa", "", gt 1e2, 5e7; "Pressure drop of the return line to tank at the pump flow (turbulent)"
+    return_line_drop_Pa: "Pa", "MPa", "", gt 1e2, 5e7; "Pressure drop of the return line to tank at the pump flow"
+    return_line_law: "", "", "", ge 0.0, 1.0, ["turbulent", "laminar"]; "How the return line's drop grows with its flow: turbulent (as the flow squared, an orifice) or laminar (in proportion, a long hose in laminar flow)"
     return_back_pressure_Pa: "Pa", "MPa", "", ge 0.0, 5e7; "Back pressure at the end of the return line (tank and external drains are at 0 gauge)"
 }
 "accumulators" {
@@ -149,6 +155,9 @@ parameters! {
     rear_rod_clearance_m: "m", "mm", "h4", gt 1e-7, 1e-3; "Radial clearance of the rear rod fit"
     eccentricity: "", "", "epsilon", ge 0.0, 0.99; "Relative eccentricity of the piston and spool fits"
     piston_clamping_coefficient: "", "", "tau1", ge 0.0, 0.3; "Hydraulic clamping coefficient of the piston fits (F = tau l d dp)"
+    piston_clamping_law: "", "", "", ge 0.0, 1.0, ["static", "sliding"]; "Hydraulic clamping of the piston fits: static (the lock force tau l d |dp| on every fit at all times, the dwelling land's worst case) or sliding (the lock only while a fit slides slower than the speed at which its wedge film carries the lock force)"
+    clamping_wedge_coefficient: "", "", "", ge 0.0, 10.0; "Load of a sliding fit's wedge film over mu v l^2 d / h^2 (sliding clamping law)"
+    fit_shear_law: "", "", "", ge 0.0, 1.0, ["eccentric", "concentric"]; "Viscous shear of the piston and spool fits: eccentric (Couette shear times 1/sqrt(1 - eps^2)) or concentric (eps applies to the leakage only)"
     friction_coefficient: "", "", "f", ge 0.0, 1.0; "Friction coefficient of seals and of clamped fits"
     seal_width_m: "m", "mm", "l5", gt 0.0, 0.1; "Contact width of each piston rod seal"
     seal_pressure_coefficient: "", "", "zeta", ge 0.0, 1.0; "Share of the sealed pressure the O-ring puts on its contact"
@@ -158,9 +167,9 @@ parameters! {
     friction_smoothing_velocity_m_s: "m/s", "m/s", "", gt 0.0, 1.0; "Velocity over which friction changes sign (tanh smoothing)"
     front_dead_volume_m3: "m^3", "mL", "", gt 1e-8, 1.0; "Front chamber volume at the impact position, with its passages"
     rear_dead_volume_m3: "m^3", "mL", "", gt 1e-8, 1.0; "Rear chamber volume at the maximum stroke, with its passages"
-    max_stroke_m: "m", "mm", "S_max", gt 0.0, 1.0; "Maximum design stroke: the rear stop"
-    rear_stop_stiffness_N_m: "N/m", "N/m", "", gt 0.0, 1e13; "Stiffness of the rear stop"
-    rear_stop_damping_s_m: "s/m", "s/m", "", ge 0.0, 1e3; "Hunt-Crossley damping of the rear stop (force = k d (1 + c d'))"
+    max_stroke_m: "m", "mm", "S_max", gt 0.0, 1.0; "Maximum design stroke: beyond it the piston strikes the casing (the rear stop)"
+    rear_stop_stiffness_N_m: "N/m", "N/m", "", gt 0.0, 1e13; "Contact stiffness of the casing (rear stop) the piston strikes beyond S_max"
+    rear_stop_damping_s_m: "s/m", "s/m", "", ge 0.0, 1e3; "Hunt-Crossley damping of the casing strike (force = k d (1 + c d'))"
     inclination_deg: "deg", "deg", "", ge -90.0, 90.0; "Feed inclination below horizontal (gravity pushes the piston forward)"
 }
 "signal" {
@@ -195,8 +204,11 @@ parameters! {
     passage_model: "", "", "", ge 0.0, 1.0, ["inertial", "none"]; "Valve-to-chamber passages: inertial (valve chambers P2, P4 joined to the piston chambers by d x l lines with inertance and friction) or none (the valve's edges open straight into the piston chambers)"
     passage_diameter_m: "m", "mm", "d", gt 1e-4, 0.2; "Bore of the passages from the valve chambers (P2, P4) to the front and rear piston chambers"
     passage_length_m: "m", "mm", "l", gt 1e-4, 10.0; "Length of each valve-to-chamber passage"
-    passage_friction_factor: "", "", "Lambda", ge 0.0, 1.0; "Darcy friction factor of the valve-to-chamber passages"
-    passage_minor_loss: "", "", "", ge 0.0, 20.0; "Minor-loss coefficient of each valve-to-chamber passage (entry + exit)"
+    passage_friction_factor: "", "", "Lambda", ge 0.0, 1.0; "Darcy friction factor of the valve-to-chamber passages (constant flow law)"
+    passage_minor_loss: "", "", "", ge 0.0, 20.0; "Minor-loss coefficient of each valve-to-chamber passage (entry + exit; constant and churchill flow laws)"
+    passage_flow_law: "", "", "", ge 0.0, 2.0, ["constant", "churchill", "laminar"]; "Pressure loss of the passages: constant ((Lambda l/d + zeta) rho u^2/2 plus the Hagen-Poiseuille term), churchill (Darcy factor from the Reynolds number and roughness, laminar to turbulent, plus zeta) or laminar (the slender-hole law 128 mu l Q / (pi d^4) alone)"
+    passage_count: "", "", "", ge 1.0, 16.0, integer; "Number of parallel passages of d x l feeding each piston chamber"
+    passage_roughness_m: "m", "mm", "", ge 0.0, 1e-3; "Wall roughness height of the passages (churchill flow law)"
 }
 "impact" {
     contact_model: "", "", "", ge 0.0, 1.0, ["wave", "restitution"]; "Piston-shank blow: wave (1-D stress waves in piston and drill steel, coupled to the hydraulics; rebound, energy to rock and penetration from the waves) or restitution (the piston held for the wave's round trip and returned with the closed-form coefficient e v_i)"
@@ -318,6 +330,16 @@ mod tests {
         }
         assert!(Params::spec("valve_topology").is_some_and(|s| s.options.contains(&"double_pilot")));
     }
+
+    #[test]
+    fn a_count_is_a_whole_number() {
+        let spec = Params::spec("passage_count").unwrap();
+        assert!(spec.integer && spec.options.is_empty());
+        assert!(spec.check(2.0).is_ok());
+        let e = spec.check(1.5).unwrap_err();
+        assert!(e.rule.starts_with("must be a whole number in [1, 16]"), "{}", e.rule);
+        assert!(spec.check(0.0).is_err());
+    }
 }
 
 /// A complete parameter set for the core's own unit tests (the paper's values and the
@@ -331,7 +353,7 @@ pub fn test_drill() -> Params {
         entrained_air_fraction: 1e-3, discharge_coefficient: 0.6, orifice_critical_reynolds: 12.0,
         orifice_min_transition_pressure_Pa: 1e4,
         pump_flow_m3_s: 140.0 / 60_000.0, relief_pressure_Pa: 20e6, relief_override_Pa: 1.5e6,
-        supply_volume_m3: 0.5e-3, return_volume_m3: 0.5e-3, return_line_drop_Pa: 2e6, return_back_pressure_Pa: 0.0,
+        supply_volume_m3: 0.5e-3, return_volume_m3: 0.5e-3, return_line_drop_Pa: 2e6, return_line_law: 0.0, return_back_pressure_Pa: 0.0,
         hp_precharge_Pa: 6e6, hp_volume_m3: 208e-6, lp_precharge_Pa: 1.5e6, lp_volume_m3: 208e-6,
         acc_line_diameter_m: 16.0 * mm, acc_line_length_m: 50.0 * mm, acc_line_friction_factor: 0.04,
         acc_line_minor_loss: 1.5, gas_polytropic_exponent: 1.4, acc_min_gas_fraction: 0.1, acc_screen_volume_m3: 1e-6,
@@ -340,7 +362,8 @@ pub fn test_drill() -> Params {
         front_collar_length_m: 47.5 * mm, front_rod_fit_length_m: 27.0 * mm, rear_collar_length_m: 81.0 * mm,
         rear_rod_fit_length_m: 43.0 * mm, front_collar_clearance_m: 0.01 * mm, front_rod_clearance_m: 0.01 * mm,
         rear_collar_clearance_m: 0.01 * mm, rear_rod_clearance_m: 0.01 * mm, eccentricity: 0.9,
-        piston_clamping_coefficient: 0.209, friction_coefficient: 0.05, seal_width_m: 6.1 * mm,
+        piston_clamping_coefficient: 0.209, piston_clamping_law: 0.0, clamping_wedge_coefficient: 0.16, fit_shear_law: 0.0,
+        friction_coefficient: 0.05, seal_width_m: 6.1 * mm,
         seal_pressure_coefficient: 0.1, seal_preload_pressure_Pa: 1e6, seal_breakaway_ratio: 1.3,
         stribeck_velocity_m_s: 0.05, friction_smoothing_velocity_m_s: 0.01,
         front_dead_volume_m3: 15e-6, rear_dead_volume_m3: 15e-6, max_stroke_m: 57.0 * mm,
@@ -355,6 +378,7 @@ pub fn test_drill() -> Params {
         cushion_land_length_m: 5.0 * mm, cushion_clearance_m: 0.05 * mm, cushion_length_m: 1.0 * mm,
         spool_stop_stiffness_N_m: 1e8, spool_stop_damping_s_m: 0.5,
         passage_model: 0.0, passage_diameter_m: 10.0 * mm, passage_length_m: 100.0 * mm, passage_friction_factor: 0.1, passage_minor_loss: 1.0,
+        passage_flow_law: 0.0, passage_count: 1.0, passage_roughness_m: 5e-6,
         steel_youngs_modulus_Pa: 210e9, steel_density_kg_m3: 7850.0, shank_diameter_m: 50.0 * mm,
         contact_model: 0.0, shank_length_m: 0.55, rock_stiffness_N_m: 1.5e9, rock_unloading_factor: 10.0, min_bounce_velocity_m_s: 0.05,
         piston_front_rod_length_m: 84.0 * mm, rod_length_m: 0.0, rod_diameter_m: 45.0 * mm, coupling_length_m: 0.2,

@@ -8,6 +8,7 @@ use pyo3::types::{PyDict, PyList};
 use rockdrill_core::metrics::{energy::Audit, series::DERIVED, BLOW_FIELDS};
 use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_TERMS};
 use rockdrill_core::outputs::{EnergyKind, OutputSpec};
+use rockdrill_core::parts::line::FlowLaw;
 use rockdrill_core::simulate::SUMMARY_METRICS;
 use rockdrill_core::simulate::{Options, Outcome};
 use rockdrill_core::solve::Method;
@@ -59,6 +60,7 @@ fn parameter_specs(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         d.set_item("rule", s.rule())?;
         d.set_item("description", s.description)?;
         d.set_item("options", s.options.to_vec())?;
+        d.set_item("integer", s.integer)?;
         list.append(d)?;
     }
     Ok(list)
@@ -168,8 +170,9 @@ fn derived(py: Python<'_>, values: Vec<f64>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("rock_beta", m.impact.beta)?;
     d.set_item("line_inertance_kg_m4", m.hp_line.inertance)?;
     // the HP accumulator line's loss dp = turbulent Q|Q| + laminar Q
-    d.set_item("line_turbulent_Pa_s2_m6", m.hp_line.turbulent)?;
-    d.set_item("line_laminar_Pa_s_m3", m.hp_line.laminar)?;
+    let FlowLaw::Constant { turbulent, laminar } = m.hp_line.law else { unreachable!("accumulator lines use the constant law") };
+    d.set_item("line_turbulent_Pa_s2_m6", turbulent)?;
+    d.set_item("line_laminar_Pa_s_m3", laminar)?;
     // the piston's four fits (front rod, front collar, rear collar, rear rod) and two rod seals
     d.set_item("fit_shear_N_s_m", m.piston.fits.iter().map(|f| f.shear).collect::<Vec<_>>())?;
     d.set_item("fit_clamped_area_m2", m.piston.fits.iter().map(|f| f.clamped_area).collect::<Vec<_>>())?;

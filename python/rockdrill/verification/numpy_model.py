@@ -77,19 +77,52 @@ def hole(s, d):
 
 
 class Annulus:
-    def __init__(self, d, length, h, ecc):
+    def __init__(self, d, length, h, ecc, eccentric_shear=True):
         self.d, self.l, self.h, self.e = d, length, h, ecc
+        self.e_shear = ecc if eccentric_shear else 0.0
 
     def leak(self, dp, u, mu):
         g = math.pi * self.d * self.h ** 3 * (1 + 1.5 * self.e ** 2) / (12 * mu * self.l)
         return g * dp + math.pi * self.d * self.h / 2 * u
 
     def shear(self, dp, u, mu):
-        c = mu * math.pi * self.d * self.l / (self.h * math.sqrt(1 - self.e ** 2))
+        c = mu * math.pi * self.d * self.l / (self.h * math.sqrt(1 - self.e_shear ** 2))
         return math.pi * self.d * self.h / 2 * dp - c * u
 
     def clamp(self, dp, tau):
         return tau * self.l * self.d * math.sqrt(dp * dp + 1e8)
+
+    def sliding_clamp(self, dp, u, tau, k_wedge, mu):
+        """The lock over 1 + (wedge film load / lock)^2, the film's load K mu |u| l^2 d / h^2."""
+        lock = self.clamp(dp, tau)
+        wedge = k_wedge * mu * abs(u) * self.l ** 2 * self.d / self.h ** 2
+        return lock / (1 + (wedge / lock) ** 2)
+
+
+def churchill_darcy(re, rel_rough):
+    """Churchill (1977): Darcy friction factor, laminar to turbulent."""
+    a = (-2.457 * math.log((7 / re) ** 0.9 + 0.27 * rel_rough)) ** 16
+    b = (37530 / re) ** 16
+    return 8 * ((8 / re) ** 12 + (a + b) ** -1.5) ** (1 / 12)
+
+
+def passage_loss(q, p):
+    """Pressure lost in the valve-to-chamber passages at total flow q, by the set's flow law."""
+    rho, mu = p["oil_density_kg_m3"], p["oil_viscosity_Pa_s"]
+    d, length, n = p["passage_diameter_m"], p["passage_length_m"], p["passage_count"]
+    q1 = q / n  # each of the n bores
+    u = q1 / (math.pi / 4 * d ** 2)
+    hagen_poiseuille = 128 * mu * length * q1 / (math.pi * d ** 4)
+    law = p["passage_flow_law"]
+    if law == 2:  # laminar: the slender-hole law alone
+        return hagen_poiseuille
+    minor = p["passage_minor_loss"] * rho / 2 * u * abs(u)
+    if law == 1:  # churchill
+        re = abs(u) * d * rho / mu
+        if re == 0:
+            return 0.0
+        return churchill_darcy(re, p["passage_roughness_m"] / d) * length / d * rho / 2 * u * abs(u) + minor
+    return p["passage_friction_factor"] * length / d * rho / 2 * u * abs(u) + minor + hagen_poiseuille
 
 
 def hunt_crossley(depth, rate, k, c):
@@ -212,21 +245,30 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     # pump, relief, return line
     q_pump = p["pump_flow_m3_s"]
     q_rv = q_pump / p["relief_override_Pa"] * smax0(ps - p["relief_pressure_Pa"], RELIEF_CORNER)
-    a_ret_line = q_pump / (p["discharge_coefficient"] * math.sqrt(2 * p["return_line_drop_Pa"] / p["oil_density_kg_m3"]))
-    q_ret = orifice(a_ret_line, pt - p["return_back_pressure_Pa"], p)
+    if p["return_line_law"] == 1:  # laminar: the drop in proportion to the flow
+        q_ret = q_pump * (pt - p["return_back_pressure_Pa"]) / p["return_line_drop_Pa"]
+    else:  # turbulent: an orifice passing the pump flow at the drop
+        a_ret_line = q_pump / (p["discharge_coefficient"] * math.sqrt(2 * p["return_line_drop_Pa"] / p["oil_density_kg_m3"]))
+        q_ret = orifice(a_ret_line, pt - p["return_back_pressure_Pa"], p)
 
     # piston fits, front to rear: (annulus, forward-end pressure, rear-end pressure)
+    ecc_shear = p["fit_shear_law"] == 0  # eccentric: the shear takes 1/sqrt(1 - eps^2) too
     fits = [
-        (Annulus(d2, p["front_rod_fit_length_m"], p["front_rod_clearance_m"], ecc), 0.0, pf),
-        (Annulus(d1, p["front_collar_length_m"], p["front_collar_clearance_m"], ecc), pf, pt),
-        (Annulus(d3, p["rear_collar_length_m"], p["rear_collar_clearance_m"], ecc), pt, pr),
-        (Annulus(d4, p["rear_rod_fit_length_m"], p["rear_rod_clearance_m"], ecc), pr, 0.0),
+        (Annulus(d2, p["front_rod_fit_length_m"], p["front_rod_clearance_m"], ecc, ecc_shear), 0.0, pf),
+        (Annulus(d1, p["front_collar_length_m"], p["front_collar_clearance_m"], ecc, ecc_shear), pf, pt),
+        (Annulus(d3, p["rear_collar_length_m"], p["rear_collar_clearance_m"], ecc, ecc_shear), pt, pr),
+        (Annulus(d4, p["rear_rod_fit_length_m"], p["rear_rod_clearance_m"], ecc, ecc_shear), pr, 0.0),
     ]
     q_fit = [a.leak(hi - lo, v, mu) for a, hi, lo in fits]
     shear = sum(a.shear(hi - lo, v, mu) for a, hi, lo in fits)
     fit_loss = sum((hi - lo) * a.leak(hi - lo, v, mu) - a.shear(hi - lo, v, mu) * v for a, hi, lo in fits)
     sgn_v = math.tanh(v / p["friction_smoothing_velocity_m_s"])
-    clamp = p["friction_coefficient"] * sum(a.clamp(hi - lo, p["piston_clamping_coefficient"]) for a, hi, lo in fits)
+    tau1 = p["piston_clamping_coefficient"]
+    if p["piston_clamping_law"] == 1:  # sliding: the wedge film takes the lock over
+        locks = [a.sliding_clamp(hi - lo, v, tau1, p["clamping_wedge_coefficient"], mu) for a, hi, lo in fits]
+    else:  # static: the dwelling land's lock at all times
+        locks = [a.clamp(hi - lo, tau1) for a, hi, lo in fits]
+    clamp = p["friction_coefficient"] * sum(locks)
     f_clamp = -clamp * sgn_v
 
     def contact_pressure(pres):
@@ -242,7 +284,7 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
 
     # spool
     a_v = math.pi / 4 * (d6 ** 2 - d7 ** 2)
-    metering = Annulus(d6, p["spool_land_length_m"], h5, ecc)  # one of the two metering lands
+    metering = Annulus(d6, p["spool_land_length_m"], h5, ecc, ecc_shear)  # one of the two metering lands
     sgn_w = math.tanh(w / p["friction_smoothing_velocity_m_s"])
     tau2 = p["valve_clamping_coefficient"]
     v_clamp = p["friction_coefficient"] * (metering.clamp(ps - pa, tau2) + metering.clamp(ps - pb, tau2))
@@ -285,17 +327,11 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     loss_h = k_turb * qh * abs(qh) + r_lam * qh + c_contact * hp.engagement(y[VH]) * qh
     loss_l = k_turb * ql * abs(ql) + r_lam * ql + c_contact * lp.engagement(y[VL]) * ql
 
-    # passages P2 -> front chamber, P4 -> rear chamber: (Lambda l/d + zeta) rho u^2/2 + Hagen-Poiseuille
-    dp_, lp_ = p["passage_diameter_m"], p["passage_length_m"]
-    a_pass = math.pi / 4 * dp_ ** 2
-    i_pass = rho * lp_ / a_pass
+    # passages P2 -> front chamber, P4 -> rear chamber, by the set's flow law (passage_loss)
+    # (n bores of d x l in parallel: inertance rho l / (n A))
+    i_pass = rho * p["passage_length_m"] / (p["passage_count"] * math.pi / 4 * p["passage_diameter_m"] ** 2)
     qa, qb = (y[QA], y[QB]) if passages else (q_pa - q_at, q_pb - q_bt)
-
-    def passage_loss(q):
-        k = p["passage_friction_factor"] * lp_ / dp_ + p["passage_minor_loss"]
-        return k * rho / 2 * q * abs(q) / a_pass ** 2 + 128 * mu * lp_ / (math.pi * dp_ ** 4) * q
-
-    loss_a, loss_b = (passage_loss(qa), passage_loss(qb)) if passages else (0.0, 0.0)
+    loss_a, loss_b = (passage_loss(qa, p), passage_loss(qb, p)) if passages else (0.0, 0.0)
 
     # node balances: (pressure, net inflow, volume)
     vol_c0 = p["pilot_dead_volume_m3"]

@@ -6,8 +6,18 @@
 //!   Q = pi d h^3 (1 + 1.5 eps^2) dp / (12 mu L) + pi d h u / 2        (Poiseuille + Couette)
 //!   F = -mu pi d L u / (h sqrt(1 - eps^2)) + pi d h dp / 2           (force on the inner wall along +s)
 //! so that the gap dissipates `dp Q - F u = G dp^2 + c u^2 >= 0` exactly.
+//! The shear's factor `1/sqrt(1 - eps^2)` is the circumferential mean of `1/h` for an eccentric
+//! gap; with `eccentric_shear = false` the gap shears as a concentric one while `eps` still
+//! raises its leakage (one reading of the paper's single eccentricity).
 //! Hydraulic clamping (lock) from a tapered, eccentric land: lateral force `tau l d |dp|`,
-//! turned into axial friction by the friction coefficient (physics-notes §3.4).
+//! turned into axial friction by the friction coefficient (physics-notes §3.4). That is the
+//! lock of a land that dwells under pressure. A land sliding at `v` carries a wedge film whose
+//! load scales as `K mu |v| l^2 d / h^2` (a plane inclined slider at its best taper, inlet over
+//! outlet film 2.2, carries `K = 0.16`: Hamrock, Schmid and Jacobson 2004, *Fundamentals of
+//! Fluid Film Lubrication*, fixed-incline slider); the sliding reading lets that film take the
+//! lock over, `F = F_lock / (1 + (F_wedge / F_lock)^2)`: the full lock at rest, none once the
+//! film carries several times the lock force (hydraulic lock as a dwell effect that axial motion
+//! relieves: Blackburn, Reethof and Shearer 1960, *Fluid Power Control*).
 
 use crate::real::Real;
 use std::f64::consts::PI;
@@ -18,6 +28,8 @@ pub struct Annulus {
     pub length: f64,
     pub clearance: f64,
     pub eccentricity: f64,
+    /// Whether the eccentricity raises the shear too (it always raises the leakage).
+    pub eccentric_shear: bool,
 }
 
 impl Annulus {
@@ -34,7 +46,7 @@ impl Annulus {
 
     /// Viscous shear coefficient c (N s/m) of the wall.
     pub fn shear_coefficient(&self, viscosity: f64) -> f64 {
-        let e = self.eccentricity;
+        let e = if self.eccentric_shear { self.eccentricity } else { 0.0 };
         viscosity * PI * self.diameter * self.length / (self.clearance * (1.0 - e * e).sqrt())
     }
 
@@ -45,6 +57,7 @@ impl Annulus {
             drag_area: self.drag_area(),
             shear: self.shear_coefficient(viscosity),
             clamped_area: self.length * self.diameter,
+            wedge_load: viscosity * self.length * self.length * self.diameter / (self.clearance * self.clearance),
         }
     }
 }
@@ -61,6 +74,9 @@ pub struct Gap {
     pub shear: f64,
     /// l d (m^2), the projected area the clamping pressure acts on.
     pub clamped_area: f64,
+    /// `mu l^2 d / h^2` (N s/m): the wedge film's load per unit sliding speed and unit
+    /// slider coefficient.
+    pub wedge_load: f64,
 }
 
 impl Gap {
@@ -82,6 +98,15 @@ impl Gap {
     pub fn clamping_force<T: Real>(&self, dp: T, tau: f64) -> T {
         (dp * dp + 1e8).sqrt() * (tau * self.clamped_area)
     }
+
+    /// Lateral clamping force of the land sliding at `u` (sliding reading): the lock
+    /// `F_lock = tau l d |dp|` over `1 + (F_wedge / F_lock)^2`, `F_wedge = K mu |u| l^2 d / h^2`.
+    #[inline]
+    pub fn sliding_clamping_force<T: Real>(&self, dp: T, u: T, tau: f64, wedge_coefficient: f64) -> T {
+        let lock = self.clamping_force(dp, tau);
+        let wedge = u * (wedge_coefficient * self.wedge_load);
+        lock * lock * lock / (lock * lock + wedge * wedge)
+    }
 }
 
 #[cfg(test)]
@@ -92,7 +117,7 @@ mod tests {
     const LPM: f64 = 1.0 / 60_000.0;
 
     fn land(d_mm: f64, l_mm: f64, ecc: f64) -> Annulus {
-        Annulus { diameter: d_mm * 1e-3, length: l_mm * 1e-3, clearance: 10e-6, eccentricity: ecc }
+        Annulus { diameter: d_mm * 1e-3, length: l_mm * 1e-3, clearance: 10e-6, eccentricity: ecc, eccentric_shear: true }
     }
 
     // reference-numbers.md I: the four lands d/L = 83/47.5, 81/27, 78/81, 75/43 mm, h = 10 um.
@@ -126,10 +151,38 @@ mod tests {
 
     #[test]
     fn clamping_force_of_reference_section_g() {
-        let a = Annulus { diameter: 83e-3, length: 100e-3, clearance: 10e-6, eccentricity: 0.9 };
+        let a = Annulus { diameter: 83e-3, length: 100e-3, clearance: 10e-6, eccentricity: 0.9, eccentric_shear: true };
         assert!((a.at(MU).clamping_force(13e6_f64, 0.209) / 22.6e3 - 1.0).abs() < 3e-3);
         assert!((a.at(MU).clamping_force(-13e6_f64, 0.261) / 28.2e3 - 1.0).abs() < 3e-3);
         assert!((0.05 * a.at(MU).clamping_force(13e6_f64, 0.209) / 1.13e3 - 1.0).abs() < 3e-3);
+    }
+
+    #[test]
+    fn concentric_shear_keeps_the_eccentric_leakage() {
+        let ecc = land(83.0, 47.5, 0.9);
+        let con = Annulus { eccentric_shear: false, ..ecc };
+        // shear: 1/sqrt(1 - 0.81) = 2.294 times less; leakage unchanged (1 + 1.5 eps^2 = 2.215)
+        assert!((ecc.at(MU).shear / con.at(MU).shear - 2.2942).abs() < 1e-3);
+        assert_eq!(ecc.at(MU).conductance, con.at(MU).conductance);
+        // four lands at 7.7 m/s: 1476 N as in the concentric case of reference-numbers I
+        let total: f64 = LANDS.iter().map(|&(d, l)| -Annulus { eccentric_shear: false, ..land(d, l, 0.9) }.at(MU).wall_force(0.0_f64, 7.7)).sum();
+        assert!((total / 1476.0 - 1.0).abs() < 1e-3, "{total}");
+    }
+
+    #[test]
+    fn sliding_clamping_by_hand() {
+        // front collar: d 83 mm, l 47.5 mm, h 10 um, dp 13 MPa, tau 0.209, K 0.16
+        let g = land(83.0, 47.5, 0.9).at(MU);
+        let lock = 0.209 * 0.0475 * 0.083 * (13e6_f64.powi(2) + 1e8).sqrt(); // 10.71 kN
+        assert!((g.sliding_clamping_force(13e6_f64, 0.0, 0.209, 0.16) / lock - 1.0).abs() < 1e-12);
+        // wedge load K mu v l^2 d / h^2 = 0.16 0.03893 v 0.0475^2 0.083 / 1e-10 = 11 665 v N:
+        // equal to the lock at 0.918 m/s, where half the lock remains; a tenth at 3 x that speed
+        let v_equal = lock / (0.16 * MU * 0.0475 * 0.0475 * 0.083 / 1e-10);
+        assert!((v_equal - 0.918).abs() < 2e-3, "{v_equal}");
+        assert!((g.sliding_clamping_force(13e6_f64, v_equal, 0.209, 0.16) / lock - 0.5).abs() < 1e-9);
+        assert!((g.sliding_clamping_force(-13e6_f64, -3.0 * v_equal, 0.209, 0.16) / lock - 0.1).abs() < 1e-9);
+        // no wedge (K = 0): the static law
+        assert_eq!(g.sliding_clamping_force(13e6_f64, 5.0, 0.209, 0.0), g.clamping_force(13e6_f64, 0.209));
     }
 
     #[test]

@@ -3,6 +3,7 @@
 pub mod annulus;
 pub mod bulk;
 pub mod orifice;
+pub mod pipe;
 
 /// Atmospheric pressure (absolute), Pa. Pressures in the model are gauge; this converts.
 pub const P_ATM: f64 = 101_325.0;

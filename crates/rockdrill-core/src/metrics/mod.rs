@@ -42,8 +42,10 @@ outputs! {
         frequency_Hz: f64, "Hz" => "frequency", "Hz" * 1.0, "{:.2f}", "frequency"; "1 / interval"
         impact_power_W: f64, "W" => "impact_power", "kW" * 1e-3, "{:.2f}", "impact power"; "Impact energy / interval"
         stroke_m: f64, "m" => "stroke", "mm" * 1e3, "{:.2f}", "stroke"; "Largest piston displacement of the cycle"
-        valve_switch_return_s: f64, "s" => "valve_switch_return", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Return signal opening to the spool's arrival at the impact position"
-        valve_switch_impact_s: f64, "s" => "valve_switch_impact", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Stroke signal opening (before this impact) to the spool's arrival at the return position"
+        valve_switch_return_s: f64, "s" => "valve_switch_return", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Return signal opening to the spool's arrival at the impact position (95 % of its travel)"
+        valve_switch_impact_s: f64, "s" => "valve_switch_impact", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Stroke signal opening (before this impact) to the spool's arrival at the return position (95 % of its travel)"
+        valve_cushion_return_s: f64, "s" => "valve_cushion_return", "ms" * 1e3, "{:.2f}", "valve to cushion, return stroke"; "Return signal opening to the spool's entry into its end cushion at the impact position"
+        valve_cushion_impact_s: f64, "s" => "valve_cushion_impact", "ms" * 1e3, "{:.2f}", "valve to cushion, impact stroke"; "Stroke signal opening (before this impact) to the spool's entry into its end cushion at the return position"
         peak_front_pressure_Pa: f64, "Pa" => "peak_front_pressure", "MPa" * 1e-6, "{:.2f}", "peak front pressure"; "Highest front chamber pressure of the cycle"
         peak_rear_pressure_Pa: f64, "Pa" => "peak_rear_pressure", "MPa" * 1e-6, "{:.2f}", "peak rear pressure"; "Highest rear chamber pressure of the cycle"
         peak_return_signal_pressure_Pa: f64, "Pa" => "peak_return_signal_pressure", "MPa" * 1e-6, "{:.2f}", "peak return signal pressure"; "Highest pressure of the return signal line (control chamber 1)"
@@ -57,6 +59,8 @@ outputs! {
         front_vacuum_time_s: f64, "s" => "front_vacuum_time", "ms" * 1e3, "{:.2f}", "front chamber at vacuum"; "Time of the cycle the front chamber spent near vacuum (below 10 kPa absolute: cavitation)"
         rear_vacuum_time_s: f64, "s" => "rear_vacuum_time", "ms" * 1e3, "{:.2f}", "rear chamber at vacuum"; "Time of the cycle the rear chamber spent near vacuum (below 10 kPa absolute: cavitation)"
         secondary_impacts: usize, "" => "secondary_impacts", "" * 1.0, "{:.0f}", "secondary impacts"; "Impacts after this blow before the piston reached the return signal"
+        casing_strikes: usize, "" => "casing_strikes", "" * 1.0, "{:.0f}", "casing strikes"; "Times the piston struck the casing (passed its maximum stroke S_max) in the cycle"
+        casing_strike_velocity_m_s: f64, "m/s" => "casing_strike_velocity", "m/s" * 1.0, "{:.3f}", "casing strike velocity"; "Piston velocity at the cycle's fastest casing strike (0 without one)"
         secondary_energy_J: f64, "J" => "secondary_energy", "J" * 1.0, "{:.1f}", "secondary energy"; "Energy the secondary impacts delivered"
         energy_to_rock_J: f64, "J" => "energy_to_rock", "J" * 1.0, "{:.1f}", "energy to rock"; "Work on the rock of this blow's primary impact (wave contact; NaN with restitution)"
         transfer_efficiency: f64, "" => "transfer_efficiency", "" * 1.0, "{:.1%}", "transfer efficiency"; "Energy to rock / impact energy (Lundberg)"
@@ -104,11 +108,12 @@ impl Blow {
         Blow {
             index, time_s: index as f64 * interval_s, impact_velocity_m_s: v_i, rebound_velocity_m_s: 0.2 * v_i,
             impact_energy_J: energy, interval_s, frequency_Hz: 1.0 / interval_s, impact_power_W: energy / interval_s,
-            stroke_m: 0.04, valve_switch_return_s: 2e-3, valve_switch_impact_s: nan,
+            stroke_m: 0.04, valve_switch_return_s: 2e-3, valve_switch_impact_s: nan, valve_cushion_return_s: 1.5e-3, valve_cushion_impact_s: nan,
             peak_front_pressure_Pa: 20e6, peak_rear_pressure_Pa: 18e6, peak_return_signal_pressure_Pa: 17e6,
             peak_stroke_signal_pressure_Pa: 17e6, peak_supply_pressure_Pa: 19e6, min_supply_pressure_Pa: 16e6,
             front_peak_time_s: 5e-3, rear_peak_time_s: 15e-3, peak_hp_line_flow_m3_s: 1e-3, min_chamber_pressure_Pa: 0.5e6,
             front_vacuum_time_s: 0.1 * interval_s, rear_vacuum_time_s: 0.0, secondary_impacts: index % 2, secondary_energy_J: 0.0,
+            casing_strikes: 0, casing_strike_velocity_m_s: 0.0,
             energy_to_rock_J: nan, transfer_efficiency: nan, transfer_efficiency_with_rebound: nan, penetration_m: nan,
             peak_shank_stress_Pa: nan, contact_time_s: nan, blow_hydraulic_work_J: nan, blow_coupling_error_J: nan,
         }

@@ -6,14 +6,23 @@ use super::energy::Snapshot;
 use super::{Blow, ImpactEvent, WaveBlow};
 use crate::fluid::bulk::P_CAVITY;
 use crate::fluid::P_ATM;
-use crate::model::{Model, N_STATES, PC1, PC2, PF, PR, PS, QH, X, Y};
+use crate::model::{Model, N_STATES, PC1, PC2, PF, PR, PS, QH, V, X, Y};
 
+
+/// The spool has arrived when it has made this share of its travel: the approach through the
+/// end cushion is gradual (a viscous pocket), so the full travel is reached only as the spool
+/// settles; 95 % is the usual settling mark of a step response, and it is past the cushion's
+/// entry for every cushion shorter than a twentieth of the travel.
+pub const ARRIVAL_SHARE: f64 = 0.95;
 
 #[derive(Debug, Clone, Copy)]
 struct Cycle {
     start: f64,
     stroke: f64,
     switch_return: f64,
+    cushion_return: f64,
+    casing_strikes: usize,
+    casing_strike_velocity: f64,
     peak_f: (f64, f64),
     peak_r: (f64, f64),
     peak_c1: f64,
@@ -29,7 +38,8 @@ struct Cycle {
 impl Cycle {
     fn new(start: f64) -> Self {
         Cycle {
-            start, stroke: 0.0, switch_return: f64::NAN, peak_f: (f64::MIN, start), peak_r: (f64::MIN, start),
+            start, stroke: 0.0, switch_return: f64::NAN, cushion_return: f64::NAN, casing_strikes: 0, casing_strike_velocity: 0.0,
+            peak_f: (f64::MIN, start), peak_r: (f64::MIN, start),
             peak_c1: f64::MIN, peak_c2: f64::MIN, peak_s: f64::MIN, min_s: f64::MAX, min_chamber: f64::MAX, peak_qh: 0.0,
             vacuum_f: 0.0, vacuum_r: 0.0,
         }
@@ -40,10 +50,13 @@ pub struct Recorder<'m> {
     model: &'m Model,
     cycle: Cycle,
     last: Option<(f64, [f64; N_STATES])>,
-    return_signal_at: Option<f64>,
-    stroke_signal_at: Option<f64>,
-    /// (signal time, duration) of a valve reset that finished before its blow was recorded.
-    pending_reset: Option<(f64, f64)>,
+    /// The return signal's opening, until the spool enters its cushion and until it arrives.
+    return_signal_at: [Option<f64>; 2],
+    /// The stroke signal's opening, likewise.
+    stroke_signal_at: [Option<f64>; 2],
+    /// (signal time, time to the cushion, time to arrival) of a valve reset that finished
+    /// before its blow was recorded.
+    pending_reset: Option<(f64, [f64; 2])>,
     beyond_return_signal: bool,
     last_primary: Option<f64>,
     pub impacts: Vec<ImpactEvent>,
@@ -74,7 +87,7 @@ const VACUUM_GAUGE_PA: f64 = P_CAVITY - P_ATM;
 impl<'m> Recorder<'m> {
     pub fn new(model: &'m Model) -> Self {
         Recorder {
-            model, cycle: Cycle::new(0.0), last: None, return_signal_at: None, stroke_signal_at: None,
+            model, cycle: Cycle::new(0.0), last: None, return_signal_at: [None; 2], stroke_signal_at: [None; 2],
             pending_reset: None, beyond_return_signal: false, last_primary: None,
             impacts: Vec::new(), blows: Vec::new(), snapshots: Vec::new(), tool_energy: 0.0, held_energy: 0.0,
         }
@@ -84,31 +97,38 @@ impl<'m> Recorder<'m> {
     pub fn on_sample(&mut self, t: f64, y: &[f64; N_STATES]) {
         let m = self.model;
         let (s_r, s_s) = (m.params.return_signal_position_m, m.params.stroke_signal_position_m);
-        // the spool has arrived when it enters the cushion at the far end of its travel
+        // the spool's marks toward the impact position (y rising): the cushion's entry, arrival
         let (stroke, cushion) = (m.valve.stroke, m.valve.cushion_length);
+        let tops = [stroke - cushion, ARRIVAL_SHARE * stroke];
+        let bottoms = [cushion, (1.0 - ARRIVAL_SHARE) * stroke];
         if let Some((t0, y0)) = self.last {
             if y0[X] < s_r && y[X] >= s_r {
-                self.return_signal_at = Some(crossing(t0, y0[X], t, y[X], s_r));
+                self.return_signal_at = [Some(crossing(t0, y0[X], t, y[X], s_r)); 2];
                 self.beyond_return_signal = true;
             }
             if self.beyond_return_signal && y0[X] > s_s && y[X] <= s_s {
-                self.stroke_signal_at = Some(crossing(t0, y0[X], t, y[X], s_s));
+                self.stroke_signal_at = [Some(crossing(t0, y0[X], t, y[X], s_s)); 2];
             }
-            let top = stroke - cushion;
-            if let Some(ts) = self.return_signal_at {
-                if y0[Y] < top && y[Y] >= top {
-                    self.cycle.switch_return = crossing(t0, y0[Y], t, y[Y], top) - ts;
-                    self.return_signal_at = None;
+            let max_stroke = m.piston.max_stroke;
+            if y0[X] <= max_stroke && y[X] > max_stroke {
+                let c = &mut self.cycle;
+                c.casing_strikes += 1;
+                let a = (max_stroke - y0[X]) / (y[X] - y0[X]);
+                c.casing_strike_velocity = c.casing_strike_velocity.max(y0[V] + a * (y[V] - y0[V]));
+            }
+            for k in 0..2 {
+                if let Some(ts) = self.return_signal_at[k] {
+                    if y0[Y] < tops[k] && y[Y] >= tops[k] {
+                        let d = crossing(t0, y0[Y], t, y[Y], tops[k]) - ts;
+                        if k == 0 { self.cycle.cushion_return = d } else { self.cycle.switch_return = d }
+                        self.return_signal_at[k] = None;
+                    }
                 }
-            }
-            let bottom = cushion;
-            if let Some(ts) = self.stroke_signal_at {
-                if y0[Y] > bottom && y[Y] <= bottom {
-                    let duration = crossing(t0, y0[Y], t, y[Y], bottom) - ts;
-                    self.stroke_signal_at = None;
-                    match self.blows.last_mut() {
-                        Some(b) if b.time_s > ts => b.valve_switch_impact_s = duration,
-                        _ => self.pending_reset = Some((ts, duration)),
+                if let Some(ts) = self.stroke_signal_at[k] {
+                    if y0[Y] > bottoms[k] && y[Y] <= bottoms[k] {
+                        let d = crossing(t0, y0[Y], t, y[Y], bottoms[k]) - ts;
+                        self.stroke_signal_at[k] = None;
+                        self.on_reset(ts, k, d);
                     }
                 }
             }
@@ -136,6 +156,24 @@ impl<'m> Recorder<'m> {
         self.last = Some((t, *y));
     }
 
+    /// The valve reset that began with the stroke signal at `ts` reached its mark `k` (0: the
+    /// cushion, 1: arrival) after `d`: into the blow it follows, or kept for the next blow.
+    fn on_reset(&mut self, ts: f64, k: usize, d: f64) {
+        match self.blows.last_mut() {
+            Some(b) if b.time_s > ts => {
+                if k == 0 { b.valve_cushion_impact_s = d } else { b.valve_switch_impact_s = d }
+            }
+            _ => {
+                let mut times = match self.pending_reset {
+                    Some((t, times)) if t == ts => times,
+                    _ => [f64::NAN; 2],
+                };
+                times[k] = d;
+                self.pending_reset = Some((ts, times));
+            }
+        }
+    }
+
     /// An impact at `t` with velocity `v_i`. `snapshot` is the energy state just before it
     /// (pre-reset). Until [`Recorder::on_rebound`] the blow holds the piston's kinetic energy.
     pub fn on_impact(&mut self, t: f64, v_i: f64, snapshot: Snapshot) {
@@ -151,6 +189,7 @@ impl<'m> Recorder<'m> {
                     index: self.blows.len(), time_s: t, impact_velocity_m_s: v_i, rebound_velocity_m_s: f64::NAN,
                     impact_energy_J: energy, interval_s: interval, frequency_Hz: 1.0 / interval, impact_power_W: energy / interval,
                     stroke_m: c.stroke, valve_switch_return_s: c.switch_return, valve_switch_impact_s: f64::NAN,
+                    valve_cushion_return_s: c.cushion_return, valve_cushion_impact_s: f64::NAN,
                     peak_front_pressure_Pa: c.peak_f.0, peak_rear_pressure_Pa: c.peak_r.0,
                     peak_return_signal_pressure_Pa: c.peak_c1, peak_stroke_signal_pressure_Pa: c.peak_c2,
                     peak_supply_pressure_Pa: c.peak_s, min_supply_pressure_Pa: c.min_s,
@@ -158,12 +197,14 @@ impl<'m> Recorder<'m> {
                     peak_hp_line_flow_m3_s: c.peak_qh, min_chamber_pressure_Pa: c.min_chamber,
                     front_vacuum_time_s: c.vacuum_f, rear_vacuum_time_s: c.vacuum_r,
                     secondary_impacts: 0, secondary_energy_J: 0.0,
+                    casing_strikes: c.casing_strikes, casing_strike_velocity_m_s: c.casing_strike_velocity,
                     energy_to_rock_J: f64::NAN, transfer_efficiency: f64::NAN, transfer_efficiency_with_rebound: f64::NAN, penetration_m: f64::NAN,
                     peak_shank_stress_Pa: f64::NAN, contact_time_s: f64::NAN, blow_hydraulic_work_J: f64::NAN, blow_coupling_error_J: f64::NAN,
                 };
-                if let Some((ts, d)) = self.pending_reset.take() {
+                if let Some((ts, [cushion, arrival])) = self.pending_reset.take() {
                     if ts < t {
-                        blow.valve_switch_impact_s = d;
+                        blow.valve_cushion_impact_s = cushion;
+                        blow.valve_switch_impact_s = arrival;
                     }
                 }
                 self.blows.push(blow);

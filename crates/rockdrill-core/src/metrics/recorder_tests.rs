@@ -5,7 +5,8 @@
 use super::energy::Snapshot;
 use super::{detect_steady, Recorder};
 use crate::fluid::P_ATM;
-use crate::model::{Model, StoredEnergy, N_POWERS, N_STATES, PF, PR, PS, X, Y};
+use super::recorder::ARRIVAL_SHARE;
+use crate::model::{Model, StoredEnergy, N_POWERS, N_STATES, PF, PR, PS, V, X, Y};
 use crate::params::test_drill;
 
 const DT: f64 = 10e-6;
@@ -46,7 +47,9 @@ fn cycle(rec: &mut Recorder, model: &Model, t0: f64, period: f64, amplitude: f64
         let t = t0 + k as f64 * DT;
         let phase = (t - t0) / period;
         let mut y = [0.0; N_STATES];
+        let w = std::f64::consts::PI / period;
         y[X] = amplitude * (std::f64::consts::PI * phase).sin().max(0.0);
+        y[V] = amplitude * w * (std::f64::consts::PI * phase).cos();
         // the spool goes to the impact position after the return signal, back after the stroke signal
         y[Y] = if t < fall + DELAY { ramp(t, rise + DELAY, 0.0, stroke) } else { ramp(t, fall + DELAY, stroke, 0.0) };
         y[PF] = if (0.6..0.7).contains(&phase) { -P_ATM } else { peak_front * (-((phase - 0.3) / 0.05).powi(2)).exp() };
@@ -89,11 +92,17 @@ fn primary_impacts_split_the_run_into_blows() {
         assert!((b.impact_power_W - 0.5 * m * v_i * v_i / period).abs() < 1e-6);
         assert!((b.stroke_m - 0.040).abs() < 1e-6, "{}", b.stroke_m);
         assert!((b.peak_front_pressure_Pa - 30e6).abs() < 1e3 && (b.front_peak_time_s - 0.3 * period).abs() < 2.0 * DT);
-        // switching times: signal to the spool entering the cushion at the far end
-        let want_return = switching_time(stroke - cushion, stroke, true);
-        let want_impact = switching_time(cushion, stroke, false);
+        // switching times: signal to 95 % of the spool's travel; to its entry into the cushion
+        let want_return = switching_time(ARRIVAL_SHARE * stroke, stroke, true);
+        let want_impact = switching_time((1.0 - ARRIVAL_SHARE) * stroke, stroke, false);
         assert!((b.valve_switch_return_s - want_return).abs() < 1e-7, "{} {want_return}", b.valve_switch_return_s);
         assert!((b.valve_switch_impact_s - want_impact).abs() < 1e-7, "{} {want_impact}", b.valve_switch_impact_s);
+        let want_return = switching_time(stroke - cushion, stroke, true);
+        let want_impact = switching_time(cushion, stroke, false);
+        assert!((b.valve_cushion_return_s - want_return).abs() < 1e-7, "{} {want_return}", b.valve_cushion_return_s);
+        assert!((b.valve_cushion_impact_s - want_impact).abs() < 1e-7, "{} {want_impact}", b.valve_cushion_impact_s);
+        assert!(b.valve_cushion_return_s < b.valve_switch_return_s);
+        assert_eq!((b.casing_strikes, b.casing_strike_velocity_m_s), (0, 0.0));
         assert_eq!(b.secondary_impacts, 0);
         // the front chamber at vacuum a tenth of the cycle (its entry and exit placed between
         // samples), the rear never
@@ -153,4 +162,26 @@ fn a_start_up_transient_is_left_out_of_the_steady_blows() {
     let s = detect_steady(&rec.blows, 5e-3, 5).unwrap();
     // blow k is cycle k+1 (impact k to impact k+1): blows 0 and 1 are start-up cycles, 2-11 alike
     assert_eq!((s.first, s.count, s.period), (2, 10, 1));
+}
+
+#[test]
+fn a_piston_past_its_maximum_stroke_strikes_the_casing() {
+    let model = Model::new(&test_drill()).unwrap();
+    let mut rec = Recorder::new(&model);
+    let (period, amplitude) = (25e-3, 0.060);
+    rec.on_sample(0.0, &[0.0; N_STATES]);
+    let mut t = 0.0;
+    for _ in 0..3 {
+        cycle(&mut rec, &model, t, period, amplitude, 30e6);
+        t += period;
+        impact(&mut rec, t, 8.0, 1.0);
+    }
+    // the scripted piston passes S_max = 57 mm once a cycle, at the velocity of the sine there
+    let s_max = model.piston.max_stroke;
+    let phase = (s_max / amplitude).asin();
+    let v = amplitude * std::f64::consts::PI / period * phase.cos();
+    for b in &rec.blows {
+        assert_eq!(b.casing_strikes, 1);
+        assert!((b.casing_strike_velocity_m_s / v - 1.0).abs() < 1e-3, "{} vs {v}", b.casing_strike_velocity_m_s);
+    }
 }

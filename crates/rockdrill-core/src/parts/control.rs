@@ -58,7 +58,7 @@ pub struct ControlOpenings<T> {
 
 impl ControlPorts {
     pub fn from_params(p: &Params) -> Self {
-        let land = Annulus { diameter: p.rear_collar_diameter_m, length: 1.0, clearance: p.rear_collar_clearance_m, eccentricity: p.eccentricity };
+        let land = Annulus { diameter: p.rear_collar_diameter_m, length: 1.0, clearance: p.rear_collar_clearance_m, eccentricity: p.eccentricity, eccentric_shear: true };
         ControlPorts {
             feed_position: p.stroke_signal_position_m,
             drain_position: p.return_signal_position_m,

@@ -4,9 +4,12 @@
 //! (d1) | middle groove (drained to the return node) | rear collar (d3) | rear rod (d4) in the
 //! rear guide. The front chamber is the annulus d1/d2 (pushes rearward), the rear chamber the
 //! annulus d3/d4 (pushes forward), the middle groove acts on pi/4 (d1^2 - d3^2) (forward).
-//! Forces: chamber pressures; viscous shear of the four fits (annulus law with eccentricity);
-//! hydraulic clamping friction `f tau1 l d |dp|` on each fit; Stribeck friction of the two rod
-//! seals with contact pressure `p_preload + zeta p`; the rear stop; gravity on an inclined feed.
+//! Forces: chamber pressures; viscous shear of the four fits (annulus law, with or without the
+//! eccentric factor: `fit_shear_law`); hydraulic clamping friction `f F_lock` on each fit, the
+//! lock `tau1 l d |dp|` of a dwelling land at all times or only while the fit slides slowly
+//! (`piston_clamping_law`, [`crate::fluid::annulus`]); Stribeck friction of the two rod
+//! seals with contact pressure `p_preload + zeta p`; the rear stop (the casing at S_max);
+//! gravity on an inclined feed.
 //!
 //! The fits are declared once, in [`Piston::from_params`] (`fits`), and that one array serves
 //! the shear, the leakage and the clamping. It pairs the paper's lengths with its diameters in
@@ -38,6 +41,8 @@ pub struct Piston {
     /// The four fits, front to rear; each flows from its forward end to its rear end.
     pub fits: [Gap; 4],
     pub clamping_coefficient: f64,
+    /// The wedge film's slider coefficient under the sliding clamping law; None: static lock.
+    pub clamping_wedge: Option<f64>,
     pub friction_coefficient: f64,
     /// pi d l5 of the front and rear rod seals.
     pub seal_areas: [f64; 2],
@@ -79,7 +84,8 @@ pub struct PistonForces<T> {
 
 impl Piston {
     pub fn from_params(p: &Params) -> Self {
-        let ann = |d: f64, l: f64, h: f64| Annulus { diameter: d, length: l, clearance: h, eccentricity: p.eccentricity }.at(p.oil_viscosity_Pa_s);
+        let eccentric_shear = p.fit_shear_law == 0.0;
+        let ann = |d: f64, l: f64, h: f64| Annulus { diameter: d, length: l, clearance: h, eccentricity: p.eccentricity, eccentric_shear }.at(p.oil_viscosity_Pa_s);
         let ring = |a: f64, b: f64| PI / 4.0 * (a * a - b * b);
         Piston {
             mass: p.piston_mass_kg,
@@ -93,6 +99,7 @@ impl Piston {
                 ann(p.rear_rod_diameter_m, p.rear_rod_fit_length_m, p.rear_rod_clearance_m),
             ],
             clamping_coefficient: p.piston_clamping_coefficient,
+            clamping_wedge: (p.piston_clamping_law == 1.0).then_some(p.clamping_wedge_coefficient),
             friction_coefficient: p.friction_coefficient,
             seal_areas: [PI * p.front_rod_diameter_m * p.seal_width_m, PI * p.rear_rod_diameter_m * p.seal_width_m],
             seal_pressure_coefficient: p.seal_pressure_coefficient,
@@ -122,7 +129,10 @@ impl Piston {
             fit_dp[i] = dp;
             fit_flows[i] = self.fits[i].flow(dp, v);
             fit_shear += self.fits[i].wall_force(dp, v);
-            clamp += self.fits[i].clamping_force(dp, self.clamping_coefficient);
+            clamp += match self.clamping_wedge {
+                None => self.fits[i].clamping_force(dp, self.clamping_coefficient),
+                Some(k) => self.fits[i].sliding_clamping_force(dp, v, self.clamping_coefficient, k),
+            };
         }
         let sgn = ssign(v, self.smoothing_velocity);
         let clamping_friction = -clamp * self.friction_coefficient * sgn;

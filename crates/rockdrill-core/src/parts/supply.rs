@@ -13,8 +13,10 @@ pub struct Supply {
     pub pump_flow: f64,
     pub relief_pressure: f64,
     pub relief_gain: f64,
-    /// Equivalent orifice area of the return line.
+    /// Equivalent orifice area of the return line (turbulent law).
     pub return_area: f64,
+    /// Conductance of the return line (m^3/s/Pa, laminar law); None: the turbulent law.
+    pub return_conductance: Option<f64>,
     pub back_pressure: f64,
 }
 
@@ -22,12 +24,13 @@ pub struct Supply {
 pub const RELIEF_CORNER: f64 = 2e4;
 
 impl Supply {
-    pub fn new(pump_flow: f64, relief_pressure: f64, relief_override: f64, return_drop: f64, back_pressure: f64, oil: &Oil) -> Self {
+    pub fn new(pump_flow: f64, relief_pressure: f64, relief_override: f64, return_drop: f64, laminar_return: bool, back_pressure: f64, oil: &Oil) -> Self {
         Supply {
             pump_flow,
             relief_pressure,
             relief_gain: pump_flow / relief_override,
             return_area: pump_flow / (oil.discharge_coefficient * (2.0 * return_drop / oil.density).sqrt()),
+            return_conductance: laminar_return.then_some(pump_flow / return_drop),
             back_pressure,
         }
     }
@@ -41,7 +44,11 @@ impl Supply {
     /// Flow from the return node to tank (m^3/s).
     #[inline]
     pub fn return_flow<T: Real>(&self, p_return: T, oil: &Oil) -> T {
-        orifice_flow(T::from(self.return_area), p_return - self.back_pressure, oil)
+        let dp = p_return - self.back_pressure;
+        match self.return_conductance {
+            Some(g) => dp * g,
+            None => orifice_flow(T::from(self.return_area), dp, oil),
+        }
     }
 }
 
@@ -56,7 +63,7 @@ mod tests {
     #[test]
     fn relief_characteristic() {
         let q = 140.0 / 60_000.0;
-        let s = Supply::new(q, 20e6, 1.5e6, 2e6, 0.0, &oil());
+        let s = Supply::new(q, 20e6, 1.5e6, 2e6, false, 0.0, &oil());
         // closed: only the smoothed corner's leak, far below the pump flow
         assert!(s.relief_flow(15e6_f64) < 1e-4 * q);
         assert!((s.relief_flow(21.5e6) / q - 1.0).abs() < 1e-3);
@@ -66,7 +73,13 @@ mod tests {
     #[test]
     fn return_line_passes_pump_flow_at_its_rated_drop() {
         let q = 140.0 / 60_000.0;
-        let s = Supply::new(q, 20e6, 1.5e6, 2e6, 0.3e6, &oil());
-        assert!((s.return_flow(2.3e6, &oil()) / q - 1.0).abs() < 1e-3);
+        for laminar in [false, true] {
+            let s = Supply::new(q, 20e6, 1.5e6, 2e6, laminar, 0.3e6, &oil());
+            assert!((s.return_flow(2.3e6, &oil()) / q - 1.0).abs() < 1e-3);
+            // at half the drop: 1/sqrt(2) of the flow if turbulent, half if laminar
+            let half = s.return_flow(1.3e6, &oil()) / q;
+            let expected = if laminar { 0.5 } else { 0.5_f64.sqrt() };
+            assert!((half - expected).abs() < 2e-3, "{laminar}: {half}");
+        }
     }
 }

@@ -118,7 +118,7 @@ impl Valve {
         let mu = p.oil_viscosity_Pa_s;
         let cushion_coefficient = net_area * net_area * 12.0 * mu * p.cushion_land_length_m / (PI * d6 * p.cushion_clearance_m.powi(3));
         let topology = Topology::of(p);
-        let gap = |diameter: f64, length: f64| Annulus { diameter, length, clearance: p.spool_clearance_m, eccentricity: p.eccentricity }.at(mu);
+        let gap = |diameter: f64, length: f64| Annulus { diameter, length, clearance: p.spool_clearance_m, eccentricity: p.eccentricity, eccentric_shear: p.fit_shear_law == 0.0 }.at(mu);
         // the control land's diameter: A1 is its end face (differential); a pilot seals on d6
         let control_diameter = match topology {
             Topology::Differential => (4.0 * p.control_area_m2 / PI).sqrt(),

@@ -18,8 +18,10 @@ outputs! {
         impact_power_W: f64, "W" => "impact_power_kW", "kW" * 1e-3, "{:.2f}", "impact power"; "Mean impact energy / mean interval"
         stroke_m: f64, "m" => "stroke_mm", "mm" * 1e3, "{:.2f}", "total stroke"; "Mean largest piston displacement of a cycle"
         rebound_velocity_m_s: f64, "m/s" => "rebound_velocity_m_s", "m/s" * 1.0, "{:.3f}", "rebound velocity"; "Mean piston velocity back from the shank"
-        valve_switch_return_s: f64, "s" => "valve_switch_return_ms", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Mean time from the return signal opening to the spool's arrival at the impact position"
-        valve_switch_impact_s: f64, "s" => "valve_switch_impact_ms", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Mean time from the stroke signal opening to the spool's arrival at the return position"
+        valve_switch_return_s: f64, "s" => "valve_switch_return_ms", "ms" * 1e3, "{:.2f}", "valve switch, return stroke"; "Mean time from the return signal opening to the spool's arrival at the impact position (95 % of its travel, as the paper's switching time)"
+        valve_switch_impact_s: f64, "s" => "valve_switch_impact_ms", "ms" * 1e3, "{:.2f}", "valve switch, impact stroke"; "Mean time from the stroke signal opening to the spool's arrival at the return position (95 % of its travel)"
+        valve_cushion_return_s: f64, "s" => "valve_cushion_return_ms", "ms" * 1e3, "{:.2f}", "valve to cushion, return stroke"; "Mean time from the return signal opening to the spool's entry into its end cushion (its free travel)"
+        valve_cushion_impact_s: f64, "s" => "valve_cushion_impact_ms", "ms" * 1e3, "{:.2f}", "valve to cushion, impact stroke"; "Mean time from the stroke signal opening to the spool's entry into its end cushion"
         peak_front_pressure_Pa: f64, "Pa" => "peak_front_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak front pressure"; "Mean of each cycle's highest front chamber pressure"
         peak_rear_pressure_Pa: f64, "Pa" => "peak_rear_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak rear pressure"; "Mean of each cycle's highest rear chamber pressure"
         peak_return_signal_pressure_Pa: f64, "Pa" => "peak_signal_pressure_MPa", "MPa" * 1e-6, "{:.2f}", "peak signal pressure"; "Mean of each cycle's highest return signal pressure"
@@ -32,6 +34,8 @@ outputs! {
         front_peak_time_s: f64, "s" => "front_peak_time_ms", "ms" * 1e3, "{:.2f}", "front pressure peak time"; "Mean time from a cycle's start (the previous impact) to its front pressure peak"
         rear_peak_time_s: f64, "s" => "rear_peak_time_ms", "ms" * 1e3, "{:.2f}", "rear pressure peak time"; "Mean time from a cycle's start (the previous impact) to its rear pressure peak"
         secondary_impacts_per_blow: f64, "" => "secondary_impacts_per_blow", "" * 1.0, "{:.2f}", "secondary impacts per blow"; "Mean number of secondary impacts after a blow"
+        casing_strikes_per_blow: f64, "" => "casing_strikes_per_blow", "" * 1.0, "{:.2f}", "casing strikes per blow"; "Mean number of times a cycle's piston struck the casing (passed S_max)"
+        casing_strike_velocity_m_s: f64, "m/s" => "casing_strike_velocity_m_s", "m/s" * 1.0, "{:.3f}", "casing strike velocity"; "Mean of each cycle's fastest casing strike (0 for a cycle without one)"
         energy_to_rock_J: f64, "J" => "energy_to_rock_J", "J" * 1.0, "{:.1f}", "energy to rock per blow"; "Mean work on the rock per blow (wave contact; NaN with restitution)"
         transfer_efficiency: f64, "" => "transfer_efficiency", "" * 1.0, "{:.1%}", "transfer efficiency (rock/impact)"; "Mean energy to rock / impact energy (Lundberg)"
         transfer_efficiency_with_rebound: f64, "" => "transfer_efficiency_with_rebound", "" * 1.0, "{:.1%}", "  with the rebound recovered"; "Mean (energy to rock + rebound kinetic energy) / impact energy (Lundberg)"
@@ -106,12 +110,16 @@ pub(crate) fn summarise(model: &Model, blows: &[Blow], steady: Option<Steady>, a
         efficiency: power / input_power,
         valve_switch_impact_s: m(|b| b.valve_switch_impact_s),
         valve_switch_return_s: m(|b| b.valve_switch_return_s),
+        valve_cushion_impact_s: m(|b| b.valve_cushion_impact_s),
+        valve_cushion_return_s: m(|b| b.valve_cushion_return_s),
         peak_hp_line_flow_m3_s: m(|b| b.peak_hp_line_flow_m3_s),
         front_vacuum_fraction: m(|b| b.front_vacuum_time_s) / interval,
         rear_vacuum_fraction: m(|b| b.rear_vacuum_time_s) / interval,
         front_peak_time_s: m(|b| b.front_peak_time_s),
         rear_peak_time_s: m(|b| b.rear_peak_time_s),
         secondary_impacts_per_blow: m(|b| b.secondary_impacts as f64),
+        casing_strikes_per_blow: m(|b| b.casing_strikes as f64),
+        casing_strike_velocity_m_s: m(|b| b.casing_strike_velocity_m_s),
         energy_to_rock_J: m(|b| b.energy_to_rock_J),
         transfer_efficiency: m(|b| b.transfer_efficiency),
         transfer_efficiency_with_rebound: m(|b| b.transfer_efficiency_with_rebound),

@@ -10,6 +10,15 @@
 //! motion) and the return node (valve T, signal drains, middle groove, LP line, return line).
 //! The passages from P2 and P4 to the chambers (d x l) carry their flows as states (inertance).
 
+
+mod mode;
+mod state;
+#[cfg(test)]
+mod tests;
+
+pub use mode::*;
+pub use state::*;
+
 use crate::error::ParamError;
 use crate::fluid::bulk::log_pressure_rate;
 use crate::fluid::orifice::{orifice_flow, slot_flow};
@@ -19,7 +28,7 @@ use crate::params::Params;
 use crate::parts::accumulator::Accumulator;
 use crate::parts::contact::Impact;
 use crate::parts::control::ControlPorts;
-use crate::parts::line::Line;
+use crate::parts::line::{Bores, Line};
 use crate::parts::piston::{Piston, PistonForces, PistonPressures, FRONT_COLLAR, FRONT_ROD, REAR_COLLAR, REAR_ROD};
 use crate::parts::signal::SignalPort;
 use crate::parts::supply::Supply;
@@ -33,61 +42,6 @@ use nalgebra::SVector;
 /// A dual number with one derivative lane per Jacobian colour.
 type JacobianDual = DualSVec64<N_COLOURS>;
 
-pub const N_STATES: usize = 18;
-pub const X: usize = 0;
-pub const V: usize = 1;
-pub const Y: usize = 2;
-pub const W: usize = 3;
-pub const PS: usize = 4;
-pub const PF: usize = 5;
-pub const PR: usize = 6;
-/// The control chamber (differential topology) or pilot 1 (double pilot).
-pub const PC1: usize = 7;
-/// Pilot 2 (double pilot only; constant otherwise).
-pub const PC2: usize = 8;
-pub const PT: usize = 9;
-/// Valve chamber P2, feeding the front chamber.
-pub const PA: usize = 10;
-/// Valve chamber P4, feeding the rear chamber.
-pub const PB: usize = 11;
-pub const VH: usize = 12;
-pub const QH: usize = 13;
-pub const VL: usize = 14;
-pub const QL: usize = 15;
-/// Passage flow from P2 to the front chamber.
-pub const QA: usize = 16;
-/// Passage flow from P4 to the rear chamber.
-pub const QB: usize = 17;
-/// The pressure nodes, contiguous from PS.
-pub const N_PRESSURES: usize = 8;
-
-pub const STATE_NAMES: [&str; N_STATES] = [
-    "piston_position", "piston_velocity", "spool_position", "spool_velocity",
-    "supply_pressure", "front_pressure", "rear_pressure", "control_pressure",
-    "pilot2_pressure", "return_pressure", "front_valve_chamber_pressure", "rear_valve_chamber_pressure",
-    "hp_oil_volume", "hp_line_flow", "lp_oil_volume", "lp_line_flow", "front_passage_flow", "rear_passage_flow",
-];
-pub const STATE_UNITS: [&str; N_STATES] = [
-    "m", "m/s", "m", "m/s", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "Pa", "m^3", "m^3/s", "m^3", "m^3/s", "m^3/s", "m^3/s",
-];
-/// How the solver sees a state: scaled to O(1) (`state / scale`: mm, m/s, mL, L/s), or, for the
-/// pressures, as `ln(p_abs / 1 MPa)`: every solver value is then a physical (positive absolute)
-/// pressure, so no overshoot can leave a chamber below vacuum, and the tolerance on a pressure
-/// is relative to its absolute value.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Coordinate {
-    Scaled(f64),
-    LogPressure,
-}
-
-pub const COORDINATES: [Coordinate; N_STATES] = {
-    use Coordinate::{LogPressure as P, Scaled as S};
-    [S(1e-3), S(1.0), S(1e-3), S(1.0), P, P, P, P, P, P, P, P, S(1e-6), S(1e-3), S(1e-6), S(1e-3), S(1e-3), S(1e-3)]
-};
-
-/// Reference pressure of the log-pressure coordinate (Pa, absolute).
-pub const P_REF: f64 = 1e6;
-
 power_terms! {
     P_INPUT = "hydraulic_input", Input; "Pump power: supply pressure x pump flow"
     P_RELIEF_VALVE = "relief_valve", Loss; "Throttling in the relief valve"
@@ -96,7 +50,7 @@ power_terms! {
     P_PISTON_FITS = "piston_fits", Loss; "Leakage and viscous shear in the piston's four fits"
     P_PISTON_SEALS = "piston_seals", Loss; "Friction of the two rod seals"
     P_PISTON_CLAMPING = "piston_clamping", Loss; "Friction from hydraulic clamping of the piston"
-    P_REAR_STOP = "rear_stop", Loss; "Damping of the rear stop at S_max"
+    P_CASING = "casing_strikes", Loss; "The piston striking the casing at its maximum stroke S_max (the rear stop's damping)"
     P_SPOOL_FRICTION = "spool_friction", Loss; "Viscous and clamping friction of the spool"
     P_SPOOL_CUSHIONS = "spool_cushions_and_stops", Loss; "The spool's cushions and end stops"
     P_VALVE_LEAKAGE = "valve_leakage", Loss; "Leakage across the valve's and control chamber's lands"
@@ -105,78 +59,6 @@ power_terms! {
     P_PASSAGES = "passages", Loss; "The drilled passages between valve and chambers"
     P_COMPRESSION = "oil_compression", Storage; "Work of compressing the oil in the nodes (stored)"
 }
-
-/// Below this net rearward force (N) a piston resting on the shank stays there.
-pub const LIFT_THRESHOLD_N: f64 = 1.0;
-
-/// What the piston is doing: flying; held against the shank while the blow's wave travels
-/// (restitution contact: released at a known time with a known rebound); in contact while the
-/// wave model runs the blow; or resting on the shank while the pressures push it forward.
-///
-/// In contact the waves move the piston: the oil sees its centre of mass move at the velocity
-/// `v0 + accel (now - t0)` (rearward positive) that the driver sets after every solver step to
-/// follow the waves, and `now` is the time the equations are evaluated at ([`Mode::at`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PistonMode {
-    Free,
-    Held { release_time: f64, rebound_velocity: f64 },
-    Contact { t0: f64, v0: f64, accel: f64, now: f64 },
-    Resting,
-}
-
-/// How the reversing valve moves: by its own dynamics (spool, pilots, cushions), or ideally:
-/// it jumps to the impact position when the piston reaches the return signal and back to the
-/// return position at impact (the constant-pressure theory's valve, for comparison with it).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ValveMode {
-    Dynamic,
-    IdealReturn,
-    IdealImpact,
-}
-
-/// The discrete state of the hybrid system.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mode {
-    pub piston: PistonMode,
-    pub valve: ValveMode,
-}
-
-impl Mode {
-    pub fn free() -> Self {
-        Mode { piston: PistonMode::Free, valve: ValveMode::Dynamic }
-    }
-
-    /// The mode as evaluated at time `t` (only the wave contact's piston motion depends on it).
-    pub fn at(self, t: f64) -> Mode {
-        match self.piston {
-            PistonMode::Contact { t0, v0, accel, .. } => Mode { piston: PistonMode::Contact { t0, v0, accel, now: t }, ..self },
-            _ => self,
-        }
-    }
-}
-
-/// The discrete events the solver locates, one event function each ([`Model::event_functions`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(usize)]
-pub enum Event {
-    /// The piston's: impact on the shank, the end of a hold or a wave contact, lift-off from rest.
-    Piston,
-    /// The ideal valve's switch to the impact position (the piston reaching the return signal).
-    IdealValve,
-}
-
-impl Event {
-    /// Every event, in the order of the event functions.
-    pub const ALL: [Event; 2] = [Event::Piston, Event::IdealValve];
-
-    /// The event of the solver's root index, if there is one.
-    pub fn from_index(index: usize) -> Option<Event> {
-        Event::ALL.get(index).copied()
-    }
-}
-
-/// Number of event functions.
-pub const N_EVENTS: usize = Event::ALL.len();
 
 /// Everything the equations compute at one state, in SI.
 #[derive(Debug, Clone, Copy)]
@@ -233,7 +115,8 @@ pub struct Model {
     pub lp: Accumulator,
     pub hp_line: Line,
     pub lp_line: Line,
-    /// The d x l passages from the valve chambers to the piston chambers.
+    /// The d x l passages from the valve chambers to each piston chamber (all of one side's
+    /// bores together).
     pub passage: Line,
     pub supply: Supply,
     pub impact: Impact,
@@ -257,7 +140,9 @@ impl Model {
         };
         let screen = p.oil_bulk_modulus_Pa / p.acc_screen_volume_m3;
         let acc = |p0: f64, v0: f64| Accumulator::new(p0, v0, p.gas_polytropic_exponent, p.acc_min_gas_fraction, screen);
-        let line = || Line::new(p.acc_line_diameter_m, p.acc_line_length_m, p.acc_line_friction_factor, p.acc_line_minor_loss, p.oil_density_kg_m3, p.oil_viscosity_Pa_s);
+        let bores = |diameter: f64, length: f64, count: f64| Bores { diameter, length, count, density: p.oil_density_kg_m3, viscosity: p.oil_viscosity_Pa_s };
+        let line = || bores(p.acc_line_diameter_m, p.acc_line_length_m, 1.0).constant(p.acc_line_friction_factor, p.acc_line_minor_loss);
+        let passages = bores(p.passage_diameter_m, p.passage_length_m, p.passage_count);
         let port = |position: f64, direction: f64| SignalPort { position, direction, hole_diameter: p.signal_hole_diameter_m, overlap: p.signal_overlap_m };
         let piston = Piston::from_params(p);
         if p.return_volume_m3 <= piston.area_middle.abs() * p.max_stroke_m {
@@ -276,8 +161,13 @@ impl Model {
             lp: acc(p.lp_precharge_Pa, p.lp_volume_m3),
             hp_line: line(),
             lp_line: line(),
-            passage: Line::new(p.passage_diameter_m, p.passage_length_m, p.passage_friction_factor, p.passage_minor_loss, p.oil_density_kg_m3, p.oil_viscosity_Pa_s),
-            supply: Supply::new(p.pump_flow_m3_s, p.relief_pressure_Pa, p.relief_override_Pa, p.return_line_drop_Pa, p.return_back_pressure_Pa, &oil),
+            passage: match p.passage_flow_law as usize {
+                0 => passages.constant(p.passage_friction_factor, p.passage_minor_loss),
+                1 => passages.churchill(p.passage_roughness_m, p.passage_minor_loss),
+                _ => passages.laminar_only(),
+            },
+            supply: Supply::new(p.pump_flow_m3_s, p.relief_pressure_Pa, p.relief_override_Pa, p.return_line_drop_Pa,
+                p.return_line_law == 1.0, p.return_back_pressure_Pa, &oil),
             impact: Impact::from_params(p),
             steel: if p.contact_model == 0.0 { Some(Steel::from_params(p, SteelKind::Drill)?) } else { None },
             contact_damping: 2.0 * (screen * line().inertance).sqrt(),
@@ -440,7 +330,7 @@ impl Model {
         powers[P_PISTON_FITS] = fit_loss;
         powers[P_PISTON_SEALS] = -(pf_forces.seal_friction * v);
         powers[P_PISTON_CLAMPING] = -(pf_forces.clamping_friction * v);
-        powers[P_REAR_STOP] = self.piston.rear_stop.dissipation(x - self.piston.max_stroke, v);
+        powers[P_CASING] = self.piston.rear_stop.dissipation(x - self.piston.max_stroke, v);
         powers[P_SPOOL_FRICTION] = -(vf.friction * w);
         powers[P_SPOOL_CUSHIONS] = -(vf.cushion * w) + self.valve.stops.dissipation(-spool_y, -w) + self.valve.stops.dissipation(spool_y - self.valve.stroke, w);
         powers[P_VALVE_LEAKAGE] = (ps - pt) * q_u1 + (pc1 - pt) * q_u2 + (pc2 - pt) * q_leak2;
@@ -558,210 +448,3 @@ impl Model {
     }
 }
 
-fn dual_direction(ys: &[f64], dir: &[f64]) -> [Dual64; N_STATES] {
-    let mut y = [Dual64::from(0.0); N_STATES];
-    for i in 0..N_STATES {
-        y[i] = Dual64::new(ys[i], dir[i]);
-    }
-    y
-}
-
-/// Solver coordinates to SI (gauge pressures).
-#[inline]
-pub fn unscale<T: Real>(ys: &[T]) -> [T; N_STATES] {
-    let mut y = [c(0.0); N_STATES];
-    for i in 0..N_STATES {
-        y[i] = unscale_one(ys[i], i);
-    }
-    y
-}
-
-/// Solver coordinate `i` (value `v`) to SI.
-#[inline]
-pub fn unscale_one<T: Real>(v: T, i: usize) -> T {
-    match COORDINATES[i] {
-        Coordinate::Scaled(s) => v * s,
-        Coordinate::LogPressure => v.exp() * P_REF - P_ATM,
-    }
-}
-
-/// SI state to solver coordinates. A pressure must be above vacuum.
-pub fn scale(y: &[f64; N_STATES]) -> [f64; N_STATES] {
-    let mut ys = [0.0; N_STATES];
-    for i in 0..N_STATES {
-        ys[i] = match COORDINATES[i] {
-            Coordinate::Scaled(s) => y[i] / s,
-            Coordinate::LogPressure => ((y[i] + P_ATM).max(1e-3) / P_REF).ln(),
-        };
-    }
-    ys
-}
-
-/// Time derivatives in solver coordinates.
-#[inline]
-fn rate_to_solver<T: Real>(e: &Eval<T>, out: &mut [T]) {
-    for i in 0..N_STATES {
-        out[i] = match COORDINATES[i] {
-            Coordinate::Scaled(s) => e.dydt[i] * (1.0 / s),
-            Coordinate::LogPressure => e.dlnp[i - PS],
-        };
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::params::test_drill;
-
-    /// Column `j` of the Jacobian by a one-direction dual pass.
-    fn jvp_column(m: &Model, mode: &Mode, ys: &[f64; N_STATES], j: usize) -> [f64; N_STATES] {
-        let mut dir = [0.0; N_STATES];
-        dir[j] = 1.0;
-        let mut jv = [0.0; N_STATES];
-        m.jvp_scaled(mode, ys, &dir, &mut jv);
-        jv
-    }
-
-    fn some_state() -> [f64; N_STATES] {
-        [0.02, 3.0, 2e-3, 0.5, 13e6, 12e6, 2e6, 8e6, 1.5e6, 1.8e6, 12.5e6, 2.5e6, 80e-6, 0.5e-3, 10e-6, -0.2e-3, 1.5e-3, -1e-3]
-    }
-
-    #[test]
-    fn jvp_matches_finite_differences() {
-        let m = Model::new(&test_drill()).unwrap();
-        let ys = scale(&some_state());
-        let mode = Mode::free();
-        let mut f0 = [0.0; N_STATES];
-        m.rhs_scaled(&mode, &ys, &mut f0);
-        for j in 0..N_STATES {
-            let jv = jvp_column(&m, &mode, &ys, j);
-            let h = 1e-6 * (1.0 + ys[j].abs());
-            let (mut yp, mut ym) = (ys, ys);
-            yp[j] += h;
-            ym[j] -= h;
-            let (mut fp, mut fm) = ([0.0; N_STATES], [0.0; N_STATES]);
-            m.rhs_scaled(&mode, &yp, &mut fp);
-            m.rhs_scaled(&mode, &ym, &mut fm);
-            for i in 0..N_STATES {
-                let fd = (fp[i] - fm[i]) / (2.0 * h);
-                let tol = 1e-5 * (fd.abs() + jv[i].abs()) + 1e-6 * (1.0 + f0[i].abs());
-                assert!((fd - jv[i]).abs() <= tol, "d f{i} / d y{j}: dual {} fd {fd}", jv[i]);
-            }
-        }
-    }
-
-    #[test]
-    fn solver_coordinates_round_trip_and_their_rates_follow_the_chain_rule() {
-        let m = Model::new(&test_drill()).unwrap();
-        let mode = Mode::free();
-        for y in states_across_the_ranges(&m, 200) {
-            let ys = scale(&y);
-            let back = unscale(&ys);
-            for i in 0..N_STATES {
-                assert!((back[i] - y[i]).abs() <= 1e-12 * y[i].abs().max(1.0), "{} {} -> {}", STATE_NAMES[i], y[i], back[i]);
-            }
-            // the solver's rates are the SI rates carried through the coordinates: a central
-            // difference of each coordinate along its state's SI motion (each coordinate is a
-            // function of its own state only)
-            let e = m.evaluate(&mode, &y);
-            let mut rate = [0.0; N_STATES];
-            m.rhs_scaled(&mode, &ys, &mut rate);
-            for i in 0..N_STATES {
-                if e.dydt[i] == 0.0 {
-                    assert_eq!(rate[i], 0.0);
-                    continue;
-                }
-                let size = match COORDINATES[i] {
-                    Coordinate::Scaled(_) => y[i].abs(),
-                    Coordinate::LogPressure => y[i] + P_ATM,
-                };
-                let h = 1e-6 * size.max(1e-9) / e.dydt[i].abs();
-                let (mut yp, mut ym) = (y, y);
-                yp[i] += h * e.dydt[i];
-                ym[i] -= h * e.dydt[i];
-                let fd = (scale(&yp)[i] - scale(&ym)[i]) / (2.0 * h);
-                assert!((fd - rate[i]).abs() <= 1e-6 * rate[i].abs(), "{}: {} vs {fd}", STATE_NAMES[i], rate[i]);
-            }
-        }
-    }
-
-    /// Pseudo-random states over (and a little beyond) every range the model has a law for:
-    /// both stops of piston and spool, cavitation to high pressure, accumulator contacts.
-    fn states_across_the_ranges(m: &Model, n: usize) -> Vec<[f64; N_STATES]> {
-        let p = &m.params;
-        let ranges = [
-            (-2e-3, p.max_stroke_m + 3e-3), (-9.0, 9.0), (-0.5e-3, m.valve.stroke + 0.5e-3), (-5.0, 5.0),
-            (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 30e6), (-0.09e6, 10e6),
-            (-0.09e6, 30e6), (-0.09e6, 30e6),
-            (0.0, p.hp_volume_m3), (-5e-3, 5e-3), (0.0, p.lp_volume_m3), (-5e-3, 5e-3), (-8e-3, 8e-3), (-8e-3, 8e-3),
-        ];
-        let mut seed = 2024u64;
-        (0..n)
-            .map(|_| {
-                ranges.map(|(lo, hi)| {
-                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-                })
-            })
-            .collect()
-    }
-
-    #[test]
-    fn coloured_jacobian_equals_the_directional_products_in_every_mode() {
-        let m = Model::new(&test_drill()).unwrap();
-        let pistons = [PistonMode::Free, PistonMode::Held { release_time: 1.0, rebound_velocity: 1.5 }, PistonMode::Resting];
-        let valves = [ValveMode::Dynamic, ValveMode::IdealReturn, ValveMode::IdealImpact];
-        let mut states = states_across_the_ranges(&m, 300);
-        states.push(some_state());
-        let mut jac = [[0.0; N_STATES]; N_STATES];
-        for y in &states {
-            let ys = scale(y);
-            for piston in pistons {
-                for valve in valves {
-                    let mode = Mode { piston, valve };
-                    m.jacobian_scaled(&mode, &ys, &mut jac);
-                    for j in 0..N_STATES {
-                        let jv = jvp_column(&m, &mode, &ys, j);
-                        for i in 0..N_STATES {
-                            if !READS[i].contains(&j) {
-                                assert_eq!(jv[i], 0.0, "f{i} depends on y{j}, which sparsity::READS leaves out ({mode:?}, {y:?})");
-                            }
-                            let tol = 1e-13 * (1.0 + jv[i].abs());
-                            assert!((jac[i][j] - jv[i]).abs() <= tol, "J[{i}][{j}] = {} vs {}", jac[i][j], jv[i]);
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn node_powers_close_the_instantaneous_identity() {
-        // P_in = d/dt(stored) + losses + compression, at an arbitrary state (physics-notes §4.2)
-        let m = Model::new(&test_drill()).unwrap();
-        let y = some_state();
-        let mode = Mode::free();
-        let e = m.evaluate(&mode, &y);
-        let dt = 1e-9;
-        let mut y2 = y;
-        for i in 0..N_STATES {
-            y2[i] += e.dydt[i] * dt;
-        }
-        let mut y1 = y;
-        for i in 0..N_STATES {
-            y1[i] -= e.dydt[i] * dt;
-        }
-        let d_stored = (m.stored_energy(&mode, &y2).total() - m.stored_energy(&mode, &y1).total()) / (2.0 * dt);
-        let losses: f64 = POWER_TERMS.iter().zip(e.powers).filter(|(t, _)| t.1 == crate::outputs::EnergyKind::Loss).map(|(_, w)| w).sum();
-        let balance = e.powers[P_INPUT] - d_stored - losses - e.powers[P_COMPRESSION];
-        assert!(balance.abs() < 1e-6 * e.powers[P_INPUT], "residual {balance} W of {} W", e.powers[P_INPUT]);
-    }
-
-    #[test]
-    fn frozen_piston_does_not_move() {
-        let m = Model::new(&test_drill()).unwrap();
-        let e = m.evaluate(&Mode { piston: PistonMode::Resting, valve: ValveMode::Dynamic }, &some_state());
-        assert_eq!(e.dydt[X], 0.0);
-        assert_eq!(e.dydt[V], 0.0);
-    }
-}
