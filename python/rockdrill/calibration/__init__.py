@@ -7,7 +7,8 @@ metrics, and report the residuals, the uncertainty and what the targets cannot p
 
 `targets` reads the targets files (and a rig recording's `analyze` summary as a point), `fit`
 is the model-agnostic weighted least squares with its statistics, `drill` runs the drill as the
-model through the study executor, `report` shapes the outcome."""
+model through the study executor, `report` shapes the outcome, `readings` compares combinations
+of choice parameters (the readings of a law) by their fits."""
 
 from __future__ import annotations
 
@@ -19,12 +20,13 @@ from ..errors import ParameterError
 from ..params import ParameterSet, load
 from .drill import DEFAULT_OPTIONS, DrillModel, parse_free, parse_free_list
 from .fit import Fit, Parameter, fit, global_start
+from .readings import ReadingComparison, combinations, parse_readings
 from .report import Calibration
 from .targets import Point, Target, Targets, builtin_targets, load_targets
 
-__all__ = ["Calibration", "DEFAULT_OPTIONS", "DrillModel", "Fit", "Parameter", "Point", "Target", "Targets",
-           "builtin_targets", "calibrate_metrics", "check_start", "fit", "global_start", "load_targets", "parse_free",
-           "parse_free_list", "prepare"]
+__all__ = ["Calibration", "DEFAULT_OPTIONS", "DrillModel", "Fit", "Parameter", "Point", "ReadingComparison", "Target",
+           "Targets", "builtin_targets", "calibrate_metrics", "check_start", "compare_readings", "fit", "global_start",
+           "load_targets", "parse_free", "parse_free_list", "prepare", "prepare_readings"]
 
 
 def prepare(targets: Targets | str | Path, base: ParameterSet | str | Path | None = None,
@@ -60,20 +62,30 @@ def check_start(model: DrillModel, x0) -> None:
                                      "the model cannot compute this target at the start values (the run gives no value for it)")
 
 
+def prepare_readings(targets: Targets, readings: list[str] | dict | None = None) -> dict[str, list[str]]:
+    """The readings to compare: those given (`--reading NAME=OPT,OPT`), else the targets file's
+    [readings] table; {} for none."""
+    given = readings if readings else targets.readings
+    return parse_readings(given, "--reading" if readings else f"readings (in {targets.path})") if given else {}
+
+
 def calibrate_metrics(targets: Targets | str | Path, base: ParameterSet | str | Path | None = None,
                       free: list[str] | None = None, executor=None, store_dir: str | Path | None = None,
                       options: dict | None = None, max_iterations: int = 30, global_search: bool = False,
-                      popsize: int = 5, maxiter: int = 8, seed: int = 0, progress=None, command: str = "") -> Calibration:
+                      popsize: int = 5, maxiter: int = 8, seed: int = 0, progress=None, command: str = "",
+                      readings: dict[str, str] | None = None) -> Calibration:
     """Fits the free settings (NAME=LO:HI) to the targets; see `fit` for the statistics. Every
     model run stops at the steady state (`options`, default DEFAULT_OPTIONS) and goes through
     `executor` (default serial). With `store_dir`, each finished run is kept there and a rerun
     replays it (an interrupted fit loses nothing). `global_search` starts the local fit from the
     best point of a differential evolution (popsize per setting, maxiter generations).
-    `progress`: anything with update(n), called per model run."""
+    `readings` (choice NAME -> option) are set on the base for this fit and written into the
+    calibrated set. `progress`: anything with update(n), called per model run."""
     from ..studies.store import Store
 
     t, b, params = prepare(targets, base, free)
-    model = DrillModel(b, t, params, executor, None, options, progress)
+    model_base = b.replace(readings) if readings else b
+    model = DrillModel(model_base, t, params, executor, None, options, progress)
     x0 = np.array([p.start for p in params])
     store_path = Path(store_dir) if store_dir is not None else None
     if store_path is not None and store_path.is_dir():
@@ -95,4 +107,32 @@ def calibrate_metrics(targets: Targets | str | Path, base: ParameterSet | str | 
     finally:
         if model.store is not None:
             model.store.unlock()
-    return Calibration(t, b, result, rows, model.runs, command=command)
+    return Calibration(t, b, result, rows, model.runs, command=command, readings=dict(readings or {}))
+
+
+def compare_readings(targets: Targets | str | Path, base: ParameterSet | str | Path | None = None,
+                     free: list[str] | None = None, readings: list[str] | dict | None = None, executor=None,
+                     store_dir: str | Path | None = None, options: dict | None = None, max_iterations: int = 30,
+                     progress=None, command: str = "", on_candidate=None) -> ReadingComparison:
+    """Fits the free settings once for every combination of the readings (the choices given, or
+    the targets file's [readings]) and ranks the combinations by AIC (`readings` module). The
+    model runs of every fit share `store_dir`: an interrupted comparison rerun replays them.
+    `on_candidate(i, n, candidate)` is called after each combination's fit."""
+    from .readings import Candidate
+
+    t, b, params = prepare(targets, base, free)
+    chosen = prepare_readings(t, readings)
+    if not chosen:
+        raise ParameterError("--reading", None, "give the readings to compare, NAME=OPT,OPT (or a [readings] table in the targets file)")
+    combos = combinations(chosen)
+    for combo in combos:  # every combination must make a valid drill at every point
+        for p in t.points:
+            b.replace({**combo, **p.changes})
+    candidates = []
+    for i, combo in enumerate(combos):
+        cal = calibrate_metrics(t, b, params, executor, store_dir, options, max_iterations, progress=progress,
+                                command=command, readings=combo)
+        candidates.append(Candidate(combo, cal))
+        if on_candidate is not None:
+            on_candidate(i, len(combos), candidates[-1])
+    return ReadingComparison(candidates, chosen)

@@ -40,6 +40,7 @@ class Calibration:
     runs: int  # model runs made by this call (not replayed from a store)
     date: str = field(default_factory=lambda: datetime.datetime.now(datetime.timezone.utc).date().isoformat())
     command: str = ""
+    readings: dict = field(default_factory=dict)  # choice NAME -> option this fit ran with (chosen on evidence)
 
     # ------------------------------------------------------------------ tables
     def residual_table(self):
@@ -110,6 +111,8 @@ class Calibration:
         n_check = len(f.fitted) - n_fit
         lines = [f"{self.targets.title or self.targets.path}: base {self.base.name}, {len(f.names)} free settings, "
                  f"{n_fit} fitted targets{f' and {n_check} checks' if n_check else ''} at {len(self.targets.points)} points"]
+        if self.readings:
+            lines.append("readings: " + ", ".join(f"{k}={v}" for k, v in self.readings.items()))
         widen = f" (widened x{f.scale:.2g}: the model misses by more than the tolerances, chi2/dof = {f.chi2 / f.dof:.3g})" \
             if f.scale > 1 else ""
         lines.append(f"fitted values, 1 sigma and linearised 95 % interval{widen}:")
@@ -152,7 +155,7 @@ class Calibration:
 
         return {
             "targets": self.targets.path, "title": self.targets.title, "source": self.targets.source, "base": self.base.name,
-            "date": self.date, "command": self.command,
+            "readings": self.readings, "date": self.date, "command": self.command,
             "free": [{k: clean(v) for k, v in r.items()} for r in self.parameter_table().to_dict(orient="records")],
             "fitted_si": dict(zip(f.names, map(float, f.x))),
             "sigma_si": {n: clean(float(s)) for n, s in zip(f.names, f.sigma)},
@@ -171,6 +174,12 @@ class Calibration:
         f = self.fit
         name = name or f"{self.base.name}-calibrated"
         entries = dict(self.base.entries)
+        for n, option in self.readings.items():
+            s = specs()[n]
+            note = (f"reading chosen {self.date} on the fit to {self.targets.path} ({self.targets.title}): the combination "
+                    f"of readings with the lowest AIC (rockdrill calibrate-metrics --reading); chi2 {f.chi2:.3g} over "
+                    f"{int(f.fitted.sum())} targets")
+            entries[n] = Entry(float(s.options.index(option)), "calibrated", note, option)
         for i, n in enumerate(f.names):
             others = ", ".join(m for m in f.names if m != n) or "nothing else"
             s = specs()[n]
@@ -199,7 +208,7 @@ class Calibration:
             return "\n".join(header) + p.to_toml()
         lines = header + [f"name = {_toml_string(p.name)}", f"base = {_toml_string(self.base.name)}",
                           f"title = {_toml_string(p.title)}", f"description = {_toml_string(p.description)}", ""]
-        for n in self.fit.names:
+        for n in [*self.readings, *self.fit.names]:
             e = p.entries[n]
             lines += [f"[parameters.{n}]", f"value = {_toml_value(e.value, specs()[n])}", "provenance = \"calibrated\"",
                       f"note = {_toml_string(e.note)}", ""]

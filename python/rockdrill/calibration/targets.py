@@ -23,6 +23,9 @@ residual is (model - target) / tolerance):
     [free]                           # the settings fitted when no --free is given
     relief_pressure_Pa = { range = "16 MPa:26 MPa", why = "..." }
 
+    [readings]                       # choices compared when no --reading is given
+    passage_flow_law = "all"         # or a list of its options
+
 A rig point's targets are the recording's means with their blow-to-blow spread as tolerance (at
 least 0.5 % of the value, as for `rockdrill calibrate`), of the metrics the analysis reads as
 the simulator computes them (not `RIG_READ_DIFFERENTLY`). Paths are relative to the file."""
@@ -55,7 +58,7 @@ RIG_READ_DIFFERENTLY = {
     "front_peak_time_ms": "the analysis starts the cycle at the impact it fits to the filtered, sampled displacement",
     "rear_peak_time_ms": "the analysis starts the cycle at the impact it fits to the filtered, sampled displacement",
 }
-_FILE_KEYS = {"title", "source", "base", "tolerance", "point", "free"}
+_FILE_KEYS = {"title", "source", "base", "tolerance", "point", "free", "readings"}
 _POINT_KEYS = {"name", "set", "targets", "checks", "analyze", "metrics"}
 
 
@@ -114,6 +117,7 @@ class Targets:
     base: str | None = None  # the parameter set the file names, if any
     free: tuple[FreeSpec, ...] = field(default=())
     path: str = ""  # the file read, or the built-in name
+    readings: dict = field(default_factory=dict)  # choice NAME -> its options to compare ("all" or a list)
 
     def fitted(self) -> list[tuple[Point, Target]]:
         return [(p, t) for p in self.points for t in p.targets if t.fitted]
@@ -176,7 +180,14 @@ def parse_targets(raw: dict, source: str = "targets", folder: Path | None = None
     base = raw.get("base")
     if base is not None and not isinstance(base, str):
         raise ParameterError("base", base, "must be a parameter set name or file", source)
-    return Targets(tuple(points), str(raw.get("title", "")), str(raw.get("source", "")), base, tuple(free), source)
+    readings = raw.get("readings", {})
+    if not isinstance(readings, dict):
+        raise ParameterError("readings", readings, "must be a table NAME = \"all\" or NAME = [OPTIONS]", source)
+    if readings:
+        from .readings import parse_readings
+
+        parse_readings(readings, f"readings (in {source})")  # checked now, not after the first fit
+    return Targets(tuple(points), str(raw.get("title", "")), str(raw.get("source", "")), base, tuple(free), source, dict(readings))
 
 
 def _point(p: object, i: int, defaults: dict, source: str, folder: Path | None) -> Point:

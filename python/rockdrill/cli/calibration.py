@@ -19,6 +19,8 @@ from .options import (ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout, P
 def calibrate_metrics(
     targets: str = typer.Argument(..., help="Targets TOML file, or a shipped name (paper-sr: the paper's S_R table)."),
     free: List[str] = typer.Option([], "--free", help="Setting to fit, NAME=LO:HI in the name's unit, e.g. 'relief_pressure_Pa=16 MPa:26 MPa'; the base value must lie within. Repeatable; default: the free settings the targets file proposes."),
+    reading: List[str] = typer.Option([], "--reading", help="A choice to decide on the evidence, NAME=OPT,OPT or NAME (all its options), e.g. 'passage_flow_law=constant,churchill'; the fit runs for every combination and the combinations are ranked by AIC. Repeatable; default: the targets file's [readings]."),
+    no_readings: bool = typer.Option(False, "--no-readings", help="One fit with the base's readings, ignoring the targets file's [readings]."),
     base: Optional[str] = typer.Option(None, "--base", help="Base parameter set, a built-in name or a TOML file (default: the one the targets name, else reference)."),
     out: out_option("Directory: fit.json, residuals.csv, parameters.csv, calibrated.toml, and every model run (designs/, replayed on a rerun).") = None,
     write_set: Optional[Path] = typer.Option(None, "--write-set", help="Also write the calibrated parameter set to this TOML file."),
@@ -49,21 +51,33 @@ def calibrate_metrics(
         raise ParameterError("--max-iterations", max_iterations, "must be at least 1")
     check_counts(popsize=popsize, maxiter=maxiter)
     t, p, params = calibration.prepare(targets, base, list(free))
+    if no_readings and reading:
+        raise ParameterError("--no-readings", True, "goes without --reading")
+    chosen = {} if no_readings else calibration.prepare_readings(t, list(reading))
+    if chosen and global_search:
+        raise ParameterError("--global", True, "goes with one fit, not with a comparison of readings (--reading or the file's [readings]; --no-readings for one fit)")
+    combos = calibration.combinations(chosen) if chosen else [{}]
     options = {"duration": positive("--duration", duration), "stop_at_steady": True}
     if out is not None and out.exists() and not out.is_dir():
         raise ParameterError("--out", str(out), "is not a folder")
     if write_set is not None and (write_set.is_dir() or not write_set.parent.is_dir()):
         raise ParameterError("--write-set", str(write_set), "must be a file in an existing folder")
     command = " ".join(["rockdrill", *sys.argv[1:]]) if sys.argv[1:2] == ["calibrate-metrics"] else ""
-    runs = len(t.points) * (1 + max_iterations * (len(params) + 1) + 2 * len(params))
+    runs = len(combos) * len(t.points) * (1 + max_iterations * (len(params) + 1) + 2 * len(params))
     if global_search:
         runs += len(t.points) * popsize * len(params) * (maxiter + 1)
     bar = progress_bar(runs, 0, progress and not json_out, "model runs (at most)", "run")
     store = out / "designs" if out is not None else None
     ex = open_executor(executor, workers, scheduler, no_worker_timeout)
     try:
-        cal = calibration.calibrate_metrics(t, p, params, ex, store, options, max_iterations, global_search, popsize,
-                                            maxiter, seed, bar, command)
+        if chosen:
+            def said(i, n, c):
+                bar.write(f"readings {i + 1}/{n}: {calibration.readings.label(c.readings)}: chi2 {c.chi2:.4g}, AIC {c.aic:.4g}", file=sys.stderr)
+
+            cal = calibration.compare_readings(t, p, params, chosen, ex, store, options, max_iterations, bar, command, said)
+        else:
+            cal = calibration.calibrate_metrics(t, p, params, ex, store, options, max_iterations, global_search, popsize,
+                                                maxiter, seed, bar, command)
     except KeyboardInterrupt:
         typer.echo(f"interrupted after {bar.n} model runs: {where_kept(store, 'finished model runs')}", err=True)
         raise typer.Exit(130)
@@ -79,9 +93,10 @@ def calibrate_metrics(
                 cal.write(out, name)
             finally:
                 lock.release()
-    if write_set is not None and cal.trusted:
+    best = cal.best.calibration if chosen else cal
+    if write_set is not None and best.trusted:
         with writing("--write-set", write_set):
-            atomic_write(write_set, cal.toml(name))
+            atomic_write(write_set, best.toml(name))
     typer.echo(json.dumps(cal.to_dict(), default=str) if json_out else cal.text())
-    if not cal.trusted:
-        fail(StudyError("the fit cannot be trusted: " + "; ".join(cal.untrusted) + "; no parameter set written"), FAILED)
+    if not best.trusted:
+        fail(StudyError("the fit cannot be trusted: " + "; ".join(best.untrusted) + "; no parameter set written"), FAILED)
