@@ -32,7 +32,8 @@ def random_states(n, seed):
     return ys
 
 
-@pytest.mark.parametrize("topology, passages", [("differential", "inertial"), ("double_pilot", "inertial"), ("differential", "none")])
+@pytest.mark.parametrize("topology, passages", [("differential", "inertial"), ("double_pilot", "inertial"), ("differential", "none"),
+                                                ("differential", "resistive")])
 @pytest.mark.parametrize("mode", ["free", "resting"])
 def test_rhs_and_powers_agree_to_1e9(reference, mode, topology, passages):
     drill = reference.replace(valve_topology=topology, passage_model=passages)
@@ -67,6 +68,8 @@ READINGS = [
     {"return_line_law": "laminar"},
     {"passage_flow_law": "churchill", "passage_count": 3, "piston_clamping_law": "sliding",
      "fit_shear_law": "concentric", "return_line_law": "laminar"},
+    {"passage_model": "resistive", "passage_flow_law": "churchill"},
+    {"passage_model": "resistive", "passage_flow_law": "laminar", "passage_count": 2},
 ]
 
 

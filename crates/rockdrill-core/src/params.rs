@@ -201,7 +201,7 @@ parameters! {
     spool_stop_damping_s_m: "s/m", "s/m", "", ge 0.0, 1e3; "Hunt-Crossley damping of the spool end stops"
 }
 "passages" {
-    passage_model: "", "", "", ge 0.0, 1.0, ["inertial", "none"]; "Valve-to-chamber passages: inertial (valve chambers P2, P4 joined to the piston chambers by d x l lines with inertance and friction) or none (the valve's edges open straight into the piston chambers)"
+    passage_model: "", "", "", ge 0.0, 2.0, ["inertial", "none", "resistive"]; "Valve-to-chamber passages: inertial (valve chambers P2, P4 joined to the piston chambers by d x l lines with inertance and their loss law), none (the valve's edges open straight into the piston chambers) or resistive (the same lines without inertance: the flow their loss law gives for the pressure drop, as a quasi-steady orifice equation)"
     passage_diameter_m: "m", "mm", "d", gt 1e-4, 0.2; "Bore of the passages from the valve chambers (P2, P4) to the front and rear piston chambers"
     passage_length_m: "m", "mm", "l", gt 1e-4, 10.0; "Length of each valve-to-chamber passage"
     passage_friction_factor: "", "", "Lambda", ge 0.0, 1.0; "Darcy friction factor of the valve-to-chamber passages (constant flow law)"

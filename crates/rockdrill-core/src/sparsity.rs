@@ -12,15 +12,15 @@ pub const READS: [&[usize]; N_STATES] = [
     /* X   */ &[V],
     /* V   */ &[X, V, PF, PR, PT], // pressures, fit shear, seal and clamping friction, rear stop
     /* Y   */ &[W],
-    /* W   */ &[Y, W, PS, PC1, PC2, PT, PA, PB], // pressures, flow forces, land friction and clamping, cushions, stops
-    /* PS  */ &[X, Y, W, PS, PC1, PT, PA, PB, QH], // valve P edges, Qu1, stroke signal, spool displacement, relief, HP line
-    /* PF  */ &[X, V, PF, PC1, PT, QA], // passage, double-pilot return-signal hole, fits, motion
-    /* PR  */ &[X, V, PR, PC2, PT, QB],
+    /* W   */ &[Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB], // pressures, flow forces, land friction and clamping, cushions, stops (PF, PR: without passages)
+    /* PS  */ &[X, Y, W, PS, PF, PR, PC1, PT, PA, PB, QH], // valve P edges, Qu1, stroke signal, spool displacement, relief, HP line
+    /* PF  */ &[X, V, Y, PS, PF, PC1, PT, PA, QA], // passage (resistive: its drop; none: the edges), double-pilot return-signal hole, fits, motion
+    /* PR  */ &[X, V, Y, PS, PR, PC2, PT, PB, QB],
     /* PC1 */ &[X, Y, W, PS, PF, PC1, PT], // signal ports and lands, leakage, spool motion
     /* PC2 */ &[X, Y, W, PR, PC2, PT],
     /* PT  */ &[X, V, Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB, QL],
-    /* PA  */ &[Y, PS, PA, PT, QA], // metering edges, passage
-    /* PB  */ &[Y, PS, PB, PT, QB],
+    /* PA  */ &[Y, PS, PF, PA, PT, QA], // metering edges, passage (resistive: its drop)
+    /* PB  */ &[Y, PS, PR, PB, PT, QB],
     /* VH  */ &[QH],
     /* QH  */ &[PS, VH, QH],
     /* VL  */ &[QL],

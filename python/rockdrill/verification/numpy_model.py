@@ -99,6 +99,20 @@ class Annulus:
         return lock / (1 + (wedge / lock) ** 2)
 
 
+def passage_flow(dp, p):
+    """The flow whose passage loss is dp (the loss is odd and increasing in the flow): Brent's
+    method between zero and the laminar bound |dp| / (128 mu l / (pi d^4 n))."""
+    from scipy.optimize import brentq
+
+    if dp == 0:
+        return 0.0
+    r_lam = 128 * p["oil_viscosity_Pa_s"] * p["passage_length_m"] / (math.pi * p["passage_diameter_m"] ** 4 * p["passage_count"])
+    hi = abs(dp) / r_lam
+    g = lambda q: passage_loss(q, p) - abs(dp)  # noqa: E731
+    q = hi if g(hi) >= 0 and g(hi) <= 1e-12 * abs(dp) else brentq(g, 0.0, hi * (1 + 1e-12), xtol=1e-16, rtol=1e-15, maxiter=200)
+    return math.copysign(q, dp)
+
+
 def churchill_darcy(re, rel_rough):
     """Churchill (1977): Darcy friction factor, laminar to turbulent."""
     a = (-2.457 * math.log((7 / re) ** 0.9 + 0.27 * rel_rough)) ** 16
@@ -177,7 +191,8 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     x, v = y[X], (y[V] if mode == "free" else 0.0)
     ys, w = y[Y], y[W]
     ps, pf, pr, pc1, pc2, pt, pa, pb = y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT], y[PA], y[PB]
-    passages = p["passage_model"] == 0.0
+    passages = p["passage_model"] != 1.0  # inertial (0) or resistive (2)
+    inertial = p["passage_model"] == 0.0
     if not passages:  # the valve's edges open straight into the piston chambers
         pa, pb = pf, pr
 
@@ -330,8 +345,15 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     # passages P2 -> front chamber, P4 -> rear chamber, by the set's flow law (passage_loss)
     # (n bores of d x l in parallel: inertance rho l / (n A))
     i_pass = rho * p["passage_length_m"] / (p["passage_count"] * math.pi / 4 * p["passage_diameter_m"] ** 2)
-    qa, qb = (y[QA], y[QB]) if passages else (q_pa - q_at, q_pb - q_bt)
-    loss_a, loss_b = (passage_loss(qa, p), passage_loss(qb, p)) if passages else (0.0, 0.0)
+    if inertial:
+        qa, qb = y[QA], y[QB]
+        loss_a, loss_b = passage_loss(qa, p), passage_loss(qb, p)
+    elif passages:  # resistive: the flow whose loss is the pressure drop
+        qa, qb = passage_flow(pa - pf, p), passage_flow(pb - pr, p)
+        loss_a, loss_b = pa - pf, pb - pr
+    else:
+        qa, qb = q_pa - q_at, q_pb - q_bt
+        loss_a = loss_b = 0.0
 
     # node balances: (pressure, net inflow, volume)
     vol_c0 = p["pilot_dead_volume_m3"]
@@ -364,7 +386,7 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     dydt[VH], dydt[VL] = qh, ql
     dydt[QH] = (ps - hp.pressure(y[VH]) - loss_h) / inertance
     dydt[QL] = (pt - lp.pressure(y[VL]) - loss_l) / inertance
-    if passages:
+    if inertial:
         dydt[QA] = (pa - pf - loss_a) / i_pass
         dydt[QB] = (pb - pr - loss_b) / i_pass
 

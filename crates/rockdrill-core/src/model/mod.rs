@@ -8,7 +8,8 @@
 //! passages), front and rear chambers (passages, piston fits, piston motion; the double-pilot
 //! signal holes), the control chamber or pilot 1 and pilot 2 (signal ports, leakage Qu2, spool
 //! motion) and the return node (valve T, signal drains, middle groove, LP line, return line).
-//! The passages from P2 and P4 to the chambers (d x l) carry their flows as states (inertance).
+//! The passages from P2 and P4 to the chambers (d x l) carry their flows as states (inertance), or
+//! (resistive) pass the flow their loss law gives for the pressure drop at once.
 
 
 mod mode;
@@ -59,6 +60,11 @@ power_terms! {
     P_PASSAGES = "passages", Loss; "The drilled passages between valve and chambers"
     P_COMPRESSION = "oil_compression", Storage; "Work of compressing the oil in the nodes (stored)"
 }
+
+/// The options of `passage_model`.
+pub const PASSAGES_INERTIAL: f64 = 0.0;
+pub const PASSAGES_NONE: f64 = 1.0;
+pub const PASSAGES_RESISTIVE: f64 = 2.0;
 
 /// Everything the equations compute at one state, in SI.
 #[derive(Debug, Clone, Copy)]
@@ -201,8 +207,11 @@ impl Model {
         let zero: T = c(0.0);
 
         // valve edges: the normal chamber (supply) to the valve chambers, those to the return;
-        // without passages the edges open straight into the piston chambers
-        let passages = p.passage_model == 0.0;
+        // the valve chambers P2, P4 feed the piston chambers through the passages, whose flow is
+        // a state (inertial) or follows the pressure drop at once (resistive); without passages
+        // the edges open straight into the piston chambers
+        let passages = p.passage_model != PASSAGES_NONE;
+        let inertial = p.passage_model == PASSAGES_INERTIAL;
         let (pa, pb) = if passages { (pa, pb) } else { (pf, pr) };
         let ports = self.valve.port_areas(spool_y);
         let slot = |a: T, dp: T| slot_flow(a, self.valve.port_width, dp, oil);
@@ -212,7 +221,11 @@ impl Model {
         let q_bt = slot(ports.rear_to_tank, pb - pt);
         let port_flows = [q_pa, q_at, q_pb, q_bt];
         // into the piston chambers: the passage flows, or the edges' net flows
-        let (qa, qb) = if passages { (y[QA], y[QB]) } else { (q_pa - q_at, q_pb - q_bt) };
+        let (qa, qb) = match (passages, inertial) {
+            (true, true) => (y[QA], y[QB]),
+            (true, false) => (self.passage.flow(pa - pf), self.passage.flow(pb - pr)),
+            _ => (q_pa - q_at, q_pb - q_bt),
+        };
         // the normal chamber's leakage Qu1, the control chamber's (pilots') Qu2
         let q_u1 = self.valve.normal_leak.flow(ps - pt, zero);
         let q_u2 = self.valve.control_leak.flow(pc1 - pt, zero);
@@ -309,8 +322,12 @@ impl Model {
         dydt[QH] = (ps - p_hp - hp_loss) * (1.0 / self.hp_line.inertance);
         dydt[VL] = ql;
         dydt[QL] = (pt - p_lp - lp_loss) * (1.0 / self.lp_line.inertance);
-        let (qa_loss, qb_loss) = if passages { (self.passage.loss(qa), self.passage.loss(qb)) } else { (zero, zero) };
-        if passages {
+        let (qa_loss, qb_loss) = match (passages, inertial) {
+            (true, true) => (self.passage.loss(qa), self.passage.loss(qb)),
+            (true, false) => (pa - pf, pb - pr),
+            _ => (zero, zero),
+        };
+        if inertial {
             dydt[QA] = (pa - pf - qa_loss) * (1.0 / self.passage.inertance);
             dydt[QB] = (pb - pr - qb_loss) * (1.0 / self.passage.inertance);
         }

@@ -97,10 +97,15 @@ fn states_across_the_ranges(m: &Model, n: usize) -> Vec<[f64; N_STATES]> {
 
 #[test]
 fn coloured_jacobian_equals_the_directional_products_in_every_mode() {
-    let m = Model::new(&test_drill()).unwrap();
+    for passages in [PASSAGES_INERTIAL, PASSAGES_NONE, PASSAGES_RESISTIVE] {
+        coloured_jacobian_check(&Model::new(&Params { passage_model: passages, passage_flow_law: 1.0, ..test_drill() }).unwrap());
+    }
+}
+
+fn coloured_jacobian_check(m: &Model) {
     let pistons = [PistonMode::Free, PistonMode::Held { release_time: 1.0, rebound_velocity: 1.5 }, PistonMode::Resting];
     let valves = [ValveMode::Dynamic, ValveMode::IdealReturn, ValveMode::IdealImpact];
-    let mut states = states_across_the_ranges(&m, 300);
+    let mut states = states_across_the_ranges(m, 300);
     states.push(some_state());
     let mut jac = [[0.0; N_STATES]; N_STATES];
     for y in &states {
@@ -110,7 +115,7 @@ fn coloured_jacobian_equals_the_directional_products_in_every_mode() {
                 let mode = Mode { piston, valve };
                 m.jacobian_scaled(&mode, &ys, &mut jac);
                 for j in 0..N_STATES {
-                    let jv = jvp_column(&m, &mode, &ys, j);
+                    let jv = jvp_column(m, &mode, &ys, j);
                     for i in 0..N_STATES {
                         if !READS[i].contains(&j) {
                             assert_eq!(jv[i], 0.0, "f{i} depends on y{j}, which sparsity::READS leaves out ({mode:?}, {y:?})");
@@ -126,8 +131,13 @@ fn coloured_jacobian_equals_the_directional_products_in_every_mode() {
 
 #[test]
 fn node_powers_close_the_instantaneous_identity() {
+    for passages in [PASSAGES_INERTIAL, PASSAGES_RESISTIVE] {
+        power_identity_check(&Model::new(&Params { passage_model: passages, ..test_drill() }).unwrap());
+    }
+}
+
+fn power_identity_check(m: &Model) {
     // P_in = d/dt(stored) + losses + compression, at an arbitrary state (physics-notes §4.2)
-    let m = Model::new(&test_drill()).unwrap();
     let y = some_state();
     let mode = Mode::free();
     let e = m.evaluate(&mode, &y);

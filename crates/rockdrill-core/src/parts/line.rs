@@ -99,6 +99,40 @@ impl Line {
         }
     }
 
+    /// The flow (m^3/s) whose loss is `dp`: the loss law solved for the flow (a resistive
+    /// passage, without inertance). The loss is odd and increasing in the flow, so a safeguarded
+    /// Newton iteration on the magnitude converges from the laminar bound `|dp| / r` (each law
+    /// loses at least its laminar drop); the result is then carried to `dp`'s own number type by
+    /// one linearisation, `q* + (dp - loss(q*)) / loss'(q*)`, which is exact in value and first
+    /// derivative (the implicit function theorem).
+    #[inline]
+    pub fn flow<T: Real>(&self, dp: T) -> T {
+        let target = dp.re().abs();
+        let (mut lo, mut hi) = (0.0, target / self.laminar_resistance());
+        let mut q = hi;
+        for _ in 0..60 {
+            let g = crate::real::Dual64::new(q, 1.0);
+            let l = self.loss(g);
+            let (residual, slope) = (l.re - target, l.eps);
+            if residual > 0.0 { hi = q } else { lo = q }
+            if residual.abs() <= 1e-13 * target.max(1.0) {
+                break;
+            }
+            let next = q - residual / slope;
+            q = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+        }
+        let q = if dp.re() < 0.0 { -q } else { q };
+        let at = self.loss(crate::real::Dual64::new(q, 1.0));
+        (dp - at.re) * (1.0 / at.eps) + q
+    }
+
+    /// The laminar (Hagen-Poiseuille) resistance every law loses at least (Pa s/m^3).
+    fn laminar_resistance(&self) -> f64 {
+        match self.law {
+            FlowLaw::Constant { laminar, .. } | FlowLaw::Churchill { laminar, .. } | FlowLaw::Laminar { laminar } => laminar,
+        }
+    }
+
     /// Reynolds number of the flow `q` in one bore (for the record: what regime a law sees).
     pub fn reynolds(bores: &Bores, q: f64) -> f64 {
         (q / bores.count).abs() / bores.bore_area() * bores.diameter * bores.density / bores.viscosity
@@ -161,6 +195,22 @@ mod tests {
         assert!((k2.inertance / k1.inertance - 0.5).abs() < 1e-12);
         let turbulent = |l: &Line| match l.law { FlowLaw::Constant { turbulent, .. } => turbulent, _ => unreachable!() };
         assert!((turbulent(&k2) / turbulent(&k1) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_flow_of_a_pressure_drop_inverts_each_law_with_its_derivative() {
+        let b = passage(2.0);
+        for line in [b.constant(0.1, 1.0), b.churchill(5e-6, 1.5), b.laminar_only()] {
+            for q in [-6e-3_f64, -3e-4, -1e-7, 0.0, 2e-6, 1e-3, 5.7e-3] {
+                let dp = line.loss(q);
+                let back = line.flow(dp);
+                assert!((back - q).abs() <= 1e-10 * q.abs().max(1e-9), "{:?}: {q} -> {dp} -> {back}", line.law);
+                // dq/ddp = 1 / loss'(q)
+                let d = line.flow(Dual64::new(dp, 1.0));
+                let slope = line.loss(Dual64::new(q, 1.0)).eps;
+                assert!((d.eps * slope - 1.0).abs() < 1e-9, "{:?} at {q}: {} vs 1/{slope}", line.law, d.eps);
+            }
+        }
     }
 
     #[test]
