@@ -215,6 +215,17 @@ def optimize(
         raise typer.Exit(FAILED)  # the study ran, its result is written, but no design is feasible
 
 
+def energy_per_blow(r) -> dict[str, float]:
+    """The energy audit of a run's steady blows per cycle (J): input, tool, each loss term."""
+    a = r.audit
+    f = r.metrics().get("frequency_Hz")
+    if a is None or not f or a.end_s <= a.start_s:
+        return {}
+    cycles = (a.end_s - a.start_s) * f
+    t = a.table()
+    return {row.term: row.energy / cycles for row in t.itertuples() if row.kind in ("input", "tool", "loss")}
+
+
 @app.command()
 def compare(
     base: str = typer.Argument("reference", help="The first design: a parameter set name or TOML file."),
@@ -234,15 +245,21 @@ def compare(
     rb = run(b, duration=duration)
     ma, mb = ra.metrics(), rb.metrics()
     keys = ["impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm", "impact_velocity_m_s",
-            "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "mean_supply_pressure_MPa", "efficiency"]
+            "peak_front_pressure_MPa", "peak_rear_pressure_MPa", "mean_supply_pressure_MPa", "efficiency",
+            "casing_strikes_per_blow", "casing_strike_velocity_m_s"]
     diff = {k: {"a": ma[k], "b": mb[k], "change": (mb[k] - ma[k]) if ma[k] is not None and mb[k] is not None else None,
                 "relative": (mb[k] / ma[k] - 1) if ma[k] and mb[k] is not None else None} for k in keys}
+    # why: where each design's hydraulic input goes, per blow (the energy audit over its steady blows)
+    ea, eb = energy_per_blow(ra), energy_per_blow(rb)
+    energy = {t: {"a": ea.get(t), "b": eb.get(t), "change": (eb[t] - ea[t]) if t in ea and t in eb else None}
+              for t in dict.fromkeys([*ea, *eb])}
     from ..studies.steadiness import not_steady_note, other_warnings
 
     note = not_steady_note([ma, mb], duration, [f"A ({a.name})", f"B ({b.name})"])
     warnings = [f"{label}: {w}" for label, m in (("A", ma), ("B", mb)) for w in other_warnings(m)]
     if json_out:
-        typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff, "warnings": ([note] if note else []) + warnings}))
+        typer.echo(json.dumps({"a": a.name, "b": b.name, "metrics": diff, "energy_per_blow_J": energy,
+                               "warnings": ([note] if note else []) + warnings}))
     else:
         typer.echo(f"A = {a.name}\nB = {b.name}")
         shown = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731 - a design without steady blows has no metrics
@@ -251,6 +268,14 @@ def compare(
         typer.echo(f"  {'metric':<{w}}  {'A':>10}  {'B':>10}  {'B vs A':>8}")
         for r in rows:
             typer.echo(f"  {r[0]:<{w}}  {r[1]:>10}  {r[2]:>10}  {r[3]:>8}")
+        if energy:
+            typer.echo("where a blow's hydraulic input goes (J per cycle; terms above 0.5 % of either input):")
+            big = [t for t, d in energy.items() if t in ("hydraulic_input", "delivered_to_tool") or
+                   max(abs(d["a"] or 0) / (ea.get("hydraulic_input") or 1), abs(d["b"] or 0) / (eb.get("hydraulic_input") or 1)) > 0.005]
+            w2 = max(len(t) for t in big)
+            for t in big:
+                d = energy[t]
+                typer.echo(f"  {t:<{w2}}  {shown(d['a']):>10}  {shown(d['b']):>10}  {shown(d['change']):>8}")
         for line in ([note] if note else []) + warnings:
             typer.echo(f"warning: {line}", err=True)
     if out is not None:
