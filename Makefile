@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 SOURCES := pyproject.toml Cargo.toml Cargo.lock $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' 2>/dev/null)
 
-.PHONY: setup demo test bench clean paper-calibrated
+.PHONY: setup demo test docs bench clean paper-calibrated
 
 $(BIN)/rockdrill: $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -37,8 +37,13 @@ paper-calibrated: setup
 	   --write-set python/rockdrill/data/paper-calibrated.toml
 	$(MAKE) setup
 
+# the documentation site in site/ (static files; warnings are errors); its tutorials run as it builds
+docs: setup
+	$(BIN)/python -m pip install --quiet "mkdocs>=1.6,<2" "mkdocs-material>=9.5" "mkdocstrings[python]>=0.26" "mkdocs-gallery>=0.10"
+	NO_MKDOCS_2_WARNING=1 MPLBACKEND=Agg $(BIN)/mkdocs build --strict
+
 bench: setup
 	$(BIN)/python benchmarks/engine.py
 
 clean:
-	rm -rf $(VENV) target
+	rm -rf $(VENV) target site docs/tutorials

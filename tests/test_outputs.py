@@ -25,9 +25,9 @@ def test_a_run_reports_what_is_declared(reference_run):
     m = reference_run.metrics()
     assert set(METRIC_KEYS) <= set(METRIC_NAMES) <= set(m)
     assert {o.key for o in summary_metrics()} <= set(m)
-    # the keys that say how the run went are each named in the README, after the output table
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    after_table = readme.split("<!-- output-table:end -->")[1].split("\n## ")[0]
+    # the keys that say how the run went are each named on the docs' Outputs page, after its table
+    page = (Path(__file__).parents[1] / "docs" / "outputs.md").read_text()
+    after_table = page.split("<!-- rockdrill:output-table -->")[1].split("\n## ")[0]
     for key in set(m) - {o.key for o in summary_metrics()}:
         assert f"`{key}`" in after_table, key
     assert list(reference_run.blows.columns) == [o.key for o in blow_fields()] + ["steady"]

@@ -8,6 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from ..files import write_figure
+from ..labels import label
 from .sweep import Study
 
 PANELS = [
@@ -46,15 +47,38 @@ def plot_overlays(study: Study, panels=PANELS):
     return fig
 
 
-def plot_metrics(study: Study, name: str | None = None, metrics=METRICS):
-    """Each metric against swept parameter `name` (the first one by default)."""
+def paper_points(name: str) -> dict[str, tuple[list[float], list[float]]]:
+    """The paper's S_R table as (x, y) per metric when `name` is S_R (in the unit its bare numbers
+    are in), else nothing: the paper gives numbers for the S_R study only."""
+    from ..assignments import in_bare_unit
+    from ..errors import ParameterError
+    from ..params import resolve_name
+    from .paper import PAPER_SR
+
+    try:
+        if resolve_name(name) != "return_signal_position_m":
+            return {}
+    except ParameterError:  # a swept name that is no parameter has no paper points
+        return {}
+    xs = [in_bare_unit(name, sr_mm * 1e-3) for sr_mm in PAPER_SR]
+    metrics = ("impact_velocity_m_s", "frequency_Hz", "impact_power_kW")
+    return {m: (xs, [row[i] for row in PAPER_SR.values()]) for i, m in enumerate(metrics)}
+
+
+def plot_metrics(study: Study, name: str | None = None, metrics=METRICS, paper: bool = True):
+    """Each metric against swept parameter `name` (the first one by default); with `paper`, the
+    paper's points beside the model's where the paper gives them (the S_R study)."""
     name = name or study.names[0]
     ok = study.table[study.table.status == "ok"].sort_values(name)
+    points = paper_points(name) if paper else {}
     fig, axs = plt.subplots((len(metrics) + 2) // 3, 3, figsize=(13, 3.2 * ((len(metrics) + 2) // 3)), squeeze=False)
-    for ax, (col, label) in zip(axs.flat, metrics):
-        ax.plot(ok[name], ok[col], "o-")
-        ax.set_xlabel(name)
-        ax.set_ylabel(label)
+    for ax, (col, ylabel) in zip(axs.flat, metrics):
+        ax.plot(ok[name], ok[col], "o-", label="rockdrill")
+        if col in points:
+            ax.plot(*points[col], "s--", color="0.35", label="paper")
+            ax.legend(fontsize=8)
+        ax.set_xlabel(label(name))
+        ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
     for ax in list(axs.flat)[len(metrics):]:
         ax.set_visible(False)
@@ -75,8 +99,8 @@ def write_pareto_plot(front, x: str, y: str, path: Path) -> Path:
     """The Pareto front of metrics `x` against `y` as a PNG."""
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(front[x], front[y], "o-")
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(label(x))
+    ax.set_ylabel(label(y))
     ax.grid(True, alpha=0.3)
     ax.set_title("Pareto front")
     fig.tight_layout()

@@ -163,17 +163,19 @@ def plot(result: SensitivityResult, metric: str, ax=None):
     """Bar plot with confidence intervals for one metric."""
     import matplotlib.pyplot as plt
 
+    from ..labels import metric_label
+
     t = result.table[result.table.metric == metric]
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.5))
     x = np.arange(len(t))
     if result.method == "morris":
         ax.bar(x, t.mu_star, yerr=t.mu_star_conf, capsize=3, label="mu*")
-        ax.set_ylabel(f"mu* of {metric}")
+        ax.set_ylabel(f"mu* of {metric_label(metric)}")
     else:
         ax.bar(x - 0.2, t.S1, 0.4, yerr=t.S1_conf, capsize=3, label="S1")
         ax.bar(x + 0.2, t.ST, 0.4, yerr=t.ST_conf, capsize=3, label="ST")
-        ax.set_ylabel(f"Sobol index of {metric}")
+        ax.set_ylabel(f"Sobol index of {metric_label(metric)}")
         ax.legend(fontsize=8)
     ax.set_xticks(x, t.parameter, rotation=30, ha="right")
     ax.grid(True, axis="y", alpha=0.3)
