@@ -1,7 +1,8 @@
 """Export a drill as a co-simulation FMU (FMI 2.0 or 3.0) for Linux x86-64.
 
 The FMU's binary is the Rust library of `crates/rockdrill-fmu` (the core and its solver, no
-Python at run time); `make setup` builds it and places it in this package. The library also
+Python at run time); the wheel carries it beside this module (a build product of
+`backend/rockdrill_backend.py`). The library also
 writes the FMU's `modelDescription.xml` and start-value resource, so variables, value
 references and units are declared once, in Rust; this module only zips the files.
 """
@@ -30,7 +31,7 @@ class FmuLibraryMissing(RuntimeError):
 def library_path() -> Path:
     path = Path(__file__).parent / LIBRARY
     if not path.is_file():
-        raise FmuLibraryMissing(f"the FMU binary {path} is not built: run `make setup` (it builds crates/rockdrill-fmu)")
+        raise FmuLibraryMissing(f"the FMU binary {path} is not installed: install rockdrill from its wheel (`pip install .` or `make setup` builds it with crates/rockdrill-fmu)")
     return path
 
 

@@ -21,7 +21,10 @@ what differs; an entry may then be a bare value (provenance "user"):
 
 from __future__ import annotations
 
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources

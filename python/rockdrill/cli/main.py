@@ -30,6 +30,17 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
+def _internal_error(e: Exception) -> None:
+    """A bug: one line, and the way to see its traceback."""
+    import os
+
+    if os.environ.get("ROCKDRILL_TRACEBACK"):
+        raise e
+    typer.echo(f"error: internal error {type(e).__name__}: {_one_line(e)[:300]} "
+               "(a bug; ROCKDRILL_TRACEBACK=1 shows where)", err=True)
+    sys.exit(FAILED)
+
+
 def main(argv: Optional[List[str]] = None) -> None:
     """The entry point: every command's bad input (a bad value, and a usage error such as a missing
     option) ends here as one line and exit code 2, a failed simulation or study as one line and exit
@@ -39,6 +50,7 @@ def main(argv: Optional[List[str]] = None) -> None:
     click = _click_exceptions()
     try:
         code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
+        sys.stdout.flush()  # a reader that left shows here, as a BrokenPipeError, not at exit
     except click.NoArgsIsHelpError as e:
         typer.echo(e.ctx.get_help())
         sys.exit(0)
@@ -61,15 +73,19 @@ def main(argv: Optional[List[str]] = None) -> None:
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
-    except BrokenPipeError:  # the reader left (`rockdrill params | head`): nothing more to say
+    except ModuleNotFoundError as e:  # an optional part not installed: name the extra (rockdrill.extras)
+        from ..extras import missing_extra
+
+        message = missing_extra(e)
+        if message is None:
+            _internal_error(e)
+        typer.echo(f"error: {message}", err=True)
+        sys.exit(BAD_INPUT)
+    except BrokenPipeError:  # the reader left (`rockdrill outputs | head`): it has what it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(1)
+        sys.exit(0)
     except Exception as e:  # noqa: BLE001 - a bug, but the user gets one line and the way to see more
-        if os.environ.get("ROCKDRILL_TRACEBACK"):
-            raise
-        typer.echo(f"error: internal error {type(e).__name__}: {_one_line(e)[:300]} "
-                   "(a bug; ROCKDRILL_TRACEBACK=1 shows where)", err=True)
-        sys.exit(FAILED)
+        _internal_error(e)
     if isinstance(code, int) and code:
         sys.exit(code)
 

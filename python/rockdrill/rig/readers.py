@@ -60,7 +60,7 @@ def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = Fa
             raise ParameterError("file", str(p), f"holds no numeric channels{skipped}: empty, truncated or not a {fmt.upper()} file")
         time, time_unit = _time(raw, cmap, str(p))
         _one_time_base(raw, cmap, time, str(p))
-    except ParameterError:
+    except (ParameterError, ModuleNotFoundError):  # a reader not installed: its extra is named (rockdrill.extras)
         raise
     except Exception as e:  # noqa: BLE001 - each library fails its own way on a bad file
         text = " ".join(str(e).split())  # one line, whatever the library wrote
