@@ -154,7 +154,7 @@ def test_a_recording_beyond_the_memory_budget_is_refused_before_any_work(capsys,
     set_budget("20 MB")
     runs = []
     with counting_runs(lambda: runs.append(1)):
-        with pytest.raises(ParameterError, match=r"recording = .*r.generated.csv.*the model's run of 1 s at \d+ Hz"):
+        with pytest.raises(ParameterError, match=r"recording = .*r.csv.*the model's run of 1 s at \d+ Hz"):
             compare(rec, rd.load_params())
         with pytest.raises(ParameterError, match=r"5 times the recording's rate"):
             compare(rec, rd.load_params(), anti_alias=8000)

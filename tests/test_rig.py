@@ -35,7 +35,7 @@ def degraded(reference):
 def test_every_format_recovers_velocity_and_frequency(tmp_path, degraded, truth, reference, suffix):
     path = tmp_path / f"rig{suffix}"
     written = generate.write_mat73(degraded, path) if suffix == "v73.mat" else generate.write(degraded, path)
-    assert "generated" in written.name
+    assert written == path  # where it was asked for; the file itself says it is generated
     rec = read(written)
     assert rec.label == "generated"
     assert rec.rate == pytest.approx(20_000, rel=1e-3)

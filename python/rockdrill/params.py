@@ -121,6 +121,16 @@ class ParameterSet(Mapping[str, float]):
     def __len__(self) -> int:
         return len(self.entries)
 
+    def __repr__(self) -> str:
+        from .reprs import parameter_set_repr
+
+        return parameter_set_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .reprs import parameter_set_html
+
+        return parameter_set_html(self)
+
     def vector(self) -> list[float]:
         """SI values in the core's order."""
         return [self.entries[n].value for n in specs()]

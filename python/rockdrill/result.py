@@ -202,6 +202,16 @@ class Result:
         df.attrs["units"] = {"impact_time": "s", "primary": "", "incident_energy": "J", "reflected_energy": "J"}
         return df
 
+    def __repr__(self) -> str:
+        from .reprs import result_repr
+
+        return result_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .reprs import result_html
+
+        return result_html(self)
+
     @property
     def steady(self) -> bool:
         return bool(self.summary["steady"])

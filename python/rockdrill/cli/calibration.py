@@ -12,7 +12,7 @@ from ..errors import ParameterError, StudyError
 from .app import app
 from .main import FAILED, fail
 from .options import (ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout, PoolWorkers, Progress, SchedulerAddress,
-                      Seed, budget, open_executor, out_option, positive, where_kept, writing)
+                      Seed, budget, open_executor, out_option, positive, unit_option, where_kept, writing)
 
 
 @app.command(name="calibrate-metrics")
@@ -28,7 +28,7 @@ def calibrate_metrics(
     popsize: int = typer.Option(5, "--popsize", help="With --global: population per free setting."),
     maxiter: int = typer.Option(8, "--maxiter", help="With --global: generations."),
     seed: Seed = 0,
-    duration: float = typer.Option(3.0, "--duration", help="Longest simulated time per model run (s); each run stops once its blows are steady."),
+    duration: float = unit_option(3.0, "--duration", unit="s", help="Longest simulated time per model run (s); each run stops once its blows are steady."),
     json_out: JsonOutput = False,
     executor: ExecutorName = "pool",
     workers: PoolWorkers = None,

@@ -7,18 +7,18 @@ import typer
 
 from ..errors import ParameterError
 from .app import app
-from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, named_as_options, out_option, writing
+from .options import Duration, JsonOutput, ParamsArg, Progress, Sets, load_with, named_as_options, out_option, unit_option, writing
 
 
 @app.command()
 def design(
     params: ParamsArg = "reference",
     set_: Sets = [],
-    pressure: Optional[float] = typer.Option(None, "--pressure", help="Supply pressure (MPa); default: where the ideal consumption meets the pump flow."),
-    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure (MPa); default: the LP pre-charge."),
-    switching_time: Optional[float] = typer.Option(None, "--switching-time", help="Valve reversal time (ms): signal to the forces reversing (default 1.25, half the paper's 2.5 ms signal-to-arrival: the ports cross at mid-travel)."),
+    pressure: Optional[float] = unit_option(None, "--pressure", unit="MPa", help="Supply pressure (MPa); default: where the ideal consumption meets the pump flow."),
+    return_pressure: Optional[float] = unit_option(None, "--return-pressure", unit="MPa", help="Return pressure (MPa); default: the LP pre-charge."),
+    switching_time: Optional[float] = unit_option(None, "--switching-time", unit="ms", help="Valve reversal time (ms): signal to the forces reversing (default 1.25, half the paper's 2.5 ms signal-to-arrival: the ports cross at mid-travel)."),
     k_v: Optional[float] = typer.Option(None, "--kv", help="Valve switching coefficient k_v = t_v / T instead of --switching-time (0.12-0.18)."),
-    friction: Optional[float] = typer.Option(None, "--friction", help="Constant friction (N); default: estimated from the fits, seals and clamping."),
+    friction: Optional[float] = unit_option(None, "--friction", unit="N", help="Constant friction (N); default: estimated from the fits, seals and clamping."),
     simulate_check: bool = typer.Option(True, "--simulate/--no-simulate", help="Run the simulator on the same set and show its blow beside the linear one."),
     json_out: JsonOutput = False,
 ) -> None:
@@ -70,14 +70,14 @@ def design(
 
 @app.command()
 def size(
-    energy: Optional[float] = typer.Option(None, "--energy", help="Target impact energy (J)."),
-    velocity: Optional[float] = typer.Option(None, "--velocity", help="Target impact velocity (m/s), instead of --energy."),
-    frequency: float = typer.Option(..., "--frequency", help="Target blow frequency (Hz)."),
+    energy: Optional[float] = unit_option(None, "--energy", unit="J", help="Target impact energy (J)."),
+    velocity: Optional[float] = unit_option(None, "--velocity", unit="m/s", help="Target impact velocity (m/s), instead of --energy."),
+    frequency: float = unit_option(..., "--frequency", unit="Hz", help="Target blow frequency (Hz)."),
     base: str = typer.Option("reference", "--base", help="Parameter set giving piston mass, rods, pump flow, S_max."),
     set_: List[str] = typer.Option([], "--set", help="NAME=VALUE changes of the base (e.g. Q=160)."),
-    max_pressure: Optional[float] = typer.Option(None, "--max-pressure", help="Pressure limit (MPa): the relief setting of the designs; default: the base set's relief setting."),
-    return_pressure: Optional[float] = typer.Option(None, "--return-pressure", help="Return pressure (MPa); default: the LP pre-charge."),
-    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time (ms), signal to the forces reversing."),
+    max_pressure: Optional[float] = unit_option(None, "--max-pressure", unit="MPa", help="Pressure limit (MPa): the relief setting of the designs; default: the base set's relief setting."),
+    return_pressure: Optional[float] = unit_option(None, "--return-pressure", unit="MPa", help="Return pressure (MPa); default: the LP pre-charge."),
+    switching_time: float = unit_option(1.25, "--switching-time", unit="ms", help="Valve reversal time (ms), signal to the forces reversing."),
     tolerance: float = typer.Option(5.0, "--tolerance", help="How close (%) the simulated energy and frequency must come to the targets."),
     out: out_option("Write each reachable design as a TOML parameter set here, as soon as it is done.") = None,
     json_out: JsonOutput = False,
@@ -177,10 +177,10 @@ def size(
 def accumulator(
     params: ParamsArg = "reference",
     set_: Sets = [],
-    pressure: float = typer.Option(18.0, "--pressure", help="Operating (line) pressure (MPa)."),
-    flow_amplitude: float = typer.Option(150.0, "--flow-amplitude", help="Line flow amplitude for the linearised turbulent loss (L/min)."),
-    ripple: float = typer.Option(1.0, "--ripple", help="Allowed peak-to-peak supply pressure ripple (MPa)."),
-    switching_time: float = typer.Option(1.25, "--switching-time", help="Valve reversal time of the design cycle (ms)."),
+    pressure: float = unit_option(18.0, "--pressure", unit="MPa", help="Operating (line) pressure (MPa)."),
+    flow_amplitude: float = unit_option(150.0, "--flow-amplitude", unit="L/min", help="Line flow amplitude for the linearised turbulent loss (L/min)."),
+    ripple: float = unit_option(1.0, "--ripple", unit="MPa", help="Allowed peak-to-peak supply pressure ripple (MPa)."),
+    switching_time: float = unit_option(1.25, "--switching-time", unit="ms", help="Valve reversal time of the design cycle (ms)."),
     simulate_check: bool = typer.Option(True, "--simulate/--no-simulate", help="Also read the supply ripple from the simulator's run of the set."),
     out: out_option("Write Bode plots (PNG) here.") = None,
     json_out: JsonOutput = False,

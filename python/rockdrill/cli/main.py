@@ -7,6 +7,7 @@ import typer
 
 from ..errors import ParameterError, SimulationError, StudyError
 from .app import app
+from .options import OptionValueError
 
 BAD_INPUT = 2
 FAILED = 1
@@ -28,6 +29,14 @@ def _click_exceptions():
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
+
+
+def _reader_left() -> None:
+    """`rockdrill outputs | head`: the reader has what it wanted; nothing more to say, exit 0."""
+    import os
+
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.__stdout__.fileno())
+    sys.exit(0)
 
 
 def _internal_error(e: Exception) -> None:
@@ -64,7 +73,7 @@ def main(argv: Optional[List[str]] = None) -> None:
     except typer.Abort:
         typer.echo("interrupted", err=True)
         sys.exit(130)
-    except ParameterError as e:
+    except (ParameterError, OptionValueError) as e:
         typer.echo(f"error: {_one_line(e)}", err=True)
         sys.exit(BAD_INPUT)
     except (SimulationError, StudyError) as e:
@@ -82,8 +91,12 @@ def main(argv: Optional[List[str]] = None) -> None:
         typer.echo(f"error: {message}", err=True)
         sys.exit(BAD_INPUT)
     except BrokenPipeError:  # the reader left (`rockdrill outputs | head`): it has what it wanted
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(0)
+        _reader_left()
+    except SystemExit as e:
+        # click answers a reader that left with exit 1, its stdout wrapped to stay quiet
+        if e.code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            _reader_left()
+        raise
     except Exception as e:  # noqa: BLE001 - a bug, but the user gets one line and the way to see more
         _internal_error(e)
     if isinstance(code, int) and code:

@@ -10,20 +10,50 @@ import typer
 
 from ..errors import ParameterError
 
+class OptionValueError(Exception):
+    """A ParameterError from an option's parser, carried past click (which would replace a
+    ValueError's message by the bare value); `main` prints it as one line, exit 2."""
+
+    def __init__(self, error: ParameterError):
+        super().__init__(str(error))
+        self.error = error
+
+
+def in_unit(option: str, unit: str):
+    """A parser for an option read in `unit`: a bare number is in `unit`, and a number may carry
+    a unit of the same kind, as --set's values do (`--duration "500 ms"`, `--pressure 160bar`)."""
+    def parse(text) -> float:
+        from ..units import KNOWN, from_si, to_si
+
+        si_unit = KNOWN.get(unit, (unit, 1.0))[0]  # through SI, so that a wrong kind is named as such
+        try:
+            return from_si(to_si(option, text, si_unit, unit, example=f"1 {unit}"), si_unit, unit)
+        except ParameterError as e:
+            raise OptionValueError(e) from None
+
+    parse.__name__ = f"number [{unit}]"  # the metavar --help shows
+    return parse
+
+
+def unit_option(default, *names: str, unit: str, help: str):
+    """A quantity option: its number in `unit` unless it carries a unit of its own."""
+    return typer.Option(default, *names, parser=in_unit(names[0], unit), help=help)
+
+
 # the parameter set a command runs on, and its changes
 ParamsArg = Annotated[str, typer.Argument(help="A built-in parameter set name or a TOML file.")]
 BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
 Sets = Annotated[List[str], typer.Option("--set", help="NAME=VALUE: change a parameter (canonical name or paper symbol; the value may carry a unit). Repeatable.")]
-Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).")]
+Duration = Annotated[float, unit_option(..., "--duration", unit="s", help="Simulated time (s; a unit may be given: '500 ms').")]
 StopAtSteady = Annotated[bool, typer.Option("--stop-at-steady/--full-window", help="End each run once its blows stop changing (24 blows alike to 0.2 %; metrics within 0.5 % of the full window), or run every design for the whole --duration.")]
-DesignDuration = Annotated[float, typer.Option("--duration", help="Longest simulated time per design (s): each stops once its blows are steady, unless --full-window.")]
+DesignDuration = Annotated[float, unit_option(..., "--duration", unit="s", help="Longest simulated time per design (s): each stops once its blows are steady, unless --full-window.")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
 JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]
 # how a study runs its designs: sweep, optimize, sensitivity and calibrate-metrics
 ExecutorName = Annotated[str, typer.Option("--executor", help="serial or pool (all cores).")]
 PoolWorkers = Annotated[Optional[int], typer.Option("--workers", help="Pool size (default: all cores).")]
 SchedulerAddress = Annotated[Optional[str], typer.Option("--scheduler", help="Run on a Dask cluster: tcp://HOST:PORT.")]
-NoWorkerTimeout = Annotated[float, typer.Option("--no-worker-timeout", help="With --scheduler: stop (keeping what finished) once the cluster has had no worker this long (s).")]
+NoWorkerTimeout = Annotated[float, unit_option(..., "--no-worker-timeout", unit="s", help="With --scheduler: stop (keeping what finished) once the cluster has had no worker this long (s).")]
 MemoryBudget = Annotated[Optional[str], typer.Option("--memory-budget", help="Refuse work estimated to need more memory than this, e.g. '2 GB' (default: half the machine's memory).")]
 Progress = Annotated[bool, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")]
 

@@ -9,15 +9,38 @@ import typer
 from ..errors import ParameterError
 from .app import app
 from .tables import records_json
-from .options import JsonOutput, MemoryBudget, Progress, Sets, budget, load_with, out_option, where_kept, writing
+from .options import JsonOutput, MemoryBudget, Progress, Sets, budget, load_with, out_option, unit_option, where_kept, writing
 
 
 # The options every command reading a recording shares.
 MapFile = Annotated[Optional[Path], typer.Option("--map", help="Channel map TOML (which channel is what, units, sign, zero).")]
 Channels = Annotated[List[str], typer.Option("--channel", help="NAME=SOURCE:UNIT[:SIGN], e.g. piston_position=Laser:mm:-1. Repeatable.")]
-RecordingRate = Annotated[Optional[float], typer.Option("--rate", help="Sample rate [Hz] of a file without a time channel (refused for a file with its own).")]
-AntiAlias = Annotated[Optional[float], typer.Option("--anti-alias", help="The rig front end's anti-alias cutoff (Hz), applied to the model's curves.")]
+RecordingRate = Annotated[Optional[float], unit_option(..., "--rate", unit="Hz", help="Sample rate [Hz] of a file without a time channel (refused for a file with its own).")]
+AntiAlias = Annotated[Optional[float], unit_option(..., "--anti-alias", unit="Hz", help="The rig front end's anti-alias cutoff (Hz), applied to the model's curves.")]
 AllowGaps = Annotated[bool, typer.Option("--allow-gaps", help="Interpolate across missing-sample runs and time-base gaps beyond the limit instead of refusing the file.")]
+
+
+def _comparison_text(table) -> str:
+    """The rig-against-model table for people: each metric's values in its declared format (as
+    `simulate` shows them), the relative difference in %, the difference in rig spreads to 0.01."""
+    import math
+
+    import pandas as pd
+
+    from ..outputs import by_key, summary_metrics
+
+    declared = by_key(summary_metrics())
+
+    def shown(v, fmt: str) -> str:
+        return fmt.format(v) if v is not None and math.isfinite(v) else "n/a"
+
+    rows = []
+    for r in table.to_dict("records"):
+        fmt = declared[r["metric"]].format if r["metric"] in declared else "{:.4g}"
+        rows.append({"metric": r["metric"], "rig": shown(r["rig"], fmt), "rig spread": shown(r["rig_spread"], fmt),
+                     "model": shown(r["model"], fmt), "difference": shown(r["difference"], fmt.replace("{:", "{:+")),
+                     "relative": shown(r["relative"], "{:+.2%}"), "in spreads": shown(r["in_spreads"], "{:+.2f}")})
+    return pd.DataFrame(rows).to_string(index=False)
 
 
 def _read_recording(recording: Path, map_file: Optional[Path], channels: List[str], rate: Optional[float], allow_gaps: bool = False):
@@ -58,7 +81,7 @@ def analyze(
     channel: Channels = [],
     rate: RecordingRate = None,
     params: str = typer.Option("reference", "--params", help="Parameter set for the piston mass and the stroke signal position."),
-    bandwidth: float = typer.Option(2000.0, "--bandwidth", help="Low-pass bandwidth of the velocity curve and the pressure peaks (Hz)."),
+    bandwidth: float = unit_option(2000.0, "--bandwidth", unit="Hz", help="Low-pass bandwidth of the velocity curve and the pressure peaks (Hz)."),
     allow_gaps: AllowGaps = False,
     json_out: JsonOutput = False,
     out: out_option("Write the blow table (CSV, Parquet) and the summary (JSON) here.") = None,
@@ -131,7 +154,7 @@ def compare_rig(
         typer.echo(records_json(table))
     else:
         typer.echo(f"{_described(recording, rec)} against {p.name}:")
-        typer.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        typer.echo(_comparison_text(table))
     if out is not None:
         import matplotlib.pyplot as plt
 
@@ -220,11 +243,11 @@ def calibrate(
 
 @app.command(name="generate-recording")
 def generate_recording(
-    out: Path = typer.Argument(..., help="Output file: .csv, .mat, .tdms, .uff, .mf4 (named *.generated.*)."),
+    out: Path = typer.Argument(..., help="Output file: .csv, .mat, .tdms, .uff, .mf4 (its metadata says it is generated)."),
     params: str = typer.Option("reference", "--params"),
     set_: Sets = [],
-    duration: float = typer.Option(0.6, "--duration", help="Recorded time after the start-up (s)."),
-    rate: float = typer.Option(20000.0, "--rate", help="Sample rate [Hz]."),
+    duration: float = unit_option(0.6, "--duration", unit="s", help="Recorded time after the start-up (s)."),
+    rate: float = unit_option(20000.0, "--rate", unit="Hz", help="Sample rate [Hz]."),
     seed: int = typer.Option(0, "--seed", help="Random seed of the degradation: the same seed gives the same noise, jitter and gaps."),
     mat73: bool = typer.Option(False, "--mat73", help="MATLAB v7.3 (HDF5) instead of v5 for .mat."),
 ) -> None:
@@ -244,4 +267,4 @@ def generate_recording(
         path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
     except (OSError, ValueError) as e:
         raise ParameterError("out", str(out), f"cannot be written: {getattr(e, 'strerror', None) or e}") from e
-    typer.echo(f"wrote {path} (generated from {p.name}; units mm and bar)")
+    typer.echo(f"wrote {path}: a GENERATED recording, simulated from {p.name} and degraded like a rig's (units mm and bar; labelled generated in the file)")

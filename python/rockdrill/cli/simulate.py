@@ -11,7 +11,8 @@ from ..errors import ParameterError
 from .app import app
 from .tables import records_json
 from .main import FAILED, fail
-from .options import Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, named_as_options, one_format, out_option, positive, writing
+from .options import (Duration, JsonOutput, MemoryBudget, ParamsArg, Sets, budget, load_with, named_as_options, one_format, out_option,
+                      positive, unit_option, writing)
 
 
 def _table(rows: list[tuple[str, str, str]]) -> str:
@@ -77,7 +78,7 @@ def simulate(
     duration: Duration = 3.0,
     json_out: JsonOutput = False,
     out: out_option("Write blow table, impacts and audit (CSV and Parquet), the time series and strain-gauge traces (--series-format), metrics and PNG plots here.") = None,
-    output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
+    output_interval: float = unit_option(1e-4, "--output-interval", unit="s", help="Time-series sampling for --out (s)."),
     series_format: Optional[str] = typer.Option(None, "--series-format", help="Time series and strain-gauge traces in --out as parquet (the default), csv or both (CSV takes over ten times as long to write)."),
     until_steady: bool = typer.Option(False, "--until-steady", help="Stop once the blows have stopped changing (24 alike blows), before --duration."),
     steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of 'alike blows', at most 0.05 (default 0.002)."),
@@ -179,7 +180,7 @@ _BLOW_PEOPLE = [
 def blow(
     params: ParamsArg = "reference",
     set_: Sets = [],
-    velocity: float = typer.Option(..., "--velocity", help="Impact velocity of the piston (m/s)."),
+    velocity: float = unit_option(..., "--velocity", unit="m/s", help="Impact velocity of the piston (m/s)."),
     json_out: JsonOutput = False,
     out: out_option("Write the strain-gauge trace (CSV and Parquet), the metrics and a plot of the incident and reflected waves here.") = None,
     classical: bool = typer.Option(False, "--classical", help="The textbook case: a uniform piston of d2 and the piston mass on the shank alone, the shank on the rock."),
@@ -229,7 +230,7 @@ def export_fmu(
 def params(
     name: ParamsArg = "reference",
     json_out: JsonOutput = False,
-    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the README)."),
+    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the docs)."),
     toml: bool = typer.Option(False, "--toml", help="The set as a complete, commented TOML file to edit (print it, or write it with --out)."),
     set_: Sets = [],
     out: out_option("With --toml: write the file here instead of printing it.") = None,
@@ -259,16 +260,23 @@ def params(
     if markdown:
         typer.echo(p.markdown())
         return
+    import shutil
+    import textwrap
+
+    # each parameter on one line, its note wrapped below it to the terminal's width (at most 100)
+    width = min(shutil.get_terminal_size((100, 24)).columns, 100)
     typer.echo(f"{p.name}: {p.title}")
     for _, r in df.iterrows():
         sym = f"({r['symbol']})" if r["symbol"] else ""
         value = r["value"] if isinstance(r["value"], str) else f"{r['value']:.6g}"
-        typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']:<11} {r['note']}")
+        typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']}")
+        if r["note"]:
+            typer.echo(textwrap.fill(r["note"], width, initial_indent=" " * 6, subsequent_indent=" " * 6))
 
 
 @app.command()
 def outputs(
-    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the README)."),
+    markdown: bool = typer.Option(False, "--markdown", help="A Markdown table (as in the docs)."),
     json_out: JsonOutput = False,
 ) -> None:
     """List every output: the steady metrics (the keys of simulate --json), blow fields, series columns and energy terms."""

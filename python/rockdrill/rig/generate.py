@@ -1,7 +1,8 @@
 """Synthetic rig recordings: the simulator's curves degraded the way a rig degrades them
 (sample rate, anti-alias filter, sensor noise and ADC quantisation, offset, time jitter, a few
 missing samples), written in every supported format by the format's own library. Everything
-made here is labelled "generated": in the file names, the files' metadata and the Recording."""
+made here is labelled "generated": in the files' metadata (a CSV's `generated` column), the Recording
+and what the command prints. A file is written where it is asked for, under the name given."""
 
 from __future__ import annotations
 
@@ -85,7 +86,7 @@ def write(rec: Recording, path: str | Path) -> Path:
     library into a unique temporary file, renamed over the final name (`files.atomic_path`)."""
     from ..files import atomic_path
 
-    final = _generated_name(path)
+    final = Path(path)
     suffix = final.suffix.lower()
     if suffix not in WRITTEN:
         raise ValueError(f"unknown format {suffix}")
@@ -94,18 +95,13 @@ def write(rec: Recording, path: str | Path) -> Path:
     return final
 
 
-def _generated_name(path: str | Path) -> Path:
-    p = Path(path)
-    return p if "generated" in p.name else p.with_name(f"{p.stem}.generated{p.suffix}")
-
-
 def _write_as(rec: Recording, p: Path, suffix: str) -> None:
     data = {name: x * FILE_UNITS[name][1] for name, x in rec.channels.items()}
     units = {name: FILE_UNITS[name][0] for name in rec.channels}
     if suffix == ".csv":
         import pandas as pd
 
-        df = pd.DataFrame({"time [s]": rec.time, **{f"{n} [{units[n]}]": v for n, v in data.items()}})
+        df = pd.DataFrame({"time [s]": rec.time, **{f"{n} [{units[n]}]": v for n, v in data.items()}, "generated": 1})
         df.to_csv(p, index=False)
     elif suffix == ".mat":
         from scipy.io import savemat
@@ -154,7 +150,7 @@ def write_mat73(rec: Recording, path: str | Path) -> Path:
 
     from ..files import atomic_path
 
-    final = _generated_name(path)
+    final = Path(path)
     data = {name: x * FILE_UNITS[name][1] for name, x in rec.channels.items()}
     units = {"time": "s", **{name: FILE_UNITS[name][0] for name in rec.channels}}
     with atomic_path(final) as p:

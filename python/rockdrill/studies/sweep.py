@@ -207,6 +207,16 @@ class Study:
     def label(self, row) -> str:
         return ", ".join(f"{n}={row[n]:g}" for n in self.names if isinstance(row.get(n), float))
 
+    def __repr__(self) -> str:
+        from ..reprs import study_repr
+
+        return study_repr(self)
+
+    def _repr_html_(self) -> str:
+        from ..reprs import study_html
+
+        return study_html(self)
+
 
 def sweep(designs: list[dict[str, str]], base: ParameterSet | str = "reference", options: dict | None = None,
           executor=None, out: str | Path | None = None, progress: bool = True, keep_curves: bool = False) -> Study:
