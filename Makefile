@@ -10,7 +10,7 @@ SOURCES := pyproject.toml Cargo.toml Cargo.lock LICENSE README.md $(wildcard bac
            $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' -o -name py.typed 2>/dev/null)
 WHEEL = "$$(ls $(WHEELS)/rockdrill-*.whl)"
 
-.PHONY: setup demo test docs bench clean paper-calibrated
+.PHONY: setup demo test test-other-python docs bench clean paper-calibrated
 
 $(WHEELS)/.built: $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -40,6 +40,21 @@ test: setup
 	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu
 	$(BIN)/python -m pytest -q tests
 
+# the same wheel on another Python (OTHER_PYTHON, default the oldest supported, 3.10, where pyenv
+# has it), in its own virtualenv with every extra: the tests of parameters, the API, the CLI, the
+# physics' quick checks and the wheel's users' side (a subset: the whole suite runs on .venv's Python)
+OTHER_PYTHON ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.10*/bin/python) python3.10)
+OTHER_VENV := .venv-other
+OTHER_TESTS := tests/test_params.py tests/test_assignments.py tests/test_api.py tests/test_cli.py tests/test_inputs.py \
+               tests/test_outputs.py tests/test_usability.py tests/test_docs.py tests/test_three_stage.py tests/test_reference_rhs.py
+test-other-python: $(WHEELS)/.built
+	test -x $(OTHER_VENV)/bin/python || $(OTHER_PYTHON) -m venv $(OTHER_VENV)
+	$(OTHER_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(OTHER_VENV)/bin/python -m pip install --quiet $(WHEEL)"[test]"
+	$(OTHER_VENV)/bin/python -m pip install --quiet --no-deps --force-reinstall $(WHEEL)
+	$(OTHER_VENV)/bin/python --version
+	$(OTHER_VENV)/bin/python -m pytest -q $(OTHER_TESTS)
+
 # the documentation site in site/ (static files; warnings are errors); its tutorials run as it builds
 docs: setup
 	$(BIN)/python -m pip install --quiet $(WHEEL)"[docs]"
@@ -58,4 +73,4 @@ bench: setup
 	$(BIN)/python benchmarks/engine.py
 
 clean:
-	rm -rf $(VENV) target site docs/tutorials
+	rm -rf $(VENV) $(OTHER_VENV) target site docs/tutorials

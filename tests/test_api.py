@@ -145,7 +145,9 @@ def test_the_gauge_follows_the_series_format_and_its_files_agree(reference, tmp_
     for fmt, files in {"parquet": {"gauge.parquet"}, "csv": {"gauge.csv"}, "both": {"gauge.csv", "gauge.parquet"}}.items():
         names = {p.name for p in r.write(tmp_path / fmt, plots=False, series_format=fmt)}
         assert {n for n in names if n.startswith("gauge")} == files, fmt
-    csv = pd.read_csv(tmp_path / "both" / "gauge.csv", engine="python")  # Python floats: exact
+    # read exactly: pandas 3 does by default; pandas 2 (the newest on Python 3.10) with round_trip
+    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    csv = pd.read_csv(tmp_path / "both" / "gauge.csv", **exact)
     readers = {"pandas": pd.read_parquet(tmp_path / "both" / "gauge.parquet"),
                "pyarrow": pq.read_table(tmp_path / "both" / "gauge.parquet").to_pandas()}
     try:

@@ -231,7 +231,7 @@ def test_every_display_unit_and_shipped_unit_is_in_the_table():
         if s.display_unit and s.display_unit != s.unit:
             assert KNOWN.get(s.display_unit, ("",))[0] == s.unit, s.name
     text = (rd.params.resources.files("rockdrill.data") / "reference.toml").read_text()
-    import tomllib
+    from rockdrill.params import tomllib  # tomli on Python 3.10
 
     for name, entry in tomllib.loads(text)["parameters"].items():
         parts = str(entry["value"]).split(None, 1)
