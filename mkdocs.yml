@@ -31,6 +31,8 @@ plugins:
       examples_dirs: tutorials
       gallery_dirs: docs/tutorials
       filename_pattern: "."
+      # ROCKDRILL_DOCS_RUN_TUTORIALS=false builds the pages without running the tutorials (tests/test_docs.py)
+      plot_gallery: !ENV [ROCKDRILL_DOCS_RUN_TUTORIALS, true]
       within_subsection_order: FileNameSortKey
       matplotlib_animations: false
       image_scrapers: [matplotlib]

@@ -88,3 +88,28 @@ def test_readme_is_a_front_page():
     assert len(readme.splitlines()) <= 250
     for needed in ("make demo", "make test", "docs/"):
         assert needed in readme, needed
+
+
+def test_the_site_builds_with_warnings_as_errors(tmp_path):
+    """`mkdocs build --strict` on a copy of the sources (links, anchors, the API from the
+    docstrings, the generated tables), the tutorials shown but not run: test_tutorials runs them."""
+    pytest.importorskip("mkdocs_gallery")
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    for name in ("mkdocs.yml", "CHANGELOG.md"):
+        shutil.copy(ROOT / name, tmp_path / name)
+    shutil.copytree(DOCS, tmp_path / "docs", ignore=shutil.ignore_patterns("tutorials"))
+    for name in ("tutorials", "python"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    env = {**os.environ, "ROCKDRILL_DOCS_RUN_TUTORIALS": "false", "NO_MKDOCS_2_WARNING": "1", "MPLBACKEND": "Agg"}
+    run = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(tmp_path / "site")],
+                         cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr[-3000:]
+    for page in ("index.html", "model/fluid/index.html", "reference/cli/index.html", "reference/api/index.html",
+                 "tutorials/plot_1_paper_sr_study/index.html", "parameters/index.html", "outputs/index.html"):
+        assert (tmp_path / "site" / page).stat().st_size > 5_000, page
+    api = (tmp_path / "site" / "reference" / "api" / "index.html").read_text()
+    assert "rockdrill.simulation.simulate" in api and "rockdrill.studies.sweep.sweep" in api
