@@ -97,7 +97,7 @@ def test_sized_design_runs_in_the_simulator(reference, tmp_path):
 
 def test_accumulator_formulas_by_hand(reference):
     d = acc.dynamics(reference, 14e6)
-    vg = 208e-6 * (6 / 14) ** (1 / 1.4)  # reference-numbers H: 114 mL at 14 MPa
+    vg = 208e-6 * (6 / 14) ** (1 / 1.4)  # by hand: 114 mL at 14 MPa
     assert d.gas_volume == pytest.approx(vg, rel=1e-12) and d.gas_volume == pytest.approx(114e-6, abs=0.6e-6)
     inertance = 850 * reference["acc_line_length_m"] / (math.pi / 4 * reference["acc_line_diameter_m"] ** 2)
     assert d.natural_frequency_Hz == pytest.approx(1 / (2 * math.pi * math.sqrt(inertance * vg / (1.4 * 14e6))), rel=1e-12)

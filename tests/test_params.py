@@ -9,7 +9,7 @@ import rockdrill as rd
 from rockdrill.errors import ParameterError
 from rockdrill.params import option_name, specs
 
-PAPER_TABLE = {  # symbol -> value in its display unit (shared/paper/brief.md)
+PAPER_TABLE = {  # symbol -> value in its display unit (the paper's parameter table)
     "Q": 140, "P_H": 6, "V_H": 208, "P_L": 1.5, "V_L": 208, "m_p": 11.5, "m_v": 0.5, "d0": 3,
     "d1": 83, "d2": 78, "d3": 81, "d4": 75, "l1": 47.5, "l2": 27, "l3": 81, "l4": 43,
     "h1": 0.01, "h2": 0.01, "h3": 0.01, "h4": 0.01, "d6": 37, "d7": 35, "l5": 6.1, "l6": 8, "l7": 5,

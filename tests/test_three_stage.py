@@ -1,4 +1,4 @@
-"""The constant-pressure three-stage model against reference-numbers.md section E."""
+"""The constant-pressure three-stage model against numbers computed by hand (each in its test)."""
 
 import pytest
 

@@ -1,5 +1,5 @@
 """The paper's differential valve over a running cycle: its one control chamber is fed near the
-impact, trapped on the return, drained at S_R (physics-notes 1.1a); and the two-pilot valve as the
+impact, trapped on the return, drained at S_R (docs/model/valve.md); and the two-pilot valve as the
 named alternative."""
 
 import numpy as np
@@ -60,7 +60,7 @@ def test_double_pilot_topology_runs_and_balances(reference):
 def test_passages_carry_the_chamber_flows(reference_run, reference):
     s = _steady_cycles(reference_run)
     area = np.pi / 4 * reference["passage_diameter_m"] ** 2
-    # the piston's displacement flow passes the 10 mm passages at tens of m/s (physics-notes 1.1a)
+    # the piston's displacement flow passes the 10 mm passages at tens of m/s (docs/model/valve.md)
     u = s.rear_passage_flow.abs().max() / area
     assert 30 < u < 150, u
     assert reference_run.audit.losses["passages"] > 0.05 * reference_run.audit.input_J

@@ -95,7 +95,7 @@ def plot_accumulator_flow(result: Result, ax=None, span=None, label: str | None 
 def plot_control_chamber(result: Result, ax=None, cycles: int = 3, label: str | None = None, **kw):
     """Control (signal) chamber pressure against piston displacement over the last cycles, with
     the two signal holes marked: fed from the supply within the stroke signal's reach of the
-    impact point, trapped on the return, drained from S_R on (physics-notes 1.1a)."""
+    impact point, trapped on the return, drained from S_R on (docs/model/valve.md, "The control chamber and its ports")."""
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
     s, _ = _frame(result, window(result, cycles))

@@ -1,4 +1,4 @@
-"""The HP accumulator's dynamics, linearised at an operating point (physics-notes §3.11, §6.3).
+"""The HP accumulator's dynamics, linearised at an operating point (docs/model/circuit.md, "Accumulators"; docs/design.md, "The three-stage model": oil balance).
 
 The accumulator is a gas compliance `C = V_g / (kappa p)` behind a line of inertance
 `I = rho l / A` and resistance R (laminar, plus the turbulent loss linearised by harmonic balance

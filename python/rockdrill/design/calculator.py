@@ -1,5 +1,5 @@
 """The design calculator: the classical constant-pressure theory of hydraulic impactors
-(physics-notes §6) applied to a parameter set, forward (design -> blow) and inverse (targets ->
+(docs/design.md, "The three-stage model") applied to a parameter set, forward (design -> blow) and inverse (targets ->
 designs).
 
 Forward: the return stroke accelerates under `p A_f - p0 (A_r + A_m) - F` until the return signal
@@ -175,7 +175,7 @@ def forward(m: Machine, supply_pressure: float, return_pressure: float, switchin
 
 
 def max_return_signal(m: Machine, p, p0, t_v, k_v, friction) -> float:
-    """The largest S_R whose stroke stays within S_max (physics-notes §6.2's limit, with the
+    """The largest S_R whose stroke stays within S_max (docs/design.md, "The three-stage model": the stroke limit, with the
     valve delay and the rebound solved at each trial S_R)."""
     from scipy.optimize import brentq
 
@@ -270,7 +270,7 @@ def linear_design(base: ParameterSet, m0: Machine, r: float, fix_p: float | None
     `fix_p`. The Proposal, or why there is none (a sentence)."""
     from scipy.optimize import least_squares
 
-    alpha, T = 0.4, 1 / frequency - m0.contact_time  # initial guess from physics-notes §6.4
+    alpha, T = 0.4, 1 / frequency - m0.contact_time  # initial guess from the time-fraction form (docs/design.md)
     s_guess = 0.5 * alpha * v_t * T
     p_guess = fix_p or 12e6
     lo, hi = [1e-6, 1e6, 1e-4], [0.05, 200e6, m0.max_stroke]

@@ -1,4 +1,4 @@
-"""Three-stage constant-pressure model ("M0", physics-notes §6): supply and return pressures
+"""Three-stage constant-pressure model ("M0"; docs/design.md, "The three-stage model"): supply and return pressures
 constant, oil incompressible, valve reversal instantaneous at the switch point, constant
 friction. The piston is a double integrator through return acceleration (valve in return
 position), return braking and impact acceleration (valve in impact position)."""
@@ -32,7 +32,7 @@ class ThreeStage:
 def forward(mass: float, area_front: float, area_rear: float, p_supply: float, p_return: float, x_switch: float,
             rebound_velocity: float = 0.0, friction: float = 0.0, contact_time: float = 0.0,
             area_middle: float = 0.0) -> ThreeStage:
-    """Stage kinematics (physics-notes §6.1-6.3). `area_middle` is the net forward-facing area
+    """Stage kinematics (docs/design.md, "The three-stage model"). `area_middle` is the net forward-facing area
     of a middle groove at return pressure (0 in the classical model)."""
     f1 = p_supply * area_front - p_return * (area_rear + area_middle) - friction
     f_imp = p_supply * area_rear - p_return * (area_front - area_middle)

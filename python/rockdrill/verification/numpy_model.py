@@ -1,5 +1,5 @@
 """An independent implementation of the model's right-hand side in NumPy/Python, written from
-the equations of physics-notes.md (and the README's model description), not from the Rust code.
+the equations as docs/model/ states them, not from the Rust code.
 
 It serves two purposes: the tests compare it with the Rust core at random states (to 1e-9
 relative), and the benchmark integrates it with scipy's solve_ivp to measure the core against
@@ -363,7 +363,7 @@ def lift_force(p: dict, y) -> float:
 
 
 # ---------------------------------------------------------------- one blow as 1-D stress waves
-# Written from physics-notes §3.14 and the README's "One blow" section: cells of equal travel
+# Written from docs/model/blow.md ("The laws of the waves", "One blow on its own"): cells of equal travel
 # time, force waves a (toward the rock) and b (back), F = a + b, v = (a - b)/Z; welded joints
 # F* = (2 Z2 a1 + 2 Z1 b2)/(Z1 + Z2); the unilateral striking face with its gap; the bilinear
 # rock (trapezoidal while it loads, the end-of-step force while it unloads), its implicit

@@ -2,12 +2,12 @@
 //!
 //! Laminar flow in a gap of radial clearance `h`, diameter `d`, length `L`, eccentricity ratio
 //! `eps`, pressure difference `dp = p_a - p_b` (a -> b along +s) and inner-wall velocity `u`
-//! along +s (Merritt 1967; physics-notes §3.2, §3.6):
+//! along +s (Merritt 1967; docs/model/fluid.md, "Annular clearances"):
 //!   Q = pi d h^3 (1 + 1.5 eps^2) dp / (12 mu L) + pi d h u / 2        (Poiseuille + Couette)
 //!   F = -mu pi d L u / (h sqrt(1 - eps^2)) + pi d h dp / 2           (force on the inner wall along +s)
 //! so that the gap dissipates `dp Q - F u = G dp^2 + c u^2 >= 0` exactly.
 //! Hydraulic clamping (lock) from a tapered, eccentric land: lateral force `tau l d |dp|`,
-//! turned into axial friction by the friction coefficient (physics-notes §3.4).
+//! turned into axial friction by the friction coefficient (docs/model/fluid.md, "Annular clearances": hydraulic clamping).
 
 use crate::real::Real;
 use std::f64::consts::PI;
@@ -95,7 +95,7 @@ mod tests {
         Annulus { diameter: d_mm * 1e-3, length: l_mm * 1e-3, clearance: 10e-6, eccentricity: ecc }
     }
 
-    // reference-numbers.md I: the four lands d/L = 83/47.5, 81/27, 78/81, 75/43 mm, h = 10 um.
+    // by hand: the four lands d/L = 83/47.5, 81/27, 78/81, 75/43 mm, h = 10 um.
     const LANDS: [(f64, f64); 4] = [(83.0, 47.5), (81.0, 27.0), (78.0, 81.0), (75.0, 43.0)];
 
     #[test]

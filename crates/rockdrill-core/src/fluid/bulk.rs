@@ -1,4 +1,4 @@
-//! Effective bulk modulus of oil with entrained free air (series compliance, physics-notes §3.3):
+//! Effective bulk modulus of oil with entrained free air (series compliance; docs/model/fluid.md, "Effective bulk modulus with free air"):
 //!   1/beta_e = 1/beta + x_a p_atm / (p_abs (p_abs + p_c))
 //! Above p_c the air is isothermal (`x_a p_atm / p_abs` of volume, compliance `x_a p_atm / p_abs^2`:
 //! small bubbles exchange heat with the oil within the cycle). Below p_c (near vacuum) the

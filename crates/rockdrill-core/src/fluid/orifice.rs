@@ -5,7 +5,7 @@
 //! the opening's hydraulic diameter, `p_cr = (rho/2) (Re_cr nu / (C_d D_h))^2`, plus a numerical
 //! floor; since `p_cr` grows as the area closes, the flow vanishes smoothly as `A^1.5`.
 //! `D_h = sqrt(4A/pi)` for a round opening; for an annular slot of opening `s` round a spool of
-//! diameter `D` (width `pi D`), `D_h = 2 s = 2 A / (pi D)` (physics-notes §3.7), so a closing
+//! diameter `D` (width `pi D`), `D_h = 2 s = 2 A / (pi D)` (docs/model/fluid.md, "Sharp-edged orifices"), so a closing
 //! spool edge turns laminar far earlier than a round hole of the same area.
 
 use super::Oil;
@@ -79,7 +79,7 @@ mod tests {
 
     #[test]
     fn turbulent_numbers_of_reference_section_i() {
-        // reference-numbers.md I: d = 10 mm, dp = 0.5 / 1 / 2 MPa -> 97.0 / 137.2 / 194.0 L/min;
+        // by hand, C_d A sqrt(2 dp / rho): d = 10 mm, dp = 0.5 / 1 / 2 MPa -> 97.0 / 137.2 / 194.0 L/min;
         // d = 3 mm, dp = 1 / 10 MPa -> 12.34 / 39.03 L/min.
         let oil = paper_oil();
         let cases = [(10e-3, 0.5e6, 97.0), (10e-3, 1e6, 137.2), (10e-3, 2e6, 194.0), (3e-3, 1e6, 12.34), (3e-3, 10e6, 39.03)];

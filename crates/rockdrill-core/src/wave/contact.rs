@@ -8,7 +8,7 @@
 //! Otherwise both faces are free (`b1 = -a1`, `a2 = F_ext - b2`) and the gap opens or closes at
 //! `dg/dt = v_right - v_left` with the free-face velocities `v_left = 2 a1 / Z1`,
 //! `v_right = (F_ext - 2 b2) / Z2`; the faces touch again once `g <= 0` (a compressive wave
-//! that arrives while the gap is open must first close it: physics-notes §3.13 pitfall).
+//! that arrives while the gap is open must first close it: docs/model/blow.md, "The laws of the waves").
 //! Energy: the waves gain exactly `F_ext v_right dt` per step.
 
 #[derive(Debug, Clone, Copy, PartialEq)]

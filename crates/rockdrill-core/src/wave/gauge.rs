@@ -5,7 +5,7 @@
 //! `eps = F / (E A)` and the stress `F / A`. The cell's own waves are the separation a
 //! two-gauge (or strain-and-velocity) bench measurement makes: `a = (F + Z v)/2`,
 //! `b = (F - Z v)/2`. The energy a one-directional wave carries past the gauge is
-//! `W = (1/Z) int F^2 dt = A E c int eps^2 dt` (reference-numbers §D); the incident energy is
+//! `W = (1/Z) int F^2 dt = A E c int eps^2 dt` (docs/model/blow.md, "The laws of the waves"); the incident energy is
 //! that of `a`, the reflected energy that of `b`.
 
 #[derive(Debug, Clone, PartialEq)]

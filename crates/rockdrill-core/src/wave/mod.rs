@@ -1,4 +1,4 @@
-//! The blow as 1-D stress waves (physics-notes §3.14): the piston, the shank, optional coupling
+//! The blow as 1-D stress waves (docs/model/blow.md): the piston, the shank, optional coupling
 //! and rod, and the bit on the rock, each a bar cut into cells of equal travel time so that the
 //! method of characteristics is exact (no numerical dispersion).
 //!

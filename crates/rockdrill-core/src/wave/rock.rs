@@ -1,7 +1,7 @@
 //! The bit on the rock: a bilinear force-penetration law and the boundary it makes at the end
 //! of the drill steel, with an optional lumped bit mass.
 //!
-//! The law (physics-notes §3.14): loading slope `K` on first loading (`u >= u_max`),
+//! The law (Lundberg 1973; docs/model/blow.md, "The laws of the waves"): loading slope `K` on first loading (`u >= u_max`),
 //! unloading and reloading slope `gamma K` below the deepest penetration `u_max` (`gamma >= 1`;
 //! `gamma = inf` is rigid unloading), no tension:
 //! `R = K u` if `u >= u_max`, else `R = max(0, K u_max - gamma K (u_max - u))`.
