@@ -25,13 +25,14 @@ $(VENV)/.core: $(WHEELS)/.built
 	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall $(WHEEL)
 	touch $@
 
-# everything the tests use: every extra, pytest and FMPy
-$(BIN)/rockdrill: $(WHEELS)/.built
+# everything the tests use: every extra, pytest, FMPy and the docs tools (a stamp of its own: the
+# core install makes bin/rockdrill too)
+$(VENV)/.test: $(WHEELS)/.built
 	$(BIN)/python -m pip install --quiet $(WHEEL)"[test]"
 	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall $(WHEEL)
 	touch $@ $(VENV)/.core
 
-setup: $(BIN)/rockdrill
+setup: $(VENV)/.test
 
 demo: $(VENV)/.core
 	$(BIN)/rockdrill simulate reference
