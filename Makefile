@@ -1,35 +1,68 @@
 # The two commands of the README: `make demo` (set up, run the reference drill) and `make test`
-# (set up, run every test). Set-up builds the Rust core into a Python virtualenv in .venv,
-# and the FMU binary (crates/rockdrill-fmu) that `rockdrill export-fmu` zips.
+# (set up, run every test). Set-up builds one wheel (the Rust core, and the FMU binary that
+# `rockdrill export-fmu` zips: backend/rockdrill_backend.py) and installs it into the virtualenv
+# .venv: the core alone for the demo, with every extra for the tests and the docs.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-SOURCES := pyproject.toml Cargo.toml Cargo.lock $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' 2>/dev/null)
+WHEELS := $(VENV)/wheel
+SOURCES := pyproject.toml Cargo.toml Cargo.lock LICENSE README.md $(wildcard backend/*.py) \
+           $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' -o -name py.typed 2>/dev/null)
+WHEEL = "$$(ls $(WHEELS)/rockdrill-*.whl)"
 
-.PHONY: setup demo test bench clean paper-calibrated
+.PHONY: setup demo test test-other-python docs bench clean paper-calibrated
 
-$(BIN)/rockdrill: $(SOURCES)
+$(WHEELS)/.built: $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet ".[test]"
-	# the FMU's binary is a second cdylib (a wheel holds one extension): built by cargo into the
-	# target dir `make test` uses (its compiled dependencies are reused), copied into the package
-	cargo build --release --quiet -p rockdrill-fmu
-	cp "$$(cargo metadata --format-version 1 --no-deps | $(BIN)/python -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/librockdrill_fmu.so" \
-	   "$$($(BIN)/python -c 'import pathlib, rockdrill; print(pathlib.Path(rockdrill.__file__).parent)')/"
+	rm -rf $(WHEELS)
+	$(BIN)/python -m pip wheel --quiet --no-deps . -w $(WHEELS)
 	touch $@
 
-setup: $(BIN)/rockdrill
+# the core install: what the demo needs (the wheel is reinstalled whatever its version says)
+$(VENV)/.core: $(WHEELS)/.built
+	$(BIN)/python -m pip install --quiet $(WHEEL)
+	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall $(WHEEL)
+	touch $@
 
-demo: setup
+# everything the tests use: every extra, pytest, FMPy and the docs tools (a stamp of its own: the
+# core install makes bin/rockdrill too)
+$(VENV)/.test: $(WHEELS)/.built
+	$(BIN)/python -m pip install --quiet $(WHEEL)"[test]"
+	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall $(WHEEL)
+	touch $@ $(VENV)/.core
+
+setup: $(VENV)/.test
+
+demo: $(VENV)/.core
 	$(BIN)/rockdrill simulate reference
 
 test: setup
 	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu
 	$(BIN)/python -m pytest -q tests
 
+# the same wheel on another Python (OTHER_PYTHON, default the oldest supported, 3.10, where pyenv
+# has it), in its own virtualenv with every extra: the tests of parameters, the API, the CLI, the
+# physics' quick checks and the wheel's users' side (a subset: the whole suite runs on .venv's Python)
+OTHER_PYTHON ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.10*/bin/python) python3.10)
+OTHER_VENV := .venv-other
+OTHER_TESTS := tests/test_params.py tests/test_assignments.py tests/test_api.py tests/test_cli.py tests/test_inputs.py \
+               tests/test_outputs.py tests/test_usability.py tests/test_docs.py tests/test_three_stage.py tests/test_reference_rhs.py
+test-other-python: $(WHEELS)/.built
+	test -x $(OTHER_VENV)/bin/python || $(OTHER_PYTHON) -m venv $(OTHER_VENV)
+	$(OTHER_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(OTHER_VENV)/bin/python -m pip install --quiet $(WHEEL)"[test]"
+	$(OTHER_VENV)/bin/python -m pip install --quiet --no-deps --force-reinstall $(WHEEL)
+	$(OTHER_VENV)/bin/python --version
+	$(OTHER_VENV)/bin/python -m pytest -q $(OTHER_TESTS)
+
+# the documentation site in site/ (static files; warnings are errors); its tutorials run as it builds
+docs: setup
+	$(BIN)/python -m pip install --quiet $(WHEEL)"[docs]"
+	NO_MKDOCS_2_WARNING=1 MPLBACKEND=Agg $(BIN)/mkdocs build --strict
+
 # the shipped `paper-calibrated` set, regenerated on the current model: the calibration to the
-# paper's S_R table (README "Calibration"); then reinstalled so that the set is built in. The
+# paper's S_R table (docs: Calibration); then reinstalled so that the set is built in. The
 # runs of an earlier model are removed first: the store keys runs by parameters, not by code
 paper-calibrated: setup
 	rm -rf runs/paper-calibration
@@ -41,4 +74,4 @@ bench: setup
 	$(BIN)/python benchmarks/engine.py
 
 clean:
-	rm -rf $(VENV) target
+	rm -rf $(VENV) $(OTHER_VENV) target site docs/tutorials

@@ -9,7 +9,7 @@ import rockdrill as rd
 from rockdrill.errors import ParameterError
 from rockdrill.params import option_name, specs
 
-PAPER_TABLE = {  # symbol -> value in its display unit (shared/paper/brief.md)
+PAPER_TABLE = {  # symbol -> value in its display unit (the paper's parameter table)
     "Q": 140, "P_H": 6, "V_H": 208, "P_L": 1.5, "V_L": 208, "m_p": 11.5, "m_v": 0.5, "d0": 3,
     "d1": 83, "d2": 78, "d3": 81, "d4": 75, "l1": 47.5, "l2": 27, "l3": 81, "l4": 43,
     "h1": 0.01, "h2": 0.01, "h3": 0.01, "h4": 0.01, "d6": 37, "d7": 35, "l5": 6.1, "l6": 8, "l7": 5,
@@ -231,7 +231,7 @@ def test_every_display_unit_and_shipped_unit_is_in_the_table():
         if s.display_unit and s.display_unit != s.unit:
             assert KNOWN.get(s.display_unit, ("",))[0] == s.unit, s.name
     text = (rd.params.resources.files("rockdrill.data") / "reference.toml").read_text()
-    import tomllib
+    from rockdrill.params import tomllib  # tomli on Python 3.10
 
     for name, entry in tomllib.loads(text)["parameters"].items():
         parts = str(entry["value"]).split(None, 1)

@@ -21,7 +21,10 @@ what differs; an entry may then be a bare value (provenance "user"):
 
 from __future__ import annotations
 
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -119,6 +122,16 @@ class ParameterSet(Mapping[str, float]):
 
     def __len__(self) -> int:
         return len(self.entries)
+
+    def __repr__(self) -> str:
+        from .reprs import parameter_set_repr
+
+        return parameter_set_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .reprs import parameter_set_html
+
+        return parameter_set_html(self)
 
     def vector(self) -> list[float]:
         """SI values in the core's order."""
