@@ -62,12 +62,14 @@ docs: setup
 	NO_MKDOCS_2_WARNING=1 MPLBACKEND=Agg $(BIN)/mkdocs build --strict
 
 # the shipped `paper-calibrated` set, regenerated on the current model: the calibration to the
-# paper's S_R table (docs: Calibration); then reinstalled so that the set is built in. The
-# runs of an earlier model are removed first: the store keys runs by parameters, not by code
+# paper's S_R table with its readings compared (docs: Calibration; every combination screened
+# with 8 least-squares steps, the best continued to convergence); then reinstalled so that the
+# set is built in. The runs of an earlier model are removed first: the store keys runs by
+# parameters, not by code
 paper-calibrated: setup
 	rm -rf runs/paper-calibration
 	$(BIN)/rockdrill calibrate-metrics paper-sr --name paper-calibrated --out runs/paper-calibration \
-	   --write-set python/rockdrill/data/paper-calibrated.toml
+	   --screen-iterations 8 --write-set python/rockdrill/data/paper-calibrated.toml
 	$(MAKE) setup
 
 bench: setup

@@ -72,9 +72,11 @@ nav:
       - The piston: model/piston.md
       - The reversing valve and its control chamber: model/valve.md
       - Lines, accumulators, pump and relief: model/circuit.md
+      - The loss readings: model/loss-readings.md
       - The blow as stress waves: model/blow.md
       - Solver, steady state and energy audit: model/numerics.md
       - Sources: model/sources.md
+  - The paper's studies: paper.md
   - Parameter sets: parameters.md
   - Studies: studies.md
   - Calibration: calibration.md

@@ -73,14 +73,16 @@ def calibrate_metrics(targets: Targets | str | Path, base: ParameterSet | str | 
                       free: list[str] | None = None, executor=None, store_dir: str | Path | None = None,
                       options: dict | None = None, max_iterations: int = 30, global_search: bool = False,
                       popsize: int = 5, maxiter: int = 8, seed: int = 0, progress=None, command: str = "",
-                      readings: dict[str, str] | None = None) -> Calibration:
+                      readings: dict[str, str] | None = None, start=None) -> Calibration:
     """Fits the free settings (NAME=LO:HI) to the targets; see `fit` for the statistics. Every
     model run stops at the steady state (`options`, default DEFAULT_OPTIONS) and goes through
     `executor` (default serial). With `store_dir`, each finished run is kept there and a rerun
     replays it (an interrupted fit loses nothing). `global_search` starts the local fit from the
     best point of a differential evolution (popsize per setting, maxiter generations).
     `readings` (choice NAME -> option) are set on the base for this fit and written into the
-    calibrated set. `progress`: anything with update(n), called per model run."""
+    calibrated set. `start` (SI values of the free settings) begins the local fit there instead of
+    at the base values (the residuals "before" stay the base's). `progress`: anything with
+    update(n), called per model run."""
     from ..studies.store import Store
 
     t, b, params = prepare(targets, base, free)
@@ -101,7 +103,8 @@ def calibrate_metrics(targets: Targets | str | Path, base: ParameterSet | str | 
         tolerance = np.array([tg.tolerance for _, tg in pairs])
         fitted = np.array([tg.fitted for _, tg in pairs])
         labels = [f"point {p.name!r}: {tg.metric}" for p, tg in pairs]
-        start = global_start(model, params, target, tolerance, fitted, popsize, maxiter, seed) if global_search else None
+        if global_search:
+            start = global_start(model, params, target, tolerance, fitted, popsize, maxiter, seed)
         result = fit(model, params, target, tolerance, fitted, labels, max_iterations, start=start)
         rows = model.rows_at(result.x)
     finally:
@@ -113,11 +116,14 @@ def calibrate_metrics(targets: Targets | str | Path, base: ParameterSet | str | 
 def compare_readings(targets: Targets | str | Path, base: ParameterSet | str | Path | None = None,
                      free: list[str] | None = None, readings: list[str] | dict | None = None, executor=None,
                      store_dir: str | Path | None = None, options: dict | None = None, max_iterations: int = 30,
-                     progress=None, command: str = "", on_candidate=None) -> ReadingComparison:
+                     progress=None, command: str = "", on_candidate=None,
+                     screen_iterations: int | None = None) -> ReadingComparison:
     """Fits the free settings once for every combination of the readings (the choices given, or
-    the targets file's [readings]) and ranks the combinations by AIC (`readings` module). The
-    model runs of every fit share `store_dir`: an interrupted comparison rerun replays them.
-    `on_candidate(i, n, candidate)` is called after each combination's fit."""
+    the targets file's [readings]) and ranks the combinations by AIC (`readings` module). With
+    `screen_iterations`, each combination is fitted with that many least-squares steps and the
+    best one's fit is then continued from where it stopped to `max_iterations` (a screen, then
+    the winner to convergence). The model runs of every fit share `store_dir`: an interrupted
+    comparison rerun replays them. `on_candidate(i, n, candidate)` is called after each fit."""
     from .readings import Candidate
 
     t, b, params = prepare(targets, base, free)
@@ -128,11 +134,20 @@ def compare_readings(targets: Targets | str | Path, base: ParameterSet | str | P
     for combo in combos:  # every combination must make a valid drill at every point
         for p in t.points:
             b.replace({**combo, **p.changes})
+    first = screen_iterations if screen_iterations is not None else max_iterations
     candidates = []
     for i, combo in enumerate(combos):
-        cal = calibrate_metrics(t, b, params, executor, store_dir, options, max_iterations, progress=progress,
+        cal = calibrate_metrics(t, b, params, executor, store_dir, options, first, progress=progress,
                                 command=command, readings=combo)
         candidates.append(Candidate(combo, cal))
         if on_candidate is not None:
             on_candidate(i, len(combos), candidates[-1])
-    return ReadingComparison(candidates, chosen)
+    comparison = ReadingComparison(candidates, chosen)
+    if screen_iterations is not None and screen_iterations < max_iterations:
+        best = comparison.best
+        cal = calibrate_metrics(t, b, params, executor, store_dir, options, max_iterations, progress=progress,
+                                command=command, readings=best.readings, start=best.calibration.fit.x)
+        comparison = ReadingComparison([Candidate(best.readings, cal)] + comparison.candidates[1:], chosen)
+        if on_candidate is not None:
+            on_candidate(len(combos), len(combos), comparison.candidates[0], continued=True)
+    return comparison

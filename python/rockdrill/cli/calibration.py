@@ -26,6 +26,7 @@ def calibrate_metrics(
     write_set: Optional[Path] = typer.Option(None, "--write-set", help="Also write the calibrated parameter set to this TOML file."),
     name: Optional[str] = typer.Option(None, "--name", help="Name of the calibrated set (default: BASE-calibrated)."),
     max_iterations: int = typer.Option(30, "--max-iterations", help="Least-squares steps at most."),
+    screen_iterations: Optional[int] = typer.Option(None, "--screen-iterations", help="With readings to compare: fit every combination with this many least-squares steps, then continue the best one's fit to --max-iterations."),
     global_search: bool = typer.Option(False, "--global", help="Start from the best point of a differential evolution over the bounds (many more runs)."),
     popsize: int = typer.Option(5, "--popsize", help="With --global: population per free setting."),
     maxiter: int = typer.Option(8, "--maxiter", help="With --global: generations."),
@@ -54,6 +55,10 @@ def calibrate_metrics(
     if no_readings and reading:
         raise ParameterError("--no-readings", True, "goes without --reading")
     chosen = {} if no_readings else calibration.prepare_readings(t, list(reading))
+    if screen_iterations is not None and not chosen:
+        raise ParameterError("--screen-iterations", screen_iterations, "goes with readings to compare (--reading or the file's [readings])")
+    if screen_iterations is not None and not 1 <= screen_iterations <= max_iterations:
+        raise ParameterError("--screen-iterations", screen_iterations, f"must be from 1 to --max-iterations ({max_iterations})")
     if chosen and global_search:
         raise ParameterError("--global", True, "goes with one fit, not with a comparison of readings (--reading or the file's [readings]; --no-readings for one fit)")
     combos = calibration.combinations(chosen) if chosen else [{}]
@@ -63,7 +68,10 @@ def calibrate_metrics(
     if write_set is not None and (write_set.is_dir() or not write_set.parent.is_dir()):
         raise ParameterError("--write-set", str(write_set), "must be a file in an existing folder")
     command = " ".join(["rockdrill", *sys.argv[1:]]) if sys.argv[1:2] == ["calibrate-metrics"] else ""
-    runs = len(combos) * len(t.points) * (1 + max_iterations * (len(params) + 1) + 2 * len(params))
+    def per_fit(steps: int) -> int:  # model runs of one fit at most
+        return len(t.points) * (1 + steps * (len(params) + 1) + 2 * len(params))
+
+    runs = len(combos) * per_fit(screen_iterations or max_iterations) + (per_fit(max_iterations) if screen_iterations else 0)
     if global_search:
         runs += len(t.points) * popsize * len(params) * (maxiter + 1)
     bar = progress_bar(runs, 0, progress and not json_out, "model runs (at most)", "run")
@@ -71,10 +79,12 @@ def calibrate_metrics(
     ex = open_executor(executor, workers, scheduler, no_worker_timeout)
     try:
         if chosen:
-            def said(i, n, c):
-                bar.write(f"readings {i + 1}/{n}: {calibration.readings.label(c.readings)}: chi2 {c.chi2:.4g}, AIC {c.aic:.4g}", file=sys.stderr)
+            def said(i, n, c, continued=False):
+                what = "the best continued" if continued else f"readings {i + 1}/{n}"
+                bar.write(f"{what}: {calibration.readings.label(c.readings)}: chi2 {c.chi2:.4g}, AIC {c.aic:.4g}", file=sys.stderr)
 
-            cal = calibration.compare_readings(t, p, params, chosen, ex, store, options, max_iterations, bar, command, said)
+            cal = calibration.compare_readings(t, p, params, chosen, ex, store, options, max_iterations, bar, command, said,
+                                               screen_iterations)
         else:
             cal = calibration.calibrate_metrics(t, p, params, ex, store, options, max_iterations, global_search, popsize,
                                                 maxiter, seed, bar, command)
