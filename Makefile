@@ -71,6 +71,8 @@ paper-calibrated: setup
 	$(BIN)/rockdrill calibrate-metrics paper-sr --name paper-calibrated --out runs/paper-calibration \
 	   --screen-iterations 8 --write-set python/rockdrill/data/paper-calibrated.toml
 	$(MAKE) setup
+	$(BIN)/python -m rockdrill.studies.paper write-as-built python/rockdrill/data/paper-as-built.toml
+	$(MAKE) setup
 
 bench: setup
 	$(BIN)/python benchmarks/engine.py

@@ -91,3 +91,13 @@ def test_the_shipped_as_built_and_improved_sets_are_the_papers_designs():
         differ = {n for n in calibrated.entries if s[n] != calibrated[n]}
         assert differ <= {"return_signal_position_m", "hp_precharge_Pa", "max_stroke_m"}, differ
         assert s.entries["max_stroke_m"].note
+
+
+def test_the_as_built_maximum_stroke_follows_its_rule():
+    """paper-as-built's S_max is its free stroke on paper-calibrated less the assumed overrun:
+    the shipped file is current with the shipped calibrated set (make paper-calibrated writes both)."""
+    from rockdrill.studies.paper import AS_BUILT_OVERRUN_M, as_built_max_stroke
+
+    shipped = rd.load_params("paper-as-built")["max_stroke_m"]
+    assert shipped == pytest.approx(as_built_max_stroke("paper-calibrated"), abs=0.05e-3)
+    assert AS_BUILT_OVERRUN_M > 0

@@ -46,11 +46,65 @@ METRICS = ("impact_velocity_m_s", "impact_energy_J", "frequency_Hz", "impact_pow
            "contact_time_ms", "penetration_mm", "steady_state")
 
 
+# The paper says the as-built drill's piston overran its maximum design stroke and struck the
+# casing, not by how much; the shipped `paper-as-built` set takes its S_max this far below the
+# stroke the as-built drill makes where nothing stops it (the improved design's 57 mm): an
+# overrun a laser displacement record shows plainly. The size of the improvement depends on it
+# (docs: The paper's studies).
+AS_BUILT_OVERRUN_M = 2e-3
+AS_BUILT = {"S_R": "26.5 mm", "P_H": "6 MPa"}
+
+
+def as_built_max_stroke(base: ParameterSet | str = "paper-calibrated") -> float:
+    """The as-built drill's maximum design stroke by the rule of AS_BUILT_OVERRUN_M (m): its free
+    stroke on `base` (S_R 26.5 mm, P_H 6 MPa, S_max 57 mm), less the overrun."""
+    from ..simulation import simulate
+
+    b = base if isinstance(base, ParameterSet) else load(base)
+    free = simulate(b.replace({**AS_BUILT, "S_max": "57 mm"}), stop_at_steady=True, output_interval=None).metrics()
+    return free["stroke_mm"] * 1e-3 - AS_BUILT_OVERRUN_M
+
+
+def as_built_toml(max_stroke_m: float, free_stroke_m: float, base: str = "paper-calibrated") -> str:
+    """The shipped `paper-as-built` set: `base` as built, with the maximum stroke of the rule."""
+    return f'''# paper-as-built: the paper's drill as built, on the calibrated readings and settings.
+# Written by `make paper-calibrated` (rockdrill.studies.paper.write_as_built) from {base}.
+name = "paper-as-built"
+base = "{base}"
+title = "The paper's drill as built: S_R 26.5 mm, P_H 6 MPa, its piston overrunning a shorter design stroke"
+description = "The as-built drill of the paper (S_R 26.5 mm, P_H 6 MPa) on {base}; its piston overran its maximum design stroke and struck the casing, so S_max is assumed {AS_BUILT_OVERRUN_M * 1e3:g} mm short of its free stroke"
+
+[parameters.return_signal_position_m]
+value = "26.5 mm"
+provenance = "paper-text"
+note = "the as-built return signal hole opens at 26.5 mm of return travel"
+
+[parameters.hp_precharge_Pa]
+value = "6 MPa"
+provenance = "paper"
+note = "P_H of the as-built drill (the table's)"
+
+[parameters.max_stroke_m]
+value = "{max_stroke_m * 1e3:.2f} mm"
+provenance = "assumed"
+note = "the paper says the as-built piston overran its maximum design stroke and struck the casing on the return, and the improved design (S_max 57 mm) cured it: its S_max lay below the stroke the as-built piston makes when nothing stops it ({free_stroke_m * 1e3:.2f} mm on {base}, with S_max 57 mm); by how much the paper does not say, and {AS_BUILT_OVERRUN_M * 1e3:g} mm is taken, an overrun a laser displacement record shows plainly. The size of the improvement depends on it (docs: The paper's studies)"
+'''
+
+
+def write_as_built(path, base: str = "paper-calibrated") -> float:
+    """Writes the `paper-as-built` set for `base` to `path`; returns its maximum stroke (m)."""
+    from ..files import atomic_write
+
+    s_max = as_built_max_stroke(base)
+    atomic_write(path, as_built_toml(s_max, s_max + AS_BUILT_OVERRUN_M, base))
+    return s_max
+
+
 def as_built_changes() -> dict[str, str]:
     """The drill as built against the set it is run on: S_R 26.5 mm, P_H 6 MPa and the maximum
     stroke the shipped `paper-as-built` set assumes (with its reason there)."""
     s_max = load("paper-as-built")["max_stroke_m"]
-    return {"S_R": "26.5 mm", "P_H": "6 MPa", "S_max": f"{s_max * 1e3!r} mm"}
+    return {**AS_BUILT, "S_max": f"{s_max * 1e3!r} mm"}
 
 
 @dataclass
@@ -204,3 +258,11 @@ def cycle_checks(r) -> list[dict]:
                   f"{w[key].values[i] / 1e6:.1f} MPa at x = {x[i] * 1e3:.1f} mm, {(w.time.values[i] - t0) * 1e3:.2f} ms after the impact, "
                   f"piston {'returning' if w.piston_velocity.values[i] > 0 else 'striking'}", None)
     return out
+
+
+if __name__ == "__main__":  # make paper-calibrated: python -m rockdrill.studies.paper write-as-built PATH
+    import sys
+
+    if sys.argv[1:2] != ["write-as-built"] or len(sys.argv) != 3:
+        sys.exit("usage: python -m rockdrill.studies.paper write-as-built PATH")
+    print(f"paper-as-built: S_max = {write_as_built(sys.argv[2]) * 1e3:.2f} mm")
