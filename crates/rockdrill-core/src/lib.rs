@@ -5,6 +5,7 @@
 // Units are part of names (impact_energy_J, pressure_Pa): keep their SI spelling.
 #![allow(non_snake_case)]
 
+mod clock;
 pub mod error;
 pub mod fluid;
 pub mod metrics;

@@ -12,7 +12,7 @@ use crate::model::{unscale, Mode, Model, N_STATES};
 use crate::simulate::{failure, initial_mode, solver_settings, Options, Run};
 use crate::solve::{with_integrator_from, History, SolverSettings, StepOutcome};
 use std::cell::Cell;
-use std::time::Instant;
+use crate::clock::Instant;
 
 /// What the rig around the drill sets: held constant over a communication step.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -20,7 +20,7 @@ use crate::params::Params;
 use crate::solve::{with_integrator, Stats, StepOutcome};
 use crate::wave::gauge::Gauge;
 use std::cell::{Cell, RefCell};
-use std::time::Instant;
+use crate::clock::Instant;
 
 /// The strain gauge's trace through one wave blow.
 #[derive(Debug, Clone)]
