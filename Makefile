@@ -5,19 +5,39 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 SOURCES := pyproject.toml Cargo.toml Cargo.lock $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' 2>/dev/null)
+# the explorer page (web/) and the core as WebAssembly it runs (crates/rockdrill-wasm)
+WEB_SOURCES := $(shell find web/src -name '*.js' 2>/dev/null) web/index.html web/style.css web/build.mjs
+# wasm-bindgen's CLI must be the version of the crate the lock file holds
+WASM_BINDGEN := $(shell sed -n '/^name = "wasm-bindgen"$$/{n;s/^version = "\(.*\)"$$/\1/p;}' Cargo.lock)
+TARGET_DIR = "$$(cargo metadata --format-version 1 --no-deps | $(PYTHON) -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
+PACKAGE_DIR = "$$($(BIN)/python -c 'import pathlib, rockdrill; print(pathlib.Path(rockdrill.__file__).parent)')"
 
 .PHONY: setup demo test bench clean paper-calibrated
 
-$(BIN)/rockdrill: $(SOURCES)
+$(BIN)/rockdrill: $(SOURCES) web/dist/index.html
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet ".[test]"
 	# the FMU's binary is a second cdylib (a wheel holds one extension): built by cargo into the
 	# target dir `make test` uses (its compiled dependencies are reused), copied into the package
 	cargo build --release --quiet -p rockdrill-fmu
-	cp "$$(cargo metadata --format-version 1 --no-deps | $(BIN)/python -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/librockdrill_fmu.so" \
-	   "$$($(BIN)/python -c 'import pathlib, rockdrill; print(pathlib.Path(rockdrill.__file__).parent)')/"
+	cp $(TARGET_DIR)/release/librockdrill_fmu.so $(PACKAGE_DIR)/
+	# the explorer's site, as `rockdrill explore` serves it from the package
+	rm -rf $(PACKAGE_DIR)/explorer_site && cp -r web/dist $(PACKAGE_DIR)/explorer_site
 	touch $@
+
+# npm packages as the lock file pins them (installed again only when it changes)
+web/node_modules/.package-lock.json: web/package.json web/package-lock.json
+	cd web && npm ci --no-audit --no-fund --loglevel=error
+
+# the explorer's static site in web/dist: the core built for wasm32 and wrapped by wasm-bindgen,
+# the page bundled by esbuild (the toolchain pieces are installed once, then only checked)
+web/dist/index.html: $(SOURCES) $(WEB_SOURCES) web/node_modules/.package-lock.json
+	rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+	test "$$(wasm-bindgen --version 2>/dev/null)" = "wasm-bindgen $(WASM_BINDGEN)" || cargo install --quiet wasm-bindgen-cli --version "=$(WASM_BINDGEN)"
+	cargo build --release --quiet --target wasm32-unknown-unknown -p rockdrill-wasm
+	wasm-bindgen --target web --out-dir web/pkg $(TARGET_DIR)/wasm32-unknown-unknown/release/rockdrill_wasm.wasm
+	cd web && node build.mjs
 
 setup: $(BIN)/rockdrill
 
@@ -25,7 +45,7 @@ demo: setup
 	$(BIN)/rockdrill simulate reference
 
 test: setup
-	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu
+	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu -p rockdrill-wasm
 	$(BIN)/python -m pytest -q tests
 
 # the shipped `paper-calibrated` set, regenerated on the current model: the calibration to the
@@ -41,4 +61,4 @@ bench: setup
 	$(BIN)/python benchmarks/engine.py
 
 clean:
-	rm -rf $(VENV) target
+	rm -rf $(VENV) target web/node_modules web/pkg web/dist

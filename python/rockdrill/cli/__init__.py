@@ -5,7 +5,7 @@ One module per command group (simulate, studies, calibration, design, rig), the 
 `options`, the exit codes and the one-line error handling in `main`."""
 
 from .app import app
-from . import simulate, studies, calibration, rig, design  # noqa: E402,F401 - each registers its commands (in --help's order)
+from . import simulate, studies, calibration, rig, design, explore  # noqa: E402,F401 - each registers its commands (in --help's order)
 from .main import main
 
 __all__ = ["app", "main"]
