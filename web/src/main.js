@@ -1,6 +1,6 @@
 // The explorer: the drill of a built-in set or a drill file, changed at its controls, run in a
 // Web Worker, its curves and tables shown beside a comparison run; the state in the URL.
-import init, { ExplorerDrill, output_specs, parameter_specs, quantity, set_builtin_sets } from '../pkg/rockdrill_wasm.js';
+import init, { ExplorerDrill, known_units, output_specs, parameter_specs, quantity, set_builtin_sets } from '../pkg/rockdrill_wasm.js';
 import { changeFor, Controls } from './controls.js';
 import { download, seriesCsv, safeName } from './files.js';
 import { el } from './format.js';
@@ -28,6 +28,8 @@ async function boot() {
   const sets = await (await fetch(new URL('./sets.json', import.meta.url))).json();
   await init({ module_or_path: WASM_URL });
   set_builtin_sets(sets);
+  // for tests and scripts: the drill's rules and messages as the page checks them
+  window.rockdrillExplorer = { ExplorerDrill, known_units, parameter_specs, output_specs, quantity };
   const specs = parameter_specs();
   const outputs = output_specs();
   const builtins = Object.keys(sets);
