@@ -92,9 +92,14 @@ async function boot() {
     auditBars($('audit-a'), outputs, a, 'A');
     if (results.b) auditBars($('audit-b'), outputs, results.b, 'B'); else $('audit-b').replaceChildren();
     blowTable($('blows'), outputs, a);
+    $('metrics-json').textContent = JSON.stringify(a.metrics);
+  }
+
+  // #metrics-json holds A's metrics; its data-runs and data-runs-b count the finished runs
+  function counted(slot) {
     const out = $('metrics-json');
-    out.textContent = JSON.stringify(a.metrics);
-    out.dataset.runs = String(Number(out.dataset.runs || 0) + 1);
+    const key = slot === 'a' ? 'runs' : 'runsB';
+    out.dataset[key] = String(Number(out.dataset[key] || 0) + 1);
   }
 
   function run(slot) {
@@ -117,7 +122,7 @@ async function boot() {
     const finish = () => { bar.hidden = true; delete document.body.dataset[`running${slot.toUpperCase()}`]; };
     runners[slot].run(d, runOptions(duration), {
       onProgress: (t) => { bar.value = t; },
-      onDone: (result) => { finish(); results[slot] = result; render(); },
+      onDone: (result) => { finish(); results[slot] = result; render(); counted(slot); },
       onError: (e) => {
         finish();
         if (e.name === 'duration') $('error-duration').textContent = e.message;
