@@ -305,3 +305,22 @@ def test_explore_refuses_what_it_cannot_do(tmp_path):
     assert done.returncode == 2 and "is a file" in done.stderr
     done = subprocess.run([sys.executable, "-m", "rockdrill", "explore", "--port", "70000", "--no-browser"], capture_output=True, text=True)
     assert done.returncode == 2 and "--port = 70000" in done.stderr
+
+
+def test_a_long_run_shows_progress_and_stops_when_cancelled(open_page):
+    p = open_page("?duration=0.1")
+    p.wait_runs(1)
+    p.page.fill("#duration", "30")
+    p.page.press("#duration", "Enter")
+    p.page.wait_for_function("document.getElementById('progress-a').value > 0", timeout=RUN_TIMEOUT_MS)
+    assert not p.page.locator("#progress-a").is_hidden()
+    p.page.click("#cancel")
+    assert p.page.text_content("#run-error") == "cancelled"
+    assert p.page.locator("#progress-a").is_hidden() and p.runs() == 1
+    # the core's own stop: a progress callback that answers false ends the run in one message
+    stopped = p.page.evaluate("""() => {
+        try { window.rockdrillExplorer.ExplorerDrill.builtin('reference').simulate({duration_s: 1}, t => false); }
+        catch (e) { return e; }
+    }""")
+    assert stopped["kind"] == "simulation" and stopped["message"].endswith("interrupted"), stopped
+    assert p.errors == []

@@ -85,6 +85,8 @@ export function drawXY(node, { title, xlabel, ylabel, curves, marks, width, heig
   });
   ctx.setLineDash([]);
   ctx.textAlign = 'left';
+  ctx.fillStyle = 'rgba(255, 255, 255, 0.85)';
+  ctx.fillRect(width - m.right - 156, m.top - 4, 154, 15 * curves.length + 6);
   curves.forEach((c, k) => {
     const y = m.top + 6 + 15 * k;
     ctx.strokeStyle = c.color;
