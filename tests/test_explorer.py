@@ -324,3 +324,13 @@ def test_a_long_run_shows_progress_and_stops_when_cancelled(open_page):
     }""")
     assert stopped["kind"] == "simulation" and stopped["message"].endswith("interrupted"), stopped
     assert p.errors == []
+
+
+def test_what_a_link_gets_wrong_is_said_and_left_out(open_page):
+    p = open_page("?set=nosuch&S_X=3&P_H=-1&duration=0.1")
+    page = p.wait_runs(1)
+    notices = p.page.text_content("#notices")
+    assert "set = 'nosuch' (in the link): is not a built-in set" in notices
+    assert "S_X = '3': unknown parameter; did you mean S_R?" in notices
+    assert p.page.text_content("#error-hp_precharge_Pa").startswith("hp_precharge_Pa = '-1': must be in (0.01, 100] MPa")
+    assert page["parameter_set"] == "reference" and p.errors == []

@@ -50,12 +50,14 @@ async function boot() {
   $('set').replaceChildren(...builtins.map((n) => el('option', { value: n, text: n })));
 
   // The link's changes, each checked as a control checks it: a refused one is shown at its
-  // control and left out.
+  // control (once the controls show the drill) and left out.
+  const refused = [];
   function accept(slot) {
     const d = state[slot];
     if (d.unknownSet) {
       notice(`set = '${d.unknownSet}' (in the link): is not a built-in set (${builtins.join(', ')}); showing 'reference'`);
       d.unknownSet = null;
+      d.set = 'reference';
     }
     const kept = [];
     for (const change of d.changes) {
@@ -64,7 +66,7 @@ async function boot() {
         kept.push(change);
       } catch (e) {
         const where = slot === 'a' ? 'in the link' : 'in the link, comparison B';
-        if (slot === 'a' && canonical.has(e.name)) controls.refuse(canonical.get(e.name), `${e.message} (${where}: left out)`);
+        if (slot === 'a' && canonical.has(e.name)) refused.push([canonical.get(e.name), `${e.message} (${where}: left out)`]);
         else notice(`${e.message} (${where}: left out)`);
       }
     }
@@ -88,7 +90,7 @@ async function boot() {
     if (!a) return;
     $('status-a').textContent = steadyLine(a) + (a.metrics.warnings.length ? ` (warning: ${a.metrics.warnings.join('; ')})` : '');
     $('status-b').textContent = results.b ? `B: ${steadyLine(results.b)}` : '';
-    plots.draw(results, blowTime, Object.fromEntries(drillOf(state.a).entries().map((e) => [e.name, e.value])));
+    plots.draw(results, blowTime, a.params);
     auditBars($('audit-a'), outputs, a, 'A');
     if (results.b) auditBars($('audit-b'), outputs, results.b, 'B'); else $('audit-b').replaceChildren();
     blowTable($('blows'), outputs, a);
@@ -114,6 +116,8 @@ async function boot() {
     }
     $('error-duration').textContent = '';
     $('run-error').textContent = '';
+    // the drill as run (the signal holes the control chamber plot marks)
+    const params = Object.fromEntries(drillOf(d).entries().map((e) => [e.name, e.value]));
     const bar = $(`progress-${slot}`);
     bar.hidden = false;
     bar.value = 0;
@@ -122,7 +126,7 @@ async function boot() {
     const finish = () => { bar.hidden = true; delete document.body.dataset[`running${slot.toUpperCase()}`]; };
     runners[slot].run(d, runOptions(duration), {
       onProgress: (t) => { bar.value = t; },
-      onDone: (result) => { finish(); results[slot] = result; render(); counted(slot); },
+      onDone: (result) => { finish(); results[slot] = { ...result, params }; render(); counted(slot); },
       onError: (e) => {
         finish();
         if (e.name === 'duration') $('error-duration').textContent = e.message;
@@ -206,6 +210,7 @@ async function boot() {
   accept('a');
   if (state.b) accept('b');
   showDrill();
+  for (const [name, message] of refused) controls.refuse(name, message);
   run('a');
   run('b');
 }
