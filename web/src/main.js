@@ -26,7 +26,9 @@ function runOptions(duration) {
 
 async function boot() {
   const sets = await (await fetch(new URL('./sets.json', import.meta.url))).json();
-  await init({ module_or_path: WASM_URL });
+  // compiled once: the page and every run's worker instantiate this module
+  const wasm = await WebAssembly.compileStreaming(fetch(WASM_URL));
+  await init({ module_or_path: wasm });
   set_builtin_sets(sets);
   // for tests and scripts: the drill's rules and messages as the page checks them
   window.rockdrillExplorer = { ExplorerDrill, known_units, parameter_specs, output_specs, quantity };
@@ -41,7 +43,7 @@ async function boot() {
   const blowTime = outputs.blow.findIndex((f) => f.key === 'time');
   const state = fromUrl(window.location.search, builtins);
   const results = { a: null, b: null };
-  const runners = { a: new Runner(WASM_URL, sets), b: new Runner(WASM_URL, sets) };
+  const runners = { a: new Runner(wasm, sets), b: new Runner(wasm, sets) };
   const plots = new Plots($('plots'));
   const notices = $('notices');
   const notice = (text) => notices.append(el('li', { text }));

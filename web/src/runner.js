@@ -3,8 +3,9 @@
 const WORKER_URL = new URL('./worker.js', import.meta.url);
 
 export class Runner {
-  constructor(wasmUrl, sets) {
-    this.wasmUrl = wasmUrl;
+  // wasm: the compiled WebAssembly.Module (a worker takes it as it is, without compiling again)
+  constructor(wasm, sets) {
+    this.wasm = wasm;
     this.sets = sets;
     this.worker = null;
     this.runId = 0;
@@ -12,7 +13,7 @@ export class Runner {
 
   start() {
     const worker = new Worker(WORKER_URL, { type: 'module' });
-    worker.postMessage({ type: 'init', wasmUrl: this.wasmUrl.href, sets: this.sets });
+    worker.postMessage({ type: 'init', wasm: this.wasm, sets: this.sets });
     this.worker = worker;
   }
 

@@ -21,7 +21,7 @@ function transferables(r) {
 
 self.onmessage = async ({ data: msg }) => {
   if (msg.type === 'init') {
-    ready = init({ module_or_path: msg.wasmUrl }).then(() => set_builtin_sets(msg.sets));
+    ready = init({ module_or_path: msg.wasm }).then(() => set_builtin_sets(msg.sets));
     await ready;
     self.postMessage({ type: 'ready' });
     return;
