@@ -67,12 +67,13 @@ pub fn shown(value: f64, spec: &ParamSpec) -> String {
     format!("{}{unit}", general(v, 6))
 }
 
-/// The SI value in the display unit.
+/// The SI value in the display unit (in SI if the display unit were not one this table knows:
+/// a test keeps every declared one known).
 pub fn display_value(value: f64, spec: &ParamSpec) -> f64 {
     if spec.display_unit.is_empty() {
         return value;
     }
-    from_si(value, spec.unit, spec.display_unit).expect("every display unit is a known unit of its SI unit")
+    from_si(value, spec.unit, spec.display_unit).unwrap_or(value)
 }
 
 #[cfg(test)]
@@ -81,6 +82,13 @@ mod tests {
 
     fn msg(key: &str, text: &str) -> String {
         convert(key, &Raw::Text(text.into()), Some("--set")).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn every_display_unit_is_known() {
+        for s in rockdrill_core::SPECS.iter().filter(|s| !s.display_unit.is_empty()) {
+            assert!(from_si(1.0, s.unit, s.display_unit).is_some(), "{}: {} is not in units::KNOWN", s.name, s.display_unit);
+        }
     }
 
     #[test]

@@ -100,7 +100,7 @@ fn string_at<'t>(doc: &'t Table, key: &str) -> Option<&'t str> {
 /// Where a TOML error is, as tomllib says it: " (at line 3, column 5)".
 fn position(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     let Some(at) = span.map(|s| s.start.min(text.len())) else { return String::new() };
-    let before = &text[..at];
+    let Some(before) = text.get(..at) else { return String::new() };
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
     format!(" (at line {line}, column {column})")
