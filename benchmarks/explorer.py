@@ -7,7 +7,9 @@ headless Debian chromium, called on the page with the same options (no series) a
 there by the core's clock, the browser's performance.now(). A second pair is the run as the
 page makes it (a series every 0.1 ms and the strain gauge of every blow; in the page's Web
 Worker it adds the transfer of the result). Runs alternate (native, browser, ...) so that a
-slow phase of the shared machine hits both; the table gives medians and the ratios.
+slow phase of the shared machine hits both; the table gives medians and the ratios, of the
+wall time and of the CPU time (the native core's thread; chromium's renderer processes), which
+other work on a loaded machine disturbs less.
 
     python benchmarks/explorer.py [--repeat 7] [--screenshot docs/explorer.png]
 
@@ -21,6 +23,7 @@ import os
 import platform
 import statistics
 import tempfile
+import time
 from pathlib import Path
 
 import rockdrill as rd
@@ -32,20 +35,51 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "-
 PAGE_OPTIONS = {"duration_s": 1.0, "output_interval_s": 1e-4, "record_gauge": True}
 
 
-def native_run(params, page_options: bool) -> float:
+def native_run(params, page_options: bool) -> tuple[float, float]:
+    """(wall s, CPU s) of one run: the core's reported wall time, and the CPU time of this
+    thread, which runs the core."""
+    cpu0 = time.thread_time()
     if page_options:
         r = rd.simulate(params, duration=1.0, output_interval=1e-4, gauge=True)
     else:
         r = rd.simulate(params, duration=1.0, output_interval=None)
-    return r.metrics()["wall_time_s"]
+    return r.metrics()["wall_time_s"], time.thread_time() - cpu0
 
 
-def browser_run(page, page_options: bool) -> float:
+def renderer_ticks() -> int:
+    """CPU clock ticks (user + system) of the chromium renderers this process started."""
+    ticks = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            cmdline = (stat.parent / "cmdline").read_bytes()
+            if b"--type=renderer" not in cmdline or not _descends_from_us(stat.parent.name):
+                continue
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            ticks += int(fields[11]) + int(fields[12])
+        except (OSError, ValueError, IndexError):
+            continue
+    return ticks
+
+
+def _descends_from_us(pid: str) -> bool:
+    me = str(os.getpid())
+    while pid not in ("0", "1"):
+        if pid == me:
+            return True
+        pid = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1]
+    return False
+
+
+def browser_run(page, page_options: bool) -> tuple[float, float]:
+    """(wall s, CPU s): the core's wall time by the browser's clock, and the renderer's CPU time
+    over the call (in clock ticks of 10 ms: about 2 % of a run)."""
     options = PAGE_OPTIONS if page_options else {"duration_s": 1.0}
-    return page.evaluate("""options => {
+    t0 = renderer_ticks()
+    wall = page.evaluate("""options => {
         const r = window.rockdrillExplorer.ExplorerDrill.builtin('reference').simulate(options);
         return r.metrics.wall_time_s;
     }""", options)
+    return wall, (renderer_ticks() - t0) / os.sysconf("SC_CLK_TCK")
 
 
 def cpu() -> str:
@@ -94,11 +128,11 @@ def main() -> None:
         httpd.shutdown()
     print(f"1 s of the reference drill, {args.repeat} interleaved pairs; chromium {version} (headless, WebAssembly);")
     print(f"machine: {cpu()}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end")
-    print(f"{'run':40s} {'native median s':>16s} {'browser median s':>17s} {'browser / native':>17s}")
+    print(f"{'run':38s} {'time':5s} {'native median s':>16s} {'browser median s':>17s} {'browser / native':>17s}")
     for name, native, web in rows:
-        n, w = statistics.median(native), statistics.median(web)
-        print(f"{name:40s} {n:16.3f} {w:17.3f} {w / n:17.2f}")
-        print(f"{'':40s} {'(' + ', '.join(f'{x:.2f}' for x in native) + ')':>16s}  ({', '.join(f'{x:.2f}' for x in web)})")
+        for k, kind in enumerate(("wall", "CPU")):
+            n, w = statistics.median(x[k] for x in native), statistics.median(x[k] for x in web)
+            print(f"{name if k == 0 else '':38s} {kind:5s} {n:16.3f} {w:17.3f} {w / n:17.2f}")
 
 
 if __name__ == "__main__":
