@@ -323,6 +323,12 @@ def test_a_long_run_shows_progress_and_stops_when_cancelled(open_page):
         catch (e) { return e; }
     }""")
     assert stopped["kind"] == "simulation" and stopped["message"].endswith("interrupted"), stopped
+    # the wall-time limit reads the browser's clock (std's panics in WebAssembly)
+    limited = p.page.evaluate("""() => {
+        try { window.rockdrillExplorer.ExplorerDrill.builtin('reference').simulate({duration_s: 1, max_wall_time_s: 0.02}); }
+        catch (e) { return e; }
+    }""")
+    assert limited["kind"] == "simulation" and limited["message"].endswith("wall-time limit of 0.02 s reached"), limited
     assert p.errors == []
 
 
