@@ -198,8 +198,10 @@ def test_a_bad_value_is_refused_at_its_control_with_the_clis_rule(open_page):
     assert shown == f"{cli.value.name} = '-3': {cli.value.rule}"
     assert "must be in (0, 1000] mm" in shown
     assert "refused" in p.page.get_attribute("#control-return_signal_position_m", "class")
+    # nothing started (a run marks the page at once), and the link kept the last good drill
+    assert p.page.evaluate("() => document.body.dataset.runningA") is None
     p.page.wait_for_timeout(300)
-    assert p.runs() == 1 and "S_R" not in p.page.url  # nothing ran, the link kept the last good drill
+    assert p.runs() == 1 and "S_R" not in p.page.url
     # a value the geometry refuses names the rule that ties it to the others
     p.type_into("return_signal_position_m", "100")
     assert "must not exceed max_stroke_m" in p.page.text_content("#error-return_signal_position_m")
