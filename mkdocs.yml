@@ -81,6 +81,7 @@ nav:
   - Design calculator: design.md
   - Test-rig recordings: rig.md
   - FMU export: fmu.md
+  - The explorer in the browser: explorer.md
   - Outputs: outputs.md
   - Accuracy: accuracy.md
   - Speed: speed.md
