@@ -25,6 +25,10 @@ def in_unit(option: str, unit: str):
     def parse(text) -> float:
         from ..units import KNOWN, from_si, to_si
 
+        try:  # a bare number as before (the command checks it, in `unit`: "--pressure = 'nan MPa'")
+            return float(text)
+        except (TypeError, ValueError):
+            pass
         si_unit = KNOWN.get(unit, (unit, 1.0))[0]  # through SI, so that a wrong kind is named as such
         try:
             return from_si(to_si(option, text, si_unit, unit, example=f"1 {unit}"), si_unit, unit)
