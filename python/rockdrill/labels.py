@@ -4,14 +4,15 @@ from the declarations (`impact_power_kW` -> "impact power [kW]", `S_R` -> "S_R [
 from __future__ import annotations
 
 
-def metric_label(key: str) -> str:
-    """A steady metric's label with its display unit; an unknown key as it stands."""
+def metric_label(key: str, unit: bool = True) -> str:
+    """A steady metric's label, with its display unit unless `unit` is False; an unknown key as
+    it stands."""
     from .outputs import by_key, summary_metrics
 
     o = by_key(summary_metrics()).get(key)
     if o is None:
         return key
-    return f"{o.label} [{o.display_unit}]" if o.display_unit else o.label
+    return f"{o.label} [{o.display_unit}]" if o.display_unit and unit else o.label
 
 
 def parameter_label(name: str) -> str:

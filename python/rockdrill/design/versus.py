@@ -140,11 +140,13 @@ def plot_limit(table, ax=None):
     """Worst relative error of the full model against the three-stage model, per level."""
     import matplotlib.pyplot as plt
 
+    from ..labels import metric_label
+
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 3.5))
     ax.semilogy(table.bulk_modulus_MPa, table.worst_error.abs(), "o-", label="worst of v_i, f, stroke")
     for key, style in (("impact_velocity_m_s", "s--"), ("frequency_Hz", "^--"), ("stroke_mm", "v--")):
-        ax.semilogy(table.bulk_modulus_MPa, table[f"{key} error"].abs(), style, alpha=0.6, label=key)
+        ax.semilogy(table.bulk_modulus_MPa, table[f"{key} error"].abs(), style, alpha=0.6, label=metric_label(key, unit=False))
     ax.set_xscale("log")
     ax.set_xlabel("oil bulk modulus of the level [MPa] (ports larger, losses smaller along with it)")
     ax.set_ylabel("|full / linear - 1|")
