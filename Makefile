@@ -75,3 +75,4 @@ bench: setup
 
 clean:
 	rm -rf $(VENV) $(OTHER_VENV) target site docs/tutorials
+	git clean -fXq tutorials  # what the docs build's run of the tutorials wrote there (ignored files only)
