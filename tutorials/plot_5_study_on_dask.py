@@ -10,13 +10,13 @@ give its scheduler's address instead (`rockdrill sweep ... --scheduler tcp://HOS
 # %%
 # ## Start a cluster
 #
-# Two single-threaded workers, no dashboard. They are threads of this
+# Two single-threaded workers (its status page on any free port). They are threads of this
 # process (`processes=False`), which is enough here since the core releases the GIL while it
 # simulates; a script of your own may use worker processes (the default) inside an
 # `if __name__ == "__main__":` block. (Needs the extra: `pip install "rockdrill[dask]"`.)
 from distributed import Client, LocalCluster
 
-cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None)
+cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0")
 client = Client(cluster)
 print(client)
 
