@@ -78,7 +78,7 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
 
 def test_until_steady_stops_early_and_says_how_many_blows():
     m = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady").stdout)
-    assert m["stopped_at_steady"] and m["simulated_s"] < 1.0 and 16 <= m["steady_blows"] <= m["blows"] < 40
+    assert m["stopped_at_steady"] and m["simulated_s"] < 1.0 and 8 == m["steady_blows"] < m["blows"] < 40
     loose = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady", "--steady-tol", "0.05").stdout)
     assert loose["blows"] <= m["blows"]
     assert "stopped there" in run("simulate", "--duration", "2", "--until-steady").stdout
@@ -86,7 +86,7 @@ def test_until_steady_stops_early_and_says_how_many_blows():
     # the library's argument is named as the option the user typed
     assert "--steady-tol = 0.5: must be in (0, 0.05]" in run("simulate", "--until-steady", "--steady-tol", "0.5", check_code=2).stderr
     # a stop asked for and not reached is said
-    assert "stop's rule was not met" in run("simulate", "--duration", "0.6", "--until-steady").stdout
+    assert "stop's rule was not met" in run("simulate", "--duration", "0.5", "--until-steady").stdout
 
 
 def test_params_lists_every_parameter_with_provenance():

@@ -86,6 +86,31 @@ def headed(df) -> "Any":
 
 
 @dataclass(frozen=True)
+class CycleState:
+    """The drill's state at a defined phase of its cycle, taken from one run to start another
+    (`simulate(start=...)`): `phase` "primary_impact" is just before a primary impact, which the
+    started run strikes at t = 0. The states by name (SI, `names`/`values`: a state vector of
+    another layout is refused, not misread), the valve's discrete mode, and the accumulators'
+    oil-side pressures (a drill with other accumulators starts with the oil they hold at
+    those pressures). Plain values: it pickles and goes into JSON (`as_dict`)."""
+
+    phase: str
+    names: tuple[str, ...]
+    values: tuple[float, ...]
+    valve: str
+    accumulator_pressures_Pa: tuple[float, float]
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CycleState":
+        return cls(str(d["phase"]), tuple(d["names"]), tuple(float(v) for v in d["values"]), str(d["valve"]),
+                   tuple(float(v) for v in d["accumulator_pressures_Pa"]))
+
+    def as_dict(self) -> dict:
+        return {"phase": self.phase, "names": list(self.names), "values": list(self.values), "valve": self.valve,
+                "accumulator_pressures_Pa": list(self.accumulator_pressures_Pa)}
+
+
+@dataclass(frozen=True)
 class EnergyAudit:
     """Input = tool + losses + change of stored energy, over [start_s, end_s]."""
 
@@ -205,6 +230,13 @@ class Result:
     @property
     def steady(self) -> bool:
         return bool(self.summary["steady"])
+
+    @cached_property
+    def cycle(self) -> CycleState | None:
+        """The state at the run's last primary impact (None if it struck none), from which
+        another run may start: `simulate(params, start=r.cycle)`."""
+        raw = self._raw.get("cycle")
+        return None if raw is None else CycleState.from_dict(raw)
 
     def metrics(self) -> dict[str, Any]:
         """The steady-state metrics in display units (the `--json` contract and more)."""

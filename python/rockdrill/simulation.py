@@ -12,14 +12,14 @@ from . import _core
 from .errors import ParameterError, SimulationError
 from .limits import check_series
 from .params import ParameterSet, load
-from .result import Result
+from .result import CycleState, Result
 
 METHODS = ("bdf", "esdirk34")
-# the core's steady-state rules (`Options::default()`): blows alike to the tolerance for at least
-# the count. A full window averages the longest such tail (STEADY_*); a run stopped at its steady
-# state waits for a stricter rule (STOP_*), since the blows still drift slowly once alike: with
-# the wave contact, 16 blows alike to 0.5 % were up to 1.2 % from the full 3 s window's metrics,
-# 24 alike to 0.2 % at most 0.31 % (8 designs; benchmarks/steady.py, the README's table)
+# the core's steady-state rules (`Options::default()`). A full window averages the longest tail
+# of at least STEADY_MIN_BLOWS blows each alike the one before to STEADY_TOLERANCE; a run stopped
+# at its steady state stops once the mean of its last STOP_MIN_BLOWS blows has an estimated
+# remaining drift below STOP_TOLERANCE (blows alike to each other still drift slowly: the
+# estimate extrapolates the blow-to-blow contraction; benchmarks/steady.py, docs/speed.md)
 STEADY_TOLERANCE, STEADY_MIN_BLOWS, STOP_TOLERANCE, STOP_MIN_BLOWS = _core.steady_rules()
 VALVES = ("dynamic", "ideal")
 
@@ -63,6 +63,7 @@ def simulate(
     max_steps: int = 5_000_000,
     max_wall_time: float = 600.0,
     gauge: bool = False,
+    start: CycleState | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Simulates the drill for `duration` seconds (3 s like the paper).
@@ -72,13 +73,16 @@ def simulate(
     dynamics by the constant-pressure theory's valve (it jumps to the impact position at the
     return signal and back at impact). `rtol`/`atol` default to the
     accuracy chosen by the convergence study (atol acts on states in mm, m/s, MPa, mL, L/s).
-    `stop_at_steady` ends the run once the blows have stopped changing: once the last
-    `steady_min_blows` blows each agree with the one before to `steady_tolerance` (relative, in
-    impact velocity, interval and stroke; STOP_MIN_BLOWS and STOP_TOLERANCE by default). A run
-    that never gets there runs its whole duration. Without it, the two set the rule by which the
+    `stop_at_steady` ends the run once the blows have settled: once the estimated remaining
+    drift of the mean of the last `steady_min_blows` blows is below `steady_tolerance`
+    (relative, in impact power, interval, stroke and the chamber and supply pressures; the drift
+    still ahead is estimated from the blow-to-blow contraction; STOP_MIN_BLOWS and
+    STOP_TOLERANCE by default). A run that never gets there runs its whole duration. Without it, the two set the rule by which the
     steady blows a full window averages are found (STEADY_MIN_BLOWS and STEADY_TOLERANCE by
     default). The metrics' `blows`, `simulated_s` and `stopped_at_steady` say how far it ran. `gauge` keeps the virtual strain gauge's trace of every
-    wave blow (`Result.gauge`). `progress(t)` is called
+    wave blow (`Result.gauge`). `start` (another run's `Result.cycle`) starts the run from that
+    cycle state instead of rest, which saves most of the start-up transient when the state comes
+    from the same or a similar drill. `progress(t)` is called
     every few thousand steps with the simulated time reached; Ctrl-C stops a run there. A failed
     or too long integration raises SimulationError; bad parameters or options raise
     ParameterError."""
@@ -108,6 +112,10 @@ def simulate(
         "max_wall_time_s": _number("max_wall_time", max_wall_time),
         "record_gauge": bool(gauge),
     }
+    if start is not None:
+        if not isinstance(start, CycleState):
+            raise ParameterError("start", start, "must be a CycleState (a Result's `cycle`) or None")
+        options["start"] = start.as_dict()
     if progress is not None and not callable(progress):
         raise ParameterError("progress", progress, "must be a function of the simulated time, or None")
     check_series_memory(options["duration_s"], options["output_interval_s"])

@@ -9,7 +9,7 @@
 use crate::error::{ParamError, SimulationError};
 use crate::metrics::Blow;
 use crate::model::{unscale, Mode, Model, N_STATES};
-use crate::simulate::{failure, initial_mode, solver_settings, Options, Run};
+use crate::simulate::{begin, failure, initial, solver_settings, Options, Run};
 use crate::solve::{with_integrator_from, History, SolverSettings, StepOutcome};
 use std::cell::Cell;
 use std::time::Instant;
@@ -62,14 +62,16 @@ pub struct Stepper<'m> {
 }
 
 impl<'m> Stepper<'m> {
-    /// The drill `model` at rest at t = 0 (as [`crate::simulate`] starts), with its own inputs.
+    /// The drill `model` at t = 0 where [`crate::simulate`] starts it (at rest, or at
+    /// `options.start`), with its own inputs.
     pub fn new(model: &'m Model, options: &'m Options) -> Result<Self, ParamError> {
         options.check()?;
-        let y0 = model.initial_state();
-        let mode = initial_mode(model, options, &y0);
+        let (mut y, mode) = initial(model, options)?;
+        let mut run = Run::new(model, options, &mode, &y);
+        let mode = begin(model, &mut run, options, &mut y, mode);
         Ok(Stepper {
             driven: model.clone(),
-            run: Run::new(model, options, &mode, &y0),
+            run,
             mode,
             settings: solver_settings(model, options),
             options,

@@ -9,7 +9,7 @@ use rockdrill_core::metrics::{energy::Audit, series::DERIVED, BLOW_FIELDS};
 use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, POWER_TERMS};
 use rockdrill_core::outputs::{EnergyKind, OutputSpec};
 use rockdrill_core::simulate::SUMMARY_METRICS;
-use rockdrill_core::simulate::{Options, Outcome};
+use rockdrill_core::simulate::{CycleState, Options, Outcome, Phase};
 use rockdrill_core::solve::Method;
 use rockdrill_core::{Error, ParamError, Params, SPECS};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -245,8 +245,38 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     st.set_item("end_time_s", o.end_time_s)?;
     st.set_item("stopped_at_steady", o.stopped_at_steady)?;
     d.set_item("stats", st)?;
+    d.set_item("cycle", o.cycle.as_ref().map(|c| cycle_dict(py, c)).transpose()?)?;
     d.set_item("warnings", o.warnings)?;
     Ok(d)
+}
+
+const VALVE_MODES: [(&str, ValveMode); 3] =
+    [("dynamic", ValveMode::Dynamic), ("ideal_return", ValveMode::IdealReturn), ("ideal_impact", ValveMode::IdealImpact)];
+
+/// A cycle state as a dict of plain values: phase, names, values (SI), valve.
+fn cycle_dict<'py>(py: Python<'py>, c: &CycleState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("phase", c.phase.name())?;
+    d.set_item("names", c.names.clone())?;
+    d.set_item("values", c.values.clone())?;
+    d.set_item("valve", VALVE_MODES.iter().find(|(_, m)| *m == c.valve).map(|(n, _)| *n).unwrap_or("dynamic"))?;
+    d.set_item("accumulator_pressures_Pa", c.accumulator_pressures_Pa.to_vec())?;
+    Ok(d)
+}
+
+fn cycle_from(d: &Bound<'_, PyDict>) -> PyResult<CycleState> {
+    let item = |key: &str| d.get_item(key)?.ok_or_else(|| PyValueError::new_err(format!("start: missing '{key}'")));
+    let bad = |rule: String| CoreParameterError::new_err((format!("start: {rule}"), "start", f64::NAN, rule.clone()));
+    let phase: String = item("phase")?.extract()?;
+    let valve: String = item("valve")?.extract()?;
+    Ok(CycleState {
+        phase: Phase::parse(&phase).ok_or_else(|| bad(format!("phase {phase:?} must be one of {}", Phase::NAMES.join(", "))))?,
+        names: item("names")?.extract()?,
+        values: item("values")?.extract()?,
+        valve: VALVE_MODES.iter().find(|(n, _)| *n == valve).map(|(_, m)| *m)
+            .ok_or_else(|| bad(format!("valve {valve:?} must be one of dynamic, ideal_return, ideal_impact")))?,
+        accumulator_pressures_Pa: item("accumulator_pressures_Pa")?.extract::<[f64; 2]>()?,
+    })
 }
 
 fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
@@ -272,6 +302,7 @@ fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
             "stop_min_blows" => o.stop_min_blows = v.extract()?,
             "ideal_valve" => o.ideal_valve = v.extract()?,
             "record_gauge" => o.record_gauge = v.extract()?,
+            "start" => o.start = if v.is_none() { None } else { Some(cycle_from(&v.extract()?)?) },
             other => return Err(PyValueError::new_err(format!("unknown simulation option '{other}'"))),
         }
     }

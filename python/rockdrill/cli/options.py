@@ -15,7 +15,7 @@ ParamsArg = Annotated[str, typer.Argument(help="A built-in parameter set name or
 BaseSet = Annotated[str, typer.Option("--base", help="Base parameter set: a built-in name or a TOML file.")]
 Sets = Annotated[List[str], typer.Option("--set", help="NAME=VALUE: change a parameter (canonical name or paper symbol; the value may carry a unit). Repeatable.")]
 Duration = Annotated[float, typer.Option("--duration", help="Simulated time (s).")]
-StopAtSteady = Annotated[bool, typer.Option("--stop-at-steady/--full-window", help="End each run once its blows stop changing (24 blows alike to 0.2 %; metrics within 0.5 % of the full window), or run every design for the whole --duration.")]
+StopAtSteady = Annotated[bool, typer.Option("--stop-at-steady/--full-window", help="End each run once its blows have settled (the mean of 8 blows drifting less than 0.2 %; each design started from the converged cycle of the nearest design already run; metrics within 0.5 % of the full window), or run every design from rest for the whole --duration.")]
 DesignDuration = Annotated[float, typer.Option("--duration", help="Longest simulated time per design (s): each stops once its blows are steady, unless --full-window.")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed: the same seed gives the same designs.")]
 JsonOutput = Annotated[bool, typer.Option("--json", help="Print JSON on stdout instead of a table.")]

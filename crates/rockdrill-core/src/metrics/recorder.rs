@@ -136,6 +136,11 @@ impl<'m> Recorder<'m> {
         self.last = Some((t, *y));
     }
 
+    /// The next impact counts as primary (a run started at a primary impact strikes it first).
+    pub(crate) fn assume_beyond_return_signal(&mut self) {
+        self.beyond_return_signal = true;
+    }
+
     /// An impact at `t` with velocity `v_i`. `snapshot` is the energy state just before it
     /// (pre-reset). Until [`Recorder::on_rebound`] the blow holds the piston's kinetic energy.
     pub fn on_impact(&mut self, t: f64, v_i: f64, snapshot: Snapshot) {

@@ -1,7 +1,7 @@
 //! The events: what an impact, a release, a lift-off and the ideal valve's switch do to the
 //! state and the mode, and what they tell the recorder.
 
-use super::{BlowGauge, Run};
+use super::{BlowGauge, CycleState, Run};
 use crate::metrics::WaveBlow;
 use crate::model::{Event, Mode, Model, PistonMode, ValveMode, LIFT_THRESHOLD_N, N_STATES, V, W, X, Y};
 use crate::wave::CoupledBlow;
@@ -37,9 +37,13 @@ fn piston_event(model: &Model, run: &mut Run, t: f64, mode: Mode, y: &mut [f64; 
         PistonMode::Free => {
             let v_i = (-y[V]).max(0.0);
             let snap = run.snapshot(t, &mode, y);
+            let before = *y;
             y[X] = 0.0;
             y[V] = 0.0;
             run.rec.on_impact(t, v_i, snap);
+            if run.rec.impacts.last().is_some_and(|i| i.primary) {
+                run.cycle = Some(CycleState::at_primary_impact(model, &before, mode.valve));
+            }
             if v_i < model.impact.min_bounce_velocity {
                 run.rec.on_rebound(0.0, None, false);
                 rest_or_lift(y)

@@ -5,16 +5,21 @@
 mod events;
 mod options;
 mod run;
+mod settled;
+mod start;
 mod summary;
 
 pub use options::{Options, DEFAULT_ATOL, DEFAULT_RTOL, STOP_MIN_BLOWS, STOP_TOLERANCE};
 pub(crate) use options::solver_settings;
-pub(crate) use run::{failure, initial_mode, Run};
+pub(crate) use run::{failure, Run};
+pub use settled::{remaining_drift, settled, CONTRACTION_FLOOR};
+pub use start::{CycleState, Phase};
+pub(crate) use start::{begin, initial};
 pub use summary::{Summary, SUMMARY_METRICS};
 
 use crate::error::{Error, SimulationError};
 use crate::metrics::energy::Audit;
-use crate::metrics::{detect_steady, Blow, ImpactEvent};
+use crate::metrics::{Blow, ImpactEvent};
 use crate::model::{scale, unscale, Model};
 use crate::params::Params;
 use crate::solve::{with_integrator, Stats, StepOutcome};
@@ -54,6 +59,9 @@ pub struct Outcome {
     pub end_time_s: f64,
     /// The run ended when its blows met the stop's rule ([`Options::stop_at_steady`]).
     pub stopped_at_steady: bool,
+    /// The state at the last primary impact, from which another run may start
+    /// ([`Options::start`]).
+    pub cycle: Option<CycleState>,
     pub wall_time_s: f64,
     pub rhs_evaluations: usize,
     pub warnings: Vec<String>,
@@ -73,9 +81,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     options.check()?;
     let model = Model::new(params)?;
     let started = Instant::now();
-    let y0 = model.initial_state();
-    let initial_mode = initial_mode(&model, options, &y0);
-    let mode = Cell::new(initial_mode);
+    let (y0, initial_mode) = initial(&model, options)?;
     let settings = solver_settings(&model, options);
     // shared by the loop below and the run, which asks it within a long stretch of waves
     let progress = RefCell::new(progress);
@@ -91,9 +97,11 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
     let mut run = Run::new(&model, options, &initial_mode, &y0);
     run.keep_going = Some(Box::new(keep_going));
     let start_snapshot = run.snapshot(0.0, &initial_mode, &y0);
+    let mut y_first = y0;
+    let mode = Cell::new(begin(&model, &mut run, options, &mut y_first, initial_mode));
 
     let mut stopped_at_steady = false;
-    let result = with_integrator(&model, &mode, &scale(&y0), options.duration_s, &settings, |integ| -> Result<(), SimulationError> {
+    let result = with_integrator(&model, &mode, &scale(&y_first), options.duration_s, &settings, |integ| -> Result<(), SimulationError> {
         let mut n = 0usize;
         let mut blows_checked = 0usize;
         let stopped = &mut stopped_at_steady;
@@ -109,7 +117,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
                 StepOutcome::Done => return Ok(()),
                 StepOutcome::Step if options.stop_at_steady && run.rec.blows.len() > blows_checked => {
                     blows_checked = run.rec.blows.len();
-                    if detect_steady(&run.rec.blows, options.stop_tolerance, options.stop_min_blows).is_some() {
+                    if settled(&run.rec.blows, options.stop_tolerance, options.stop_min_blows, options.steady_tolerance).is_some() {
                         *stopped = true;
                         return Ok(());
                     }
@@ -149,6 +157,7 @@ pub fn simulate_with_progress(params: &Params, options: &Options, progress: &mut
         stats,
         end_time_s: end_time,
         stopped_at_steady,
+        cycle: run.cycle,
         wall_time_s,
         rhs_evaluations,
         warnings,

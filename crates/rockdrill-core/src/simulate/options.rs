@@ -1,6 +1,7 @@
 //! What a run is asked for: its window, accuracy and limits, checked before it starts; the
 //! solver settings and per-state tolerances they give.
 
+use super::CycleState;
 use crate::error::ParamError;
 use crate::model::{Coordinate, Model, COORDINATES, N_STATES, VH, VL};
 use crate::solve::{Method, SolverSettings};
@@ -20,9 +21,10 @@ pub struct Options {
     /// blows each alike the one before to `steady_tolerance` ([`crate::metrics::detect_steady`]).
     pub steady_tolerance: f64,
     pub steady_min_blows: usize,
-    /// Stop as soon as `stop_min_blows` blows are alike to `stop_tolerance`. The stop's rule is
-    /// stricter than the window's: the blows still drift slowly once alike (README, Studies).
-    /// A run that never meets it runs its whole duration and is judged by the window's rule.
+    /// Stop as soon as the mean of the last `stop_min_blows` blows has settled: its remaining
+    /// drift, estimated from the blow-to-blow contraction, is below `stop_tolerance`
+    /// ([`super::settled`]). A run that never gets there runs its whole duration and is judged
+    /// by the window's rule.
     pub stop_at_steady: bool,
     pub stop_tolerance: f64,
     pub stop_min_blows: usize,
@@ -31,6 +33,8 @@ pub struct Options {
     pub ideal_valve: bool,
     /// Keep the virtual strain gauge's trace of every wave blow ([`super::Outcome::gauges`]).
     pub record_gauge: bool,
+    /// Start from this cycle state (another run's [`super::Outcome::cycle`]) instead of rest.
+    pub start: Option<CycleState>,
 }
 
 impl Default for Options {
@@ -50,6 +54,7 @@ impl Default for Options {
             stop_min_blows: STOP_MIN_BLOWS,
             ideal_valve: false,
             record_gauge: false,
+            start: None,
         }
     }
 }
@@ -59,10 +64,11 @@ pub const DEFAULT_RTOL: f64 = 1e-4;
 pub const DEFAULT_ATOL: f64 = 1e-3;
 
 /// The steady stop's default rule, from the study of the stopped metrics against the full 3 s
-/// window's (`benchmarks/steady.py`, README "Studies", wave contact, 8 designs): 16 blows
-/// alike to 0.5 % were up to 1.2 % off (impact power), 24 alike to 0.2 % at most 0.31 %.
+/// window's (`benchmarks/steady.py`, docs/speed.md): the mean of 8 blows whose remaining drift
+/// is estimated below 0.2 %. (The rule before it, 24 blows each alike the one before to 0.2 %,
+/// took 34 blows from rest and was up to 0.31 % off.)
 pub const STOP_TOLERANCE: f64 = 2e-3;
-pub const STOP_MIN_BLOWS: usize = 24;
+pub const STOP_MIN_BLOWS: usize = 8;
 
 /// The loosest "alike": at 5 % the reference drill's window already takes in the last start-up
 /// blows (its impact velocity 1.1 % below the full window's; at 10 %, 2.6 %).
@@ -101,6 +107,9 @@ impl Options {
             if blows < 2 {
                 return bad(blows_name, blows as f64, "must be at least 2");
             }
+        }
+        if self.stop_min_blows < 4 || self.stop_min_blows % 2 == 1 {
+            return bad("stop_min_blows", self.stop_min_blows as f64, "must be an even number of at least 4 (the stop compares the window's two halves)");
         }
         Ok(())
     }

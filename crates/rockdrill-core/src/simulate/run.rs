@@ -3,11 +3,11 @@
 //! solver back, apply it, restart the method).
 
 use super::events::handle_event;
-use super::{BlowGauge, Options, Series};
+use super::{BlowGauge, CycleState, Options, Series};
 use crate::metrics::energy::Snapshot;
 use crate::metrics::quadrature::RunningIntegral;
 use crate::metrics::{series, Recorder};
-use crate::model::{scale, unscale, Event, Mode, Model, PistonMode, ValveMode, LIFT_THRESHOLD_N, N_POWERS, N_STATES, X};
+use crate::model::{scale, unscale, Event, Mode, Model, N_POWERS, N_STATES, X};
 use crate::error::SimulationError;
 use crate::solve::{Integrator, StepOutcome};
 use crate::wave::CoupledBlow;
@@ -31,13 +31,8 @@ pub(crate) struct Run<'m> {
     /// Asked now and then during a long stretch of waves within one solver step, with the
     /// time reached: an error stops the run (Ctrl-C, the wall-time limit).
     pub(crate) keep_going: Option<Box<dyn FnMut(f64) -> Result<(), String> + 'm>>,
-}
-
-/// The discrete state a run starts in.
-pub(crate) fn initial_mode(model: &Model, options: &Options, y0: &[f64; N_STATES]) -> Mode {
-    let piston = if model.lift_force(y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
-    let valve = if options.ideal_valve { ValveMode::IdealReturn } else { ValveMode::Dynamic };
-    Mode { piston, valve }
+    /// The state at the last primary impact: where another run may start.
+    pub(crate) cycle: Option<CycleState>,
 }
 
 impl<'m> Run<'m> {
@@ -54,6 +49,7 @@ impl<'m> Run<'m> {
             blow: None,
             gauges: Vec::new(),
             keep_going: None,
+            cycle: None,
         };
         run.rec.on_sample(0.0, y0);
         run

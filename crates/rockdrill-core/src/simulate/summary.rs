@@ -1,7 +1,7 @@
 //! The steady blows' summary: which blows are averaged (the steady window, or the last blows
 //! with a warning), and their means.
 
-use super::Options;
+use super::{settled, Options};
 use crate::metrics::energy::Audit;
 use crate::metrics::{detect_steady, Blow, Steady};
 use crate::model::Model;
@@ -55,7 +55,7 @@ pub(crate) struct Window {
 
 pub(crate) fn window(blows: &[Blow], options: &Options, stopped_at_steady: bool, end_time_s: f64) -> Window {
     let steady = if stopped_at_steady {
-        detect_steady(blows, options.stop_tolerance, options.stop_min_blows)
+        settled(blows, options.stop_tolerance, options.stop_min_blows, options.steady_tolerance)
     } else {
         detect_steady(blows, options.steady_tolerance, options.steady_min_blows)
     };
@@ -202,20 +202,15 @@ mod tests {
     }
 
     #[test]
-    fn a_run_stopped_at_its_steady_state_averages_the_tail_that_met_the_stops_rule() {
+    fn a_run_stopped_at_its_steady_state_averages_the_window_that_met_the_stops_rule() {
         let options = Options::default();
-        // a transient, 6 blows jittering by 0.3 % (alike to the window's 0.5 %, not to the
-        // stop's 0.2 %), then 24 identical blows
-        let v = |i: usize| match i {
-            0..=4 => 4.0 + 0.3 * i as f64,
-            5..=10 => 6.0 * if i % 2 == 1 { 1.0015 } else { 0.9985 },
-            _ => 6.0,
-        };
-        let blows: Vec<Blow> = (0..35).map(|i| blow(i, v(i), 0.025)).collect();
+        // a transient, then 30 blows alike: the full window averages all 30 alike blows, the
+        // stopped run the last stop_min_blows, which settled
+        let blows: Vec<Blow> = (0..35).map(|i| blow(i, if i < 5 { 4.0 + 0.3 * i as f64 } else { 6.0 }, 0.025)).collect();
         let full = window(&blows, &options, false, 1.0);
         assert_eq!((full.first, full.count), (5, 30));
         let stopped = window(&blows, &options, true, 1.0);
-        assert_eq!((stopped.first, stopped.count), (10, 25));
+        assert_eq!((stopped.first, stopped.count), (35 - options.stop_min_blows, options.stop_min_blows));
         assert!(stopped.steady.is_some() && stopped.warning.is_none());
     }
 }
