@@ -167,7 +167,7 @@ def test_an_interrupted_fit_keeps_its_runs_and_a_rerun_replays_them(tmp_path, re
                                                                  "impact_velocity_m_s": {"value": 6.7, "tolerance": 0.05}}}]})
     free = ["relief_pressure_Pa=18 MPa:24 MPa", "return_line_drop_Pa=1 MPa:3 MPa"]
     with pytest.raises(KeyboardInterrupt):  # the start's run, then the first of the Jacobian's two
-        calibrate_metrics(targets, reference, free, InterruptAfter(1), tmp_path / "s", RUN, max_iterations=6)
+        calibrate_metrics(targets, reference, free, InterruptAfter(2), tmp_path / "s", RUN, max_iterations=6)
     kept = len(list((tmp_path / "s" / "rows").glob("*.json")))
     assert kept == 2
     cal = calibrate_metrics(targets, reference, free, None, tmp_path / "s", RUN, max_iterations=2)

@@ -115,14 +115,22 @@ def local_cluster():
     cluster.close()
 
 
-def test_serial_pool_and_dask_give_identical_rows(local_cluster):
+def test_serial_pool_and_dask_give_identical_rows_from_rest_and_alike_rows_warm(local_cluster):
     designs = grid(["S_R=26.5,28.5", "P_H=6,8"])
-    serial = sweep(designs, "reference", FAST, SerialExecutor(), progress=False)
+    cold = {**FAST, "warm_start": False}
+    serial = sweep(designs, "reference", cold, SerialExecutor(), progress=False)
     with PoolExecutor(2) as pool:
-        pooled = sweep(designs, "reference", FAST, pool, progress=False)
-    dask = sweep(designs, "reference", FAST, DaskExecutor(local_cluster), progress=False)
+        pooled = sweep(designs, "reference", cold, pool, progress=False)
+        pooled_warm = sweep(designs, "reference", FAST, pool, progress=False)
+    dask = sweep(designs, "reference", cold, DaskExecutor(local_cluster), progress=False)
     assert _rows(serial) == _rows(pooled) == _rows(dask)
-    assert len(serial.table) == 4
+    assert len(serial.table) == 4 and set(serial.table.started_from) == {"rest"}
+    # warm: each worker starts a design from its nearest converged one; where it started
+    # moves the metrics within the steady stop's tolerance only
+    warm = pooled_warm.table
+    assert (warm.started_from != "rest").any() and set(warm.started_from) - {"rest"} <= set(warm.design_id)
+    for k in ("impact_velocity_m_s", "frequency_Hz", "impact_power_kW", "peak_front_pressure_MPa"):
+        assert np.allclose(warm[k], serial.table[k], rtol=5e-3, atol=0), k
 
 
 def _free_port():

@@ -6,20 +6,28 @@ rerun with the same command replays what was done."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..params import ParameterSet, _shown, convert, resolve_name, specs
+from ..result import CycleState
 from ..studies.executor import SerialExecutor
 from ..studies.store import Store
-from ..studies.sweep import evaluate, lost_row, tasks_for
+from ..studies.sweep import evaluate, in_path_order, lost_row, new_study, tasks_for
 from .fit import Parameter
 from .targets import Targets
 
 # each model run ends once its blows have settled (the sweeps' --stop-at-steady): a fit takes minutes
 DEFAULT_OPTIONS = {"duration": 3.0, "stop_at_steady": True}
+# a trial point within this of a batch's first one (relative, in every free setting) is its
+# finite-difference neighbour (fit.DIFF_STEP): it starts from the first one's cycle
+NEIGHBOUR = 0.05
+
+
+def _unique(tasks: list) -> list:
+    return list({t.key: t for t in tasks}.values())
 
 
 def parse_free(spec: str, base: ParameterSet, targets: Targets | None = None) -> Parameter:
@@ -71,18 +79,21 @@ class DrillModel:
     store: Store | None = None
     options: dict | None = None
     progress: object = None  # a tqdm bar (or anything with update(n))
+    study: str = ""  # its runs start from each other's converged cycles (`studies.warm`); "" for a new one
 
     def __post_init__(self):
         self.options = dict(DEFAULT_OPTIONS if self.options is None else self.options)
+        self.study = self.study or new_study()
         self.rows: dict[str, dict] = {}
         self.runs = 0  # model runs made (not replayed from the store)
 
     def tasks(self, x) -> list:
         fixed = {p.name: repr(float(v)) for p, v in zip(self.free, x)}
-        return tasks_for([{**point.changes, **fixed} for point in self.targets.points], self.base, self.options)
+        return tasks_for([{**point.changes, **fixed} for point in self.targets.points], self.base, self.options, study=self.study)
 
     def __call__(self, X) -> np.ndarray:
         X = np.atleast_2d(np.asarray(X, float))
+        per = len(self.targets.points)
         tasks = [t for x in X for t in self.tasks(x)]
         todo = []
         for t in tasks:
@@ -94,19 +105,35 @@ class DrillModel:
                 self._tick()
             else:
                 todo.append(t)
-        unique = list({t.key: t for t in todo}.values())
+        # a batch's first point runs first, settled (again from its own converged cycle); its
+        # finite-difference neighbours then start from that cycle, so that their differences are
+        # the model's, not those of where each run started
+        lead = {t.key for t in tasks[:per]}
+        first = [replace(t, settle=True, keep_cycle=True) for t in _unique(todo) if t.key in lead]
+        self._run(first)
+        rest, waiting = [], {t.key for t in todo}
+        for i, t in enumerate(tasks[per:], per):
+            if t.key in lead or t.key not in waiting:
+                continue
+            leader = self.rows.get(tasks[i % per].key, {})
+            near = "_cycle" in leader and np.all(np.abs(X[i // per] - X[0]) <= NEIGHBOUR * np.abs(X[0]))
+            rest.append(replace(t, start=(CycleState.from_dict(leader["_cycle"]), leader["design_id"]), keep_cycle=True) if near else
+                        replace(t, keep_cycle=True))
+        rest = _unique(rest)
+        self._run([rest[i] for i in in_path_order(rest)])
+        out = np.full((len(X), len(self.targets.all())), np.nan)
+        for i in range(len(X)):
+            out[i] = self.values([self.rows[t.key] for t in tasks[i * per:(i + 1) * per]])
+        return out
+
+    def _run(self, tasks: list) -> None:
         ex = self.executor or SerialExecutor()
-        for _, row in ex.as_completed(evaluate, unique, lost=lambda task, why: lost_row(task, why)):
+        for _, row in ex.as_completed(evaluate, tasks, lost=lambda task, why: lost_row(task, why)):
             if self.store is not None:
                 self.store.put(row["design_id"], row)
             self.rows[row["design_id"]] = row
             self.runs += 1
             self._tick()
-        per = len(self.targets.points)
-        out = np.full((len(X), len(self.targets.all())), np.nan)
-        for i in range(len(X)):
-            out[i] = self.values([self.rows[t.key] for t in tasks[i * per:(i + 1) * per]])
-        return out
 
     def values(self, rows: list[dict]) -> np.ndarray:
         """The targets' model values from one trial point's rows (one per operating point)."""

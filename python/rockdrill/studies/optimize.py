@@ -23,7 +23,7 @@ from ..result import check_metric
 from .executor import given_executor
 from .steadiness import count_not_steady
 from .store import Store
-from .sweep import evaluate, lost_row, progress_bar, tasks_for
+from .sweep import evaluate, lost_row, new_study, progress_bar, tasks_for
 
 INFEASIBLE = 1e6
 
@@ -136,6 +136,23 @@ def check_seed(seed: object) -> None:
         raise ParameterError("--seed", seed, f"must be a whole number from 0 to {SEED_MAX}")
 
 
+def _in_path_order(items: list, run, vectors=None) -> list:
+    """`run(items)` with the items handed to it in an order that visits near designs one after
+    another (`warm.path`, over `vectors`: the items themselves by default), results in the
+    items' order."""
+    from . import warm
+
+    if vectors is not None:
+        names = sorted({n for v in vectors for n in v})
+        vectors = [[float(v.get(n, 0.0)) for n in names] for v in vectors]
+    order = warm.path(vectors if vectors is not None else [list(map(float, x)) for x in items])
+    got = run([items[i] for i in order])
+    out: list = [None] * len(items)
+    for i, r in zip(order, got):
+        out[i] = r
+    return out
+
+
 def _changes(variables: list[Variable], x) -> dict[str, str]:
     return {v.name: repr(float(xi)) for v, xi in zip(variables, x)}
 
@@ -151,9 +168,10 @@ class DesignObjective:
     constraints: list[Constraint] = field(default_factory=list)
     options: dict = field(default_factory=dict)
     store_dir: str | None = None
+    study: str = ""  # its designs start from each other's converged cycles (`warm`)
 
     def row(self, x) -> dict[str, Any]:
-        task = tasks_for([_changes(self.variables, x)], self.base, self.options)[0]
+        task = tasks_for([_changes(self.variables, x)], self.base, self.options, study=self.study)[0]
         store = Store(self.store_dir) if self.store_dir else None
         if store is not None:
             kept = store.get(task.key)
@@ -211,7 +229,8 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
     check_designs("--popsize/--maxiter", f"{popsize}/{maxiter}", evaluations)
     if objective is None:
         check_metric(metric, "--metric")
-    obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir)
+    obj = objective or DesignObjective(base, variables, metric, maximize, list(constraints or []), dict(options or {}), store_dir,
+                                       new_study())
     rows: list[dict] = []  # every evaluation's row, in the order run
     by_point: dict[tuple, dict] = {}
     executor, own = given_executor(executor)
@@ -222,7 +241,7 @@ def optimize(base: ParameterSet, variables: list[Variable], metric: str = "impac
         xs = list(xs)
         if isinstance(obj, DesignObjective):  # the rows come back, so the study can say what failed
             lost = lambda x, why: {"status": "failed", "error": f"WorkerLost: {why}"}  # noqa: E731
-            got = executor.map(obj.row, xs, lost=lost) if executor is not None else [obj.row(x) for x in xs]
+            got = _in_path_order(xs, lambda ys: executor.map(obj.row, ys, lost=lost) if executor is not None else [obj.row(y) for y in ys])
             rows.extend(got)
             by_point.update((tuple(map(float, x)), r) for x, r in zip(xs, got))
             out = [obj.score(r) for r in got]
@@ -288,6 +307,7 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
     seen: list[dict] = []
     executor, own = given_executor(executor)
     bar = progress_bar(pop_size * generations, 0, progress, "evaluations")
+    study = new_study()
 
     class DrillProblem(Problem):
         def __init__(self):
@@ -295,8 +315,9 @@ def pareto(base: ParameterSet, variables: list[Variable], objectives: list[tuple
                              xl=np.array([v.lo for v in variables]), xu=np.array([v.hi for v in variables]))
 
         def _evaluate(self, X, out, *args, **kwargs):
-            tasks = tasks_for([_changes(variables, x) for x in X], base, options)
-            rows = executor.map(evaluate, tasks, lost=lost_row) if executor is not None else [evaluate(t) for t in tasks]
+            tasks = tasks_for([_changes(variables, x) for x in X], base, options, study=study)
+            rows = _in_path_order(tasks, lambda ts: executor.map(evaluate, ts, lost=lost_row) if executor is not None else [evaluate(t) for t in ts],
+                                  [t.si for t in tasks])
             bar.update(len(rows))
             F, G = [], []
             for r in rows:

@@ -3,7 +3,7 @@ both from SALib, with confidence intervals; the model runs through the study exe
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -16,7 +16,8 @@ from .executor import SerialExecutor, given_executor
 from .optimize import Variable, check_seed
 from .steadiness import count_not_steady
 from .store import Store
-from .sweep import evaluate, progress_bar, tasks_for
+from . import warm
+from .sweep import evaluate, new_study, progress_bar, tasks_for
 
 
 def _problem(variables: list[Variable]) -> dict:
@@ -35,6 +36,7 @@ class DrillModel:
     metrics: list[str]
     options: dict
     store_dir: str | None = None
+    study: str = field(default_factory=new_study)  # its designs start from each other's cycles (`warm`)
 
     def __post_init__(self):
         for m in self.metrics:
@@ -42,7 +44,8 @@ class DrillModel:
 
     def row(self, x) -> dict:
         """The design's study row (runs in a worker)."""
-        task = tasks_for([{v.name: repr(float(xi)) for v, xi in zip(self.variables, x)}], self.base, self.options)[0]
+        task = tasks_for([{v.name: repr(float(xi)) for v, xi in zip(self.variables, x)}], self.base, self.options,
+                         study=self.study)[0]
         store = Store(self.store_dir) if self.store_dir else None
         row = store.get(task.key) if store else None
         if row is None:
@@ -80,7 +83,9 @@ def _evaluate_all(model: Callable, X: np.ndarray, metrics: list[str], executor, 
     bar = progress_bar(len(X), 0, progress, "designs")
     try:
         store = Store(model.store_dir).lock() if getattr(model, "store_dir", None) else None
-        for i, y in ex.as_completed(fn, list(X), lost=lost):
+        order = warm.path([list(map(float, x)) for x in X])  # near designs one after another
+        for k, y in ex.as_completed(fn, [X[i] for i in order], lost=lost):
+            i = order[k]
             if drill:
                 rows.append(y)
                 y = model.values(y)

@@ -29,6 +29,17 @@ class Task:
     changes: dict[str, str]
     options: dict = field(default_factory=dict)
     keep_curves: bool = False
+    # the study whose converged cycles the design may start from (`warm`); "" for none
+    study: str = ""
+    # the changes in SI (canonical names), for the order designs are run in
+    si: dict = field(default_factory=dict)
+    # (CycleState, the design id it is of): start there rather than at the nearest design
+    start: tuple | None = None
+    # run a second time from the first run's converged cycle: the metrics then no longer depend
+    # on where the first run started (the calibration's finite differences need that)
+    settle: bool = False
+    # the row keeps the design's converged cycle as "_cycle" (a dict), for the caller
+    keep_cycle: bool = False
 
 
 def given_value(name: str, raw: str) -> float | str:
@@ -59,11 +70,12 @@ def evaluate(task: Task) -> dict[str, Any]:
         row.update({n: given_value(n, v) for n, v in task.changes.items()})
         params = task.base.replace(task.changes) if task.changes else task.base
         opts = dict(task.options)
+        warm_start = opts.pop("warm_start", False) and opts.get("stop_at_steady", False)
         if task.keep_curves:
             opts.setdefault("output_interval", 5e-5)
         else:
             opts["output_interval"] = None
-        r = simulate(params, **opts)
+        r, row["started_from"] = _run(params, opts, task, warm_start)
         m = r.metrics()
         row.update({k: v for k, v in m.items() if k not in ("warnings", "parameter_set")})
         row["warnings"] = WARNING_SEPARATOR.join(m["warnings"])
@@ -74,6 +86,8 @@ def evaluate(task: Task) -> dict[str, Any]:
             t0, t1 = window(r)
             s = r.series
             row["_curves"] = s.loc[(s.time >= t0) & (s.time <= t1), list(CURVES)].assign(time=lambda d: d.time - t0)
+        if task.keep_cycle and r.steady and r.cycle is not None:
+            row["_cycle"] = r.cycle.as_dict()
     except (ParameterError, SimulationError) as e:
         row["status"], row["error"] = "failed", f"{type(e).__name__}: {e}"
     except Exception as e:  # noqa: BLE001 - a study must not stop for one design; the error is kept
@@ -81,10 +95,39 @@ def evaluate(task: Task) -> dict[str, Any]:
     return row
 
 
+def _run(params: ParameterSet, opts: dict, task: Task, warm_start: bool):
+    """(the design's Result, where it started: the id of the design whose cycle it started from,
+    or "rest"). With `warm_start`, from the task's start or else the nearest converged design
+    this process ran in its study; a start the design refuses or fails from is retried from
+    rest. A steady design's cycle is kept for the study's next designs."""
+    from . import warm
+
+    near = (task.start or (warm.nearest(task.study, params.vector()) if task.study else None)) if warm_start else None
+    r, source = None, "rest"
+    if near is not None:
+        try:
+            r, source = simulate(params, start=near[0], **opts), near[1]
+        except (ParameterError, SimulationError):
+            r = None
+    if r is None:
+        r = simulate(params, **opts)
+    if warm_start and task.settle and r.steady and r.cycle is not None:
+        try:
+            r, source = simulate(params, start=r.cycle, **opts), task.key
+        except SimulationError:
+            pass  # the first run stands
+    if warm_start and task.study and r.steady and r.cycle is not None:
+        warm.remember(task.study, params.vector(), r.cycle, task.key)
+    return r, source
+
+
 # how a study runs its designs unless its options say otherwise: each stops at its steady state
-# (`simulate(stop_at_steady=True)`: 24 blows alike to 0.2 %), whose metrics were within 0.5 % of the full
-# window's (benchmarks/steady.py, the README's table)
-STUDY_DEFAULTS = {"stop_at_steady": True}
+# (`simulate(stop_at_steady=True)`: the mean of 8 blows settled to 0.2 %; metrics within 0.5 % of
+# the full window's, benchmarks/steady.py), started from the converged cycle of the nearest design
+# already run (`warm`; "warm_start": False starts each from rest)
+STUDY_DEFAULTS = {"stop_at_steady": True, "warm_start": True}
+# the options a study takes beside simulate's arguments
+STUDY_OPTIONS = {"warm_start"}
 
 
 _checked_options: set[str] = set()
@@ -101,30 +144,54 @@ def check_options(base: ParameterSet, options: dict) -> None:
     if key in _checked_options:
         return
 
-    allowed = set(inspect.signature(simulate).parameters) - {"params", "progress", "output_interval"}
+    allowed = set(inspect.signature(simulate).parameters) - {"params", "progress", "output_interval", "start"} | STUDY_OPTIONS
     for name in options:
         if name not in allowed:
             raise ParameterError(f"options[{name!r}]", options[name], f"is not a simulation option; the options are {', '.join(sorted(allowed))}")
-    duration = options.get("duration", 3.0)
+    if not isinstance(options.get("warm_start", False), bool):
+        raise ParameterError("options['warm_start']", options["warm_start"], "must be True or False")
+    sim = {k: v for k, v in options.items() if k not in STUDY_OPTIONS}
+    duration = sim.get("duration", 3.0)
     try:
-        simulate(base, **{**options, "duration": min(duration, 1e-4) if isinstance(duration, (int, float)) and duration > 0 else duration,
+        simulate(base, **{**sim, "duration": min(duration, 1e-4) if isinstance(duration, (int, float)) and duration > 0 else duration,
                           "output_interval": None, "gauge": False})
     except SimulationError:
         pass  # the options are valid; the designs' own runs say what the solver makes of them
     _checked_options.add(key)
 
 
-def tasks_for(designs: list[dict[str, str]], base: ParameterSet, options: dict, keep_curves: bool = False) -> list[Task]:
+def new_study() -> str:
+    """A study's id: the designs of one study start from each other's cycles (`warm`)."""
+    import uuid
+
+    return uuid.uuid4().hex
+
+
+def tasks_for(designs: list[dict[str, str]], base: ParameterSet, options: dict, keep_curves: bool = False,
+              study: str = "") -> list[Task]:
+    """The designs' tasks, of the study `study` (its designs may start from each other's cycles)."""
     options = {**STUDY_DEFAULTS, **options}
     check_options(base, options)
+    # how a design is started is not part of its key: its metrics differ within the stop's tolerance
+    keyed = {k: v for k, v in options.items() if k not in STUDY_OPTIONS}
     out = []
     for changes in designs:
         try:
             si = {resolve_name(n): convert(n, v) for n, v in changes.items()}
         except ParameterError:
             si = {n: v for n, v in changes.items()}  # recorded as failed by the worker
-        out.append(Task(design_key(base.vector(), si, options), base, dict(changes), dict(options), keep_curves))
+        out.append(Task(design_key(base.vector(), si, keyed), base, dict(changes), dict(options), keep_curves, study, si))
     return out
+
+
+def in_path_order(tasks: list) -> list[int]:
+    """The indices of `tasks` in an order that runs near designs one after another (`warm.path`)."""
+    from . import warm
+
+    names = sorted({n for t in tasks for n, v in t.si.items() if isinstance(v, float)})
+    if len(tasks) < 3 or not names:
+        return list(range(len(tasks)))
+    return warm.path([[float(t.si.get(n, 0.0)) if isinstance(t.si.get(n), float) else 0.0 for n in names] for t in tasks])
 
 
 def lost_row(task: Task, reason: str) -> dict[str, Any]:
@@ -151,6 +218,7 @@ def run_designs(tasks: list[Task], executor=None, store: Store | None = None, pr
     done = store.done() if store else {}
     rows: dict[str, dict] = {t.key: done[t.key] for t in tasks if t.key in done}
     todo = [t for t in tasks if t.key not in rows]
+    todo = [todo[i] for i in in_path_order(todo)]
 
     def finished() -> list[dict]:
         return [rows[t.key] for t in tasks if t.key in rows]
@@ -218,7 +286,7 @@ def sweep(designs: list[dict[str, str]], base: ParameterSet | str = "reference",
 
     base = base if isinstance(base, ParameterSet) else load(base)
     options = dict(options or {})
-    tasks = tasks_for(designs, base, options, keep_curves)
+    tasks = tasks_for(designs, base, options, keep_curves, new_study())
     executor, own = given_executor(executor)
     own = own or executor is None
     store = None
