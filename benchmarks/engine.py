@@ -2,16 +2,21 @@
 and the same equations in the peers a Python user has, over the same window and tolerance, in
 this process:
 
-- compiled peers (`--peers`, the `bench` extra: numba, scikit-sundae): the NumPy reference
-  model's equations compiled with numba (numba_model.py), right-hand side and finite-difference
-  Jacobian, driven by scipy's LSODA (`numba-LSODA`) and by SUNDIALS CVODE (`numba-CVODE`);
-  each run follows a run of the core, and the ratios are taken pair by pair;
+- compiled peers (`--peers`): the NumPy reference model's equations compiled with numba
+  (numba_model.py; the `bench` extra: numba, scikit-sundae), right-hand side and finite-difference
+  Jacobian, driven by scipy's LSODA (`numba-LSODA`) and by SUNDIALS CVODE (`numba-CVODE`); and
+  the same equations in C integrated by SUNDIALS CVODE in C (`C-CVODE`, c_cvode.py: the system's
+  C compiler and Debian's libsundials-dev, built here on first use); each run follows a run of
+  the core, and the ratios are taken pair by pair (wall and CPU time);
 - pure-Python peers (`--methods`, none by default: each takes minutes): scipy's solve_ivp on the
   NumPy model itself, run once after the core's runs.
 
-Prints the times, the ratios and the metric agreement; --json prints one object.
+Each peer is first checked: its equations against the NumPy model at random states (their largest
+relative difference is reported), and the parameter set's named choices against the readings
+it implements (one line and exit code 2 for one it does not). Prints the times, the ratios, the
+step counts and the metric agreement; --json prints one object.
 
-    python benchmarks/engine.py [--duration 3] [--repeat 5] [--peers numba-LSODA,numba-CVODE] [--methods BDF,LSODA] [--json]
+    python benchmarks/engine.py [--params reference] [--duration 3] [--repeat 5] [--peers numba-LSODA,numba-CVODE,C-CVODE] [--methods BDF,LSODA] [--json]
 """
 
 from __future__ import annotations
@@ -29,66 +34,114 @@ import rockdrill as rd  # noqa: E402
 import scipy_engine  # noqa: E402
 
 
+PEERS = ("numba-LSODA", "numba-CVODE", "C-CVODE")
+
+
 def rust_run(params, duration):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     result = rd.simulate(params, duration=duration, output_interval=None)
-    return time.perf_counter() - t0, result
+    return time.perf_counter() - t0, time.process_time() - c0, result
 
 
 def peer_run(name, params, duration, rtol, atol):
+    c0 = time.process_time()
     if name == "numba-LSODA":
-        return scipy_engine.run(params, duration, "LSODA", rtol, atol, compiled=True)
-    if name == "numba-CVODE":
-        return scipy_engine.run_cvode(params, duration, rtol, atol)
-    raise SystemExit(f"--peers: unknown peer {name!r} (numba-LSODA, numba-CVODE)")
+        s = scipy_engine.run(params, duration, "LSODA", rtol, atol, compiled=True)
+    elif name == "numba-CVODE":
+        s = scipy_engine.run_cvode(params, duration, rtol, atol)
+    else:
+        s = c_cvode().run(params, duration, rtol, atol)
+    return {**s, "cpu_s": time.process_time() - c0}
+
+
+def c_cvode():
+    import c_cvode as c
+
+    return c
+
+
+def checked_peer(name, params) -> float:
+    """Refuses a parameter set with a reading the peer does not implement (one line, exit 2);
+    returns the largest relative difference of the peer's equations to the NumPy model's."""
+    if name not in PEERS:
+        raise SystemExit(f"--peers: unknown peer {name!r} ({', '.join(PEERS)})")
+    try:
+        if name == "C-CVODE":
+            c = c_cvode()
+            readings, check = c.readings(), c.check
+        else:
+            import numba_model
+
+            readings, check = numba_model.READINGS, numba_model.check
+    except ImportError as e:
+        raise SystemExit(f"{name}: {e} (the peers need the bench extra: pip install '.[bench]')") from None
+    scipy_engine.refuse_unknown_readings(name, readings, params)
+    return check(params)
 
 
 def peer_report(s, rust_m, tail):
     imp = [i for i in s["impacts"] if i[2]]
     m = scipy_engine.tail_metrics([i[0] for i in imp], [i[1] for i in imp], tail)
-    return {"wall_s": s["wall_s"], "steps": s["steps"], "rhs_evaluations": s["nfev"], "finished": s["finished"], **m,
+    counts = {k: s[k] for k in ("jacobians", "setups", "error_test_failures", "newton_iterations", "newton_failures") if s.get(k)}
+    return {"wall_s": s["wall_s"], "steps": s["steps"], "rhs_evaluations": s["nfev"], **counts, "finished": s["finished"], **m,
             "impact_velocity_diff": m["impact_velocity_m_s"] / rust_m["impact_velocity_m_s"] - 1,
             "frequency_diff": m["frequency_Hz"] / rust_m["frequency_Hz"] - 1}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--params", default="reference", help="the parameter set (a built-in name or a TOML file)")
     ap.add_argument("--duration", type=float, default=3.0, help="simulated time [s]")
     ap.add_argument("--repeat", type=int, default=5, help="pairs of (core, peer) runs (medians are reported)")
-    ap.add_argument("--peers", default="numba-LSODA,numba-CVODE", help="compiled peers, or '' for none")
+    ap.add_argument("--peers", default=",".join(PEERS), help="compiled peers, or '' for none")
     ap.add_argument("--methods", default="", help="pure-Python solve_ivp methods (BDF, Radau, LSODA), run once")
     ap.add_argument("--tail", type=int, default=20, help="blows compared at the end of the window")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     # the peers integrate the NumPy reference's equations, whose blow is the restitution
     # contact: the core runs the same (the wave contact's own cost: benchmarks/waves.py)
-    params = rd.load_params("reference").replace(contact_model="restitution")
+    params = rd.load_params(a.params).replace(contact_model="restitution")
     rtol, atol = rd.default_tolerances()
     peers = [x for x in a.peers.split(",") if x]
-    for name in peers:  # compile (numba caches to disk) and load outside the timing
+    try:
+        agreement = {name: checked_peer(name, params) for name in peers}
+    except SystemExit as e:  # one line, exit code 2: a peer that cannot run this parameter set
+        print(f"error: {e}", file=sys.stderr)
+        raise SystemExit(2) from None
+    for name in peers:  # compile (numba caches to disk, the C peer builds once) and load outside the timing
         peer_run(name, params, 0.01, rtol, atol)
-    rust_t, runs = [], {name: [] for name in peers}
+    load = os.getloadavg()[0]
+    rust_t, rust_cpu, runs = [], [], {name: [] for name in peers}
     r = None
     for _ in range(a.repeat):
         for name in peers or [None]:
-            t, r = rust_run(params, a.duration)
+            t, cpu, r = rust_run(params, a.duration)
             rust_t.append(t)
+            rust_cpu.append(cpu)
             if name is not None:
-                runs[name].append((t, peer_run(name, params, a.duration, rtol, atol)))
+                runs[name].append((t, cpu, peer_run(name, params, a.duration, rtol, atol)))
     med = statistics.median(rust_t)
     prim = r.impacts[r.impacts.primary]
     rust_m = scipy_engine.tail_metrics(prim.time, prim.velocity, a.tail)
-    report = {"duration_s": a.duration, "rtol": rtol, "atol": atol,
+    report = {"duration_s": a.duration, "rtol": rtol, "atol": atol, "load_average_start": load,
               "rust": {"median_s": med, "min_s": min(rust_t), "max_s": max(rust_t), "runs": len(rust_t),
+                       "cpu_median_s": statistics.median(rust_cpu),
                        "steps": r.stats["steps"], "rhs_evaluations": r.stats["rhs_evaluations"],
-                       "jacobian_setups": r.stats["jacobian_setups"], **rust_m},
+                       "jacobian_setups": r.stats["jacobian_setups"], "newton_iterations": r.stats["newton_iterations"],
+                       "error_test_failures": r.stats["error_test_failures"], "newton_failures": r.stats["newton_failures"],
+                       **rust_m},
               "peers": {}, "scipy": {}}
     for name, pairs in runs.items():
-        ratios = [s["wall_s"] / t for t, s in pairs]
-        walls = [s["wall_s"] for _, s in pairs]
-        report["peers"][name] = {**peer_report(pairs[-1][1], rust_m, a.tail), "wall_s": statistics.median(walls),
+        ratios = [s["wall_s"] / t for t, _, s in pairs]
+        cpu_ratios = [s["cpu_s"] / c for _, c, s in pairs]
+        walls = [s["wall_s"] for _, _, s in pairs]
+        report["peers"][name] = {**peer_report(pairs[-1][2], rust_m, a.tail), "wall_s": statistics.median(walls),
                                  "min_s": min(walls), "max_s": max(walls), "runs": len(walls),
-                                 "ratio_to_rust": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios)}
+                                 "cpu_median_s": statistics.median(s["cpu_s"] for _, _, s in pairs),
+                                 "ratio_to_rust": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios),
+                                 "cpu_ratio_to_rust": statistics.median(cpu_ratios),
+                                 "equations_vs_numpy_model": agreement[name]}
+    report["load_average_end"] = os.getloadavg()[0]
     for method in [x for x in a.methods.split(",") if x]:
         s = scipy_engine.run(params, a.duration, method, rtol, atol)
         report["scipy"][method] = {**peer_report(s, rust_m, a.tail), "ratio_to_rust": s["wall_s"] / med}
@@ -100,13 +153,15 @@ def main(argv=None):
     if a.json:
         print(json.dumps(report))
         return
-    print(f"{a.duration:g} s of the reference drill, rtol {rtol:g}, atol {atol:g}")
+    print(f"{a.duration:g} s of the reference drill, rtol {rtol:g}, atol {atol:g}, load average {load:.1f} -> {report['load_average_end']:.1f}")
     print(f"  rust core (diffsol BDF): median {med:.3f} s over {len(rust_t)} runs (min {min(rust_t):.3f}, max {max(rust_t):.3f}); "
           f"{r.stats['steps']} steps, {r.stats['jacobian_setups']} Jacobian setups; v_i {rust_m['impact_velocity_m_s']:.4f} m/s, "
           f"f {rust_m['frequency_Hz']:.3f} Hz (last {rust_m['blows']} blows)")
     for k, v in report["peers"].items():
-        print(f"  {k:12s}: median {v['wall_s']:8.2f} s ({v['ratio_to_rust']:6.1f} x rust, pairs {v['ratio_min']:.1f}..{v['ratio_max']:.1f}); "
-              f"{v['steps']} steps; v_i {v['impact_velocity_diff']:+.2e}, f {v['frequency_diff']:+.2e} relative to rust")
+        print(f"  {k:12s}: median {v['wall_s']:8.2f} s ({v['ratio_to_rust']:6.1f} x rust, pairs {v['ratio_min']:.1f}..{v['ratio_max']:.1f}; "
+              f"CPU {v['cpu_ratio_to_rust']:.1f} x); {v['steps']} steps, {v['rhs_evaluations']} right-hand sides; "
+              f"v_i {v['impact_velocity_diff']:+.2e}, f {v['frequency_diff']:+.2e} relative to rust; "
+              f"equations within {v['equations_vs_numpy_model']:.1e} of the NumPy model")
     for k, v in report["scipy"].items():
         print(f"  scipy {k:6s}: {v['wall_s']:8.2f} s  ({v['ratio_to_rust']:7.1f} x rust); {v['steps']} steps; "
               f"v_i {v['impact_velocity_diff']:+.2e}, f {v['frequency_diff']:+.2e} relative to rust")

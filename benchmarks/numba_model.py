@@ -21,6 +21,10 @@ P_ATM, G, P_CAVITY, MIN_AIR = nm.P_ATM, nm.G, nm.P_CAVITY, nm.MIN_AIR
 EDGE_SMOOTHING, RELIEF_CORNER, CONTACT_RAMP_PRESSURE = nm.EDGE_SMOOTHING, nm.RELIEF_CORNER, nm.CONTACT_RAMP_PRESSURE
 CUSHION_CHAMFER, JET_CV, SIGNAL_MIN_LAND = nm.CUSHION_CHAMFER, nm.JET_CV, nm.SIGNAL_MIN_LAND
 X, V, Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB, VH, QH, VL, QL, QA, QB = range(18)
+# the named choices transcribed (the NumPy model's readings; the hybrid runner's blow is the
+# restitution contact)
+READINGS = {"valve_topology": {"differential", "double_pilot"}, "passage_model": {"inertial", "none"},
+            "contact_model": {"restitution"}}
 N_STATES = 18
 
 

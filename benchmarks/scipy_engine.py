@@ -34,6 +34,24 @@ def to_solver(y):
     return ys
 
 
+def refuse_unknown_readings(peer: str, readings: dict[str, set[str]], params) -> None:
+    """Exits with one line if `params` uses a reading (a named choice: a choice parameter's
+    option) that the peer does not implement, or a choice parameter it does not know; `readings`
+    maps each choice parameter the peer knows to the options it implements."""
+    import rockdrill as rd
+
+    for name, spec in rd.specs().items():
+        if not spec.options:
+            continue
+        option = spec.options[int(params[name])]
+        if name not in readings:
+            raise SystemExit(f"{peer}: the parameter set chooses {name} = {option}, a choice the peer does not know "
+                             f"(it implements {', '.join(f'{k} = {sorted(v)}' for k, v in sorted(readings.items()))})")
+        if option not in readings[name]:
+            raise SystemExit(f"{peer}: the parameter set uses {name} = {option}, a reading the peer does not implement "
+                             f"(it implements {', '.join(sorted(readings[name]))})")
+
+
 def tolerances(p, atol):
     a = np.full(nm.N_STATES, atol)
     volume = atol * 1e6 / (p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"])
@@ -82,14 +100,14 @@ def hybrid(params, duration: float, atol: float, segment, max_wall: float = 3600
     """The hybrid run of every engine: smooth segments between the piston's events (impact,
     release after the hold, lift-off), as in the core. `segment(free, t, ys, event, atol)`
     integrates from t to the first event or `duration` and returns a dict (event, ok, steps,
-    nfev, x_max, t_event, y_event)."""
+    nfev, x_max, t_event, y_event; optionally jacobians)."""
     p = dict(params)
     derived = _core.derived(params.vector())
     e_rebound, hold = derived["rebound_coefficient"], derived["hold_time_s"]
     y = np.array(derived["initial_state"], dtype=float)
     mode = "free" if nm.lift_force(p, y) > nm.LIFT_THRESHOLD_N else "resting"
     release, v_b = 0.0, 0.0
-    nfev = steps = 0
+    nfev = steps = jacobians = 0
     impacts = []  # (time, velocity, primary)
     beyond = False
     t = 0.0
@@ -112,9 +130,12 @@ def hybrid(params, duration: float, atol: float, segment, max_wall: float = 3600
                 return (nm.lift_force(p, to_si(s)) - nm.LIFT_THRESHOLD_N) * 1e-3
             ev.direction = 1
         ev.terminal = True
+        # what the event is, for a peer that computes it itself (the C peer)
+        ev.kind, ev.release = {"free": "impact", "held": "release"}.get(mode, "lift"), release
         seg = segment(mode == "free", t, ys, ev, a)
         nfev += seg["nfev"]
         steps += seg["steps"]
+        jacobians += seg.get("jacobians", 0)
         if seg["x_max"] >= p["return_signal_position_m"]:
             beyond = True
         if not seg["event"]:
@@ -141,7 +162,7 @@ def hybrid(params, duration: float, atol: float, segment, max_wall: float = 3600
         ys = to_solver(y)
     wall = time.perf_counter() - started
     return {"wall_s": wall, "end_time_s": t if t < duration else duration, "nfev": nfev, "steps": steps,
-            "impacts": impacts, "finished": finished or t >= duration}
+            "jacobians": jacobians, "impacts": impacts, "finished": finished or t >= duration}
 
 
 def run_cvode(params, duration: float, rtol: float, atol: float, max_wall: float = 3600.0) -> dict:
