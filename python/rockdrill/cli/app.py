@@ -2,6 +2,8 @@
 
 import typer
 
+from . import coercion  # noqa: F401 - the parameters' values converted without pydantic
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Simulate and study hydraulic rock-drill impact mechanisms.")
 
