@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 
 import pytest
 
+import numpy as np
 import rockdrill as rd
 from rockdrill import plots
 from rockdrill.simulation import STOP_MIN_BLOWS
@@ -170,3 +171,16 @@ def test_steady_blows_counts_the_blows_averaged_with_or_without_a_steady_state(r
     m = rd.simulate(reference, duration=0.3, output_interval=None).metrics()
     # 0.3 s is start-up only: the last blows are averaged, and said to be
     assert not m["steady_state"] and m["steady_blows"] == 8 and "the summary averages the last blows" in m["warnings"][0]
+
+
+def test_series_and_gauge_columns_are_the_cores_arrays_not_copies(reference):
+    r = rd.simulate(reference, duration=0.05, gauge=True)
+    s, g = r.series, r.gauge
+    assert list(s.columns[1:]) == [c for c, _ in r._raw["series_columns"]]
+    for name, data in zip(s.columns[1:], r._raw["series_data"]):
+        assert np.shares_memory(s[name].to_numpy(), data), name
+    for name, data in zip(g.columns, r._raw["gauge_data"]):
+        assert np.shares_memory(g[name].to_numpy(), data), name
+    assert g["primary"].dtype == bool
+    # each column is contiguous: pyarrow writes it as it is
+    assert all(data.flags.c_contiguous for data in r._raw["series_data"])

@@ -52,7 +52,7 @@ def test_set_with_aliases_and_units_changes_the_run():
 
 
 def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
-    run("simulate", "--duration", "0.3", "--out", str(tmp_path / "run"))
+    run("simulate", "--duration", "0.3", "--out", str(tmp_path / "run"), "--plots", "all")
     d = tmp_path / "run"
     blows = pd.read_csv(d / "blows.csv")
     assert "impact_velocity [m/s]" in blows.columns and "stroke [m]" in blows.columns
@@ -65,6 +65,12 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
     assert not (d / "series.csv").exists(), "the series is Parquet unless CSV is asked for"
     run("simulate", "--duration", "0.05", "--out", str(tmp_path / "csv"), "--series-format", "csv")
     assert pd.read_csv(tmp_path / "csv" / "series.csv").shape[1] == series.shape[1]
+    # no figure unless asked for; the ones named, each once
+    assert not list((tmp_path / "csv").glob("*.png"))
+    run("simulate", "--duration", "0.05", "--out", str(tmp_path / "two"), "--plots", "overview,control_chamber")
+    assert sorted(p.name for p in (tmp_path / "two").glob("*.png")) == ["control_chamber.png", "overview.png"]
+    assert "--plots = 'bogus': must be all, none" in run("simulate", "--out", str(tmp_path / "x"), "--plots", "bogus", check_code=2).stderr
+    assert "applies only with --out" in run("simulate", "--plots", "all", check_code=2).stderr
     assert "--series-format" in run("simulate", "--series-format", "xlsx", "--out", str(tmp_path / "x"), check_code=2).stderr
     assert "applies only with --out" in run("simulate", "--series-format", "csv", check_code=2).stderr
     # a file where the folder should be is named as such

@@ -184,7 +184,7 @@ def test_writes_never_follow_planted_symbolic_links(tmp_path, capsys):
     for name in ("metrics.json", "overview.png", "blows.csv", "blows.csv.tmp", "series.parquet"):
         (victims / name).write_text("precious")
         (run / name).symlink_to(victims / name)
-    code, _, err = cli(capsys, "simulate", "--duration", "0.2", "--out", run)
+    code, _, err = cli(capsys, "simulate", "--duration", "0.2", "--out", run, "--plots", "overview")
     assert code == 0, err
     assert all((victims / n).read_text() == "precious" for n in os.listdir(victims))
     assert json.loads((run / "metrics.json").read_text())["blows"] >= 1 and not (run / "metrics.json").is_symlink()

@@ -61,7 +61,7 @@ def test_restitution_is_a_named_option_without_wave_metrics():
 
 
 def test_simulate_json_and_out_carry_the_waves(tmp_path):
-    p = subprocess.run(RD + ["simulate", "--duration", "0.2", "--json", "--out", str(tmp_path / "run")],
+    p = subprocess.run(RD + ["simulate", "--duration", "0.2", "--json", "--out", str(tmp_path / "run"), "--plots", "gauge_waves"],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     m = json.loads(p.stdout)

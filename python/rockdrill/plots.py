@@ -8,6 +8,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
+from .figures import PLOTS
 from .files import write_figure
 from .result import Result
 
@@ -116,9 +117,10 @@ def plot_control_chamber(result: Result, ax=None, cycles: int = 3, label: str | 
     return ax
 
 
-def plot_overview(result: Result, span=None):
-    """All six panels on one figure."""
-    fig, axs = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+def plot_overview(result: Result, span=None, figure=None):
+    """All six panels on one figure (`figure`: a matplotlib Figure to draw on, else a new one)."""
+    fig = figure if figure is not None else plt.figure(figsize=(12, 9))
+    axs = fig.subplots(3, 2, sharex=True)
     plot_displacement(result, "piston", axs[0, 0], span)
     plot_velocity(result, "piston", axs[0, 1], span)
     plot_displacement(result, "valve", axs[1, 0], span)
@@ -126,34 +128,55 @@ def plot_overview(result: Result, span=None):
     plot_pressures(result, axs[2, 0], span)
     plot_accumulator_flow(result, axs[2, 1], span)
     fig.suptitle(result.params.name)
-    fig.tight_layout()
+    _margins(fig, left=0.8, top=0.5, wspace=0.25, hspace=0.12)
     return fig
 
 
-def save_overview(result: Result, out_dir: Path) -> list[Path]:
-    """The overview and each panel as PNG files in `out_dir`."""
+# the single panels of the overview, each also a figure of its own
+PANELS = {
+    "piston_displacement": lambda r, ax: plot_displacement(r, "piston", ax),
+    "piston_velocity": lambda r, ax: plot_velocity(r, "piston", ax),
+    "valve_displacement": lambda r, ax: plot_displacement(r, "valve", ax),
+    "valve_velocity": lambda r, ax: plot_velocity(r, "valve", ax),
+    "chamber_pressures": lambda r, ax: plot_pressures(r, ax),
+    "accumulator_flow": lambda r, ax: plot_accumulator_flow(r, ax),
+}
+def _figure(figsize):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize)
+
+
+# fixed margins (inches): matplotlib's tight layout measured every label again, a third of a
+# figure's cost
+def _margins(fig, left=0.75, right=0.15, bottom=0.5, top=0.3, **space):
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h, **space)
+
+
+def save_plots(result: Result, out_dir: Path, names=PLOTS) -> list[Path]:
+    """The figures `names` (of PLOTS) as PNG files in `out_dir`, each drawn once; gauge_waves
+    only for a run that kept the gauge of a primary wave blow."""
     paths = []
-    panels = {
-        "piston_displacement": lambda ax: plot_displacement(result, "piston", ax),
-        "piston_velocity": lambda ax: plot_velocity(result, "piston", ax),
-        "valve_displacement": lambda ax: plot_displacement(result, "valve", ax),
-        "valve_velocity": lambda ax: plot_velocity(result, "valve", ax),
-        "chamber_pressures": lambda ax: plot_pressures(result, ax),
-        "accumulator_flow": lambda ax: plot_accumulator_flow(result, ax),
-        "control_chamber": lambda ax: plot_control_chamber(result, ax),
-    }
-    if result.gauge is not None and result.gauge["primary"].any():
-        panels["gauge_waves"] = lambda ax: plot_run_gauge(result, ax)
-    for name, draw in panels.items():
-        fig, ax = plt.subplots(figsize=(7, 3.2))
-        draw(ax)
-        fig.tight_layout()
+    for name in names:
+        if name == "overview":
+            fig = plot_overview(result, figure=_figure((12, 9)))
+            paths.append(write_figure(fig, out_dir / "overview.png", dpi=100))
+            continue
+        if name == "gauge_waves" and (result.gauge is None or not result.gauge["primary"].any()):
+            continue
+        draw = PANELS.get(name) or {"control_chamber": lambda r, ax: plot_control_chamber(r, ax),
+                                     "gauge_waves": lambda r, ax: plot_run_gauge(r, ax)}[name]
+        fig = _figure((7, 4) if name == "control_chamber" else (7, 3.2))
+        draw(result, fig.subplots())
+        _margins(fig, left=0.8)
         paths.append(write_figure(fig, out_dir / f"{name}.png", dpi=110))
-        plt.close(fig)
-    fig = plot_overview(result)
-    paths.append(write_figure(fig, out_dir / "overview.png", dpi=100))
-    plt.close(fig)
     return paths
+
+
+def save_overview(result: Result, out_dir: Path) -> list[Path]:
+    """Every figure of PLOTS as PNG files in `out_dir` (`save_plots` of all)."""
+    return save_plots(result, out_dir, PLOTS)
 
 
 def _gauge_panel(g, position_mm: float, ax, label: str):

@@ -10,6 +10,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+from .figures import plot_names
 from .outputs import summary_metrics
 from .params import ParameterSet
 
@@ -59,19 +60,6 @@ GAUGE_UNITS = {"impact_time": "s", "primary": "", "time": "s", "force": "N", "st
                "reflected_force": "N"}
 # gauge columns with a few values, each many times (one per blow), worth a dictionary in Parquet
 _GAUGE_REPEATED = ("impact_time", "primary", "time")
-_TRANSPOSE_ROWS = 4096  # rows of the core's table transposed at a time: 1.4 MB of 44 columns, in cache
-
-
-def _columns(rows, names: list[str]) -> dict:
-    """The columns of the core's row-major table, each a contiguous array (a DataFrame holds them
-    as they are, pyarrow writes them without another copy). Transposed a block of rows at a time:
-    gathering each column from the whole table reads it once per column, five times slower."""
-    import numpy as np
-
-    columns = np.empty((rows.shape[1], rows.shape[0]))
-    for start in range(0, rows.shape[0], _TRANSPOSE_ROWS):
-        columns[:, start:start + _TRANSPOSE_ROWS] = rows[start:start + _TRANSPOSE_ROWS].T
-    return dict(zip(names, columns))
 
 
 def header(name: str, unit: str | None) -> str:
@@ -185,10 +173,11 @@ class Result:
         """Every state and derived quantity at the output interval (None if none was asked)."""
         import pandas as pd
 
-        if "series_values" not in self._raw:
+        if "series_data" not in self._raw:
             return None
         cols = self._raw["series_columns"]
-        df = pd.DataFrame({"time": self._raw["series_time"], **_columns(self._raw["series_values"], [c for c, _ in cols])},
+        # the core's columns as they are (a DataFrame holds them without a copy; pyarrow writes them so)
+        df = pd.DataFrame({"time": self._raw["series_time"], **dict(zip((c for c, _ in cols), self._raw["series_data"]))},
                           copy=False)
         df.attrs["units"] = {"time": "s", **{c: u for c, u in cols}}
         return df
@@ -200,10 +189,9 @@ class Result:
         force and strain at the gauge and its forward (incident) and backward (reflected) waves."""
         import pandas as pd
 
-        if "gauge_values" not in self._raw:
+        if "gauge_data" not in self._raw:
             return None
-        columns = _columns(self._raw["gauge_values"], list(GAUGE_UNITS))
-        columns["primary"] = columns["primary"] != 0
+        columns = dict(zip(GAUGE_UNITS, self._raw["gauge_data"]))
         df = pd.DataFrame(columns, copy=False)
         df.attrs["units"] = dict(GAUGE_UNITS)
         df.attrs["gauge_position_m"] = self._raw["gauge_position_m"]
@@ -260,16 +248,19 @@ class Result:
     def to_json(self) -> str:
         return json.dumps(self.metrics(), indent=2)
 
-    def write(self, out_dir: str | Path, plots: bool = True, lock: bool = True, series_format: str = "parquet") -> list[Path]:
+    def write(self, out_dir: str | Path, plots="default", lock: bool = True, series_format: str = "parquet") -> list[Path]:
         """Blow table, impacts and energy audit (CSV with `name [unit]` headers, and Parquet), the
         time series and the strain gauge's traces (`series_format`: "parquet", the default, "csv"
         or "both"; a long series as CSV takes over ten times as long to write), the metrics
-        and, if asked, the paper's plots as PNG. Each file is written whole or not at all
+        and the figures `plots` asks for as PNG (`figures.plot_names`: "default", which is
+        `figures.DEFAULT_PLOTS`, "all", "none", names; True is all, False none; each figure
+        drawn once). Each file is written whole or not at all
         (`files.atomic_write`); a series or gauge file an earlier write left in the other format
         is removed. The folder is locked while this writes (`lock=False`: the caller holds the
         lock)."""
         from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet, write_series_parquet
 
+        figures = plot_names(plots)
         if series_format not in SERIES_FORMATS:
             from .errors import ParameterError
 
@@ -303,10 +294,10 @@ class Result:
                     if stale not in written and (stale.is_file() or stale.is_symlink()):
                         stale.unlink()
             written.append(atomic_write(out / "metrics.json", self.to_json() + "\n"))
-            if plots and self.series is not None:
-                from .plots import save_overview
+            if figures and self.series is not None:
+                from .plots import save_plots
 
-                written.extend(save_overview(self, out))
+                written.extend(save_plots(self, out, figures))
             return written
         finally:
             if held is not None:

@@ -1,7 +1,7 @@
 //! `rockdrill._core`: the Python face of rockdrill-core. Values cross as plain lists/dicts and
 //! NumPy arrays; simulations run with the GIL released; a panic never crosses the boundary.
 
-use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
+use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -191,7 +191,7 @@ fn audit_dict<'py>(py: Python<'py>, a: &Audit) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
+fn outcome_dict<'py>(py: Python<'py>, mut o: Outcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values()).collect();
     d.set_item("blows", blows)?;
@@ -211,28 +211,42 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     d.set_item("audit_steady", o.audit_steady.as_ref().map(|a| audit_dict(py, a)).transpose()?)?;
     d.set_item("audit_run", audit_dict(py, &o.audit_run)?)?;
     if let Some(series) = o.series {
-        let ncol = series.columns.len();
-        let nrow = series.time_s.len();
-        let arr = series.values.into_pyarray(py).reshape([nrow, ncol])?;
-        let arr: Bound<'py, PyArray2<f64>> = arr;
+        // each column moves into its NumPy array as it is: no copy, no transposition
+        let columns = PyList::empty(py);
+        for column in series.values {
+            columns.append(column.into_pyarray(py))?;
+        }
         d.set_item("series_time", series.time_s.into_pyarray(py))?;
-        d.set_item("series_values", arr)?;
+        d.set_item("series_data", columns)?;
         d.set_item("series_columns", series.columns)?;
     }
     if !o.gauges.is_empty() {
-        // one table for all blows: the blow's impact time, then time in the blow and the waves
-        let mut rows: Vec<f64> = Vec::new();
-        for g in &o.gauges {
-            let gauge = &g.gauge;
-            for i in 0..gauge.time_s.len() {
-                rows.extend_from_slice(&[g.impact_time_s, if g.primary { 1.0 } else { 0.0 }, gauge.time_s[i], gauge.force_N(i), gauge.strain(i), gauge.forward_N[i], gauge.backward_N[i]]);
-            }
-        }
-        let n = rows.len() / 7;
-        let arr: Bound<'py, PyArray2<f64>> = rows.into_pyarray(py).reshape([n, 7])?;
-        d.set_item("gauge_values", arr)?;
+        // one table for all blows, a vector per column: the blow's impact time, whether it is
+        // primary, then time in the blow, the force and strain at the gauge and its two waves;
+        // each blow's trace is let go once copied (a 30 s run holds 2.7 million rows)
         d.set_item("gauge_position_m", o.gauges[0].gauge.position_m)?;
         d.set_item("gauge_impedance_N_s_m", o.gauges[0].gauge.impedance)?;
+        let n: usize = o.gauges.iter().map(|g| g.gauge.time_s.len()).sum();
+        let mut primary: Vec<bool> = Vec::with_capacity(n);
+        let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n));
+        for g in o.gauges.drain(..) {
+            let gauge = &g.gauge;
+            for i in 0..gauge.time_s.len() {
+                primary.push(g.primary);
+                let row = [g.impact_time_s, gauge.time_s[i], gauge.force_N(i), gauge.strain(i), gauge.forward_N[i], gauge.backward_N[i]];
+                for (column, v) in columns.iter_mut().zip(row) {
+                    column.push(v);
+                }
+            }
+        }
+        let list = PyList::empty(py);
+        let [impact_time, rest @ ..] = columns;
+        list.append(impact_time.into_pyarray(py))?;
+        list.append(primary.into_pyarray(py))?;
+        for column in rest {
+            list.append(column.into_pyarray(py))?;
+        }
+        d.set_item("gauge_data", list)?;
     }
     let st = PyDict::new(py);
     st.set_item("steps", o.stats.steps)?;

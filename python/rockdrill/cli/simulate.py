@@ -32,11 +32,11 @@ def _progress(duration: float):
     return show
 
 
-def _load_writers():
-    """A thread importing what `Result.write` and its plots need (pandas, pyarrow, matplotlib:
-    about 2 s) while the core runs, which releases the interpreter: on a second core the import
-    is done by the time the files are written. Join it before writing (no import runs in two
-    threads at once); a failed import is left to the writer to report."""
+def _load_writers(figures: tuple[str, ...]):
+    """A thread importing what `Result.write` needs (pandas, pyarrow and, for `figures`,
+    matplotlib: about 2 s) while the core runs, which releases the interpreter: on a second core
+    the import is done by the time the files are written. Join it before writing (no import runs
+    in two threads at once); a failed import is left to the writer to report."""
     import threading
 
     def load() -> None:
@@ -44,7 +44,8 @@ def _load_writers():
             import pandas  # noqa: F401
             import pyarrow.parquet  # noqa: F401
 
-            from .. import plots  # noqa: F401
+            if figures:
+                from .. import plots  # noqa: F401
         except Exception:  # noqa: BLE001 - the writer imports them again and says what is wrong
             pass
 
@@ -76,8 +77,9 @@ def simulate(
     set_: Sets = [],
     duration: Duration = 3.0,
     json_out: JsonOutput = False,
-    out: out_option("Write blow table, impacts and audit (CSV and Parquet), the time series and strain-gauge traces (--series-format), metrics and PNG plots here.") = None,
+    out: out_option("Write blow table, impacts and audit (CSV and Parquet), the time series and strain-gauge traces (--series-format), metrics and the --plots asked for here.") = None,
     output_interval: float = typer.Option(1e-4, "--output-interval", help="Time-series sampling for --out (s)."),
+    plots: Optional[str] = typer.Option(None, "--plots", help="Figures for --out, drawn once each: none (the default), all, or names: overview (the six panels on one figure), control_chamber, gauge_waves, piston_displacement, piston_velocity, valve_displacement, valve_velocity, chamber_pressures, accumulator_flow."),
     series_format: Optional[str] = typer.Option(None, "--series-format", help="Time series and strain-gauge traces in --out as parquet (the default), csv or both (CSV takes over ten times as long to write)."),
     until_steady: bool = typer.Option(False, "--until-steady", help="Stop once the blows have settled (the mean of the last 8 blows drifts less than --steady-tol), before --duration."),
     steady_tol: Optional[float] = typer.Option(None, "--steady-tol", help="Relative tolerance of the settled blows' remaining drift, at most 0.05 (default 0.002)."),
@@ -97,6 +99,11 @@ def simulate(
     positive("--output-interval", output_interval)
     if series_format is not None and out is None:
         raise ParameterError("--series-format", series_format, "applies only with --out")
+    if plots is not None and out is None:
+        raise ParameterError("--plots", plots, "applies only with --out")
+    from ..figures import plot_names
+
+    figures = plot_names("default" if plots is None else plots)
     series_format = series_format or "parquet"
     if series_format not in SERIES_FORMATS:
         raise ParameterError("--series-format", series_format, f"must be one of {', '.join(SERIES_FORMATS)}")
@@ -118,7 +125,7 @@ def simulate(
         made = not out.exists()
         lock = OutputLock(output_dir(out))
     written = False
-    writers = _load_writers() if out is not None else None
+    writers = _load_writers(figures) if out is not None else None
     try:
         with named_as_options(options):
             r = run(p, duration=duration, output_interval=output_interval if out else None, method=method, rtol=rtol, atol=atol,
@@ -134,12 +141,12 @@ def simulate(
                 typer.echo(f"warning: {w}", err=True)
         if out is not None:
             writers.join()
-            shown = sys.stderr.isatty()  # the plots take some seconds: say what is going on
+            shown = sys.stderr.isatty()  # a long series or the plots take some seconds: say what is going on
             if shown:
-                sys.stderr.write(f"writing the tables, series and plots to {out} ...")
+                sys.stderr.write(f"writing the tables, series{' and plots' if figures else ''} to {out} ...")
                 sys.stderr.flush()
             with writing("--out", out):
-                files = r.write(out, lock=False, series_format=series_format)
+                files = r.write(out, plots=figures, lock=False, series_format=series_format)
             if shown:
                 sys.stderr.write("\r\033[K")
             written = True

@@ -39,8 +39,9 @@ pub struct BlowGauge {
 pub struct Series {
     pub time_s: Vec<f64>,
     pub columns: Vec<(&'static str, &'static str)>,
-    /// Row-major: one row per time, in the order of `columns`.
-    pub values: Vec<f64>,
+    /// One vector per column, in the order of `columns`, one value per time: a column is
+    /// handed on (to NumPy, pandas, Parquet) as it is, without a transposed copy.
+    pub values: Vec<Vec<f64>>,
 }
 
 #[derive(Debug, Clone)]

@@ -42,7 +42,10 @@ impl<'m> Run<'m> {
             model,
             options,
             rec: Recorder::new(model),
-            series: options.output_interval_s.map(|_| Series { time_s: Vec::new(), columns: series::columns(), values: Vec::new() }),
+            series: options.output_interval_s.map(|_| {
+                let columns = series::columns();
+                Series { time_s: Vec::new(), values: vec![Vec::new(); columns.len()], columns }
+            }),
             next_output: 0.0,
             ys: scale(y0),
             energy: RunningIntegral::new(0.0, model.powers(mode, y0)),
@@ -68,7 +71,9 @@ impl<'m> Run<'m> {
             let t = self.next_output.min(t_limit);
             integ.interpolate(t, &mut buf)?;
             series.time_s.push(self.next_output);
-            series.values.extend(series::row(self.model, &mode.at(t), &unscale(&buf)));
+            for (column, v) in series.values.iter_mut().zip(series::row(self.model, &mode.at(t), &unscale(&buf))) {
+                column.push(v);
+            }
             self.next_output = (series.time_s.len() as f64) * dt;
         }
         Ok(())
