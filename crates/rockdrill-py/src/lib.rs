@@ -254,6 +254,7 @@ fn outcome_dict<'py>(py: Python<'py>, mut o: Outcome) -> PyResult<Bound<'py, PyD
     st.set_item("newton_iterations", o.stats.newton_iterations)?;
     st.set_item("newton_failures", o.stats.newton_failures)?;
     st.set_item("jacobian_setups", o.stats.jacobian_setups)?;
+    st.set_item("jacobian_evaluations", o.stats.jacobian_evaluations)?;
     st.set_item("rhs_evaluations", o.rhs_evaluations)?;
     st.set_item("wall_time_s", o.wall_time_s)?;
     st.set_item("end_time_s", o.end_time_s)?;

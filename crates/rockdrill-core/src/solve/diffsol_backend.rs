@@ -26,6 +26,7 @@ struct Wrapped<'a, Eqn, S> {
 struct JacobianCache {
     at: Option<([f64; N_STATES], Mode)>,
     jac: [[f64; N_STATES]; N_STATES],
+    evaluations: usize,
 }
 
 impl JacobianCache {
@@ -33,6 +34,7 @@ impl JacobianCache {
         let fresh = matches!(&self.at, Some((y, m)) if y.as_slice() == x && m == mode);
         if !fresh {
             model.jacobian_scaled(mode, x, &mut self.jac);
+            self.evaluations += 1;
             let mut y = [0.0; N_STATES];
             y.copy_from_slice(x);
             self.at = Some((y, *mode));
@@ -111,6 +113,7 @@ where
             newton_iterations: s.number_of_nonlinear_solver_iterations,
             newton_failures: s.number_of_nonlinear_solver_fails,
             jacobian_setups: s.number_of_linear_solver_setups,
+            jacobian_evaluations: 0, // counted by the Jacobian cache, filled in below
         }
     }
 }
@@ -150,7 +153,7 @@ pub fn with_integrator_from<R>(
 ) -> Result<(R, Stats, f64, usize, Option<History>), String> {
     let y_init = *y0;
     let rhs_calls = Cell::new(0usize);
-    let jacobian = RefCell::new(JacobianCache { at: None, jac: [[0.0; N_STATES]; N_STATES] });
+    let jacobian = RefCell::new(JacobianCache { at: None, jac: [[0.0; N_STATES]; N_STATES], evaluations: 0 });
     let mut problem = OdeBuilder::<M>::new()
         .t0(t0)
         .h0(settings.first_step)
@@ -185,7 +188,7 @@ pub fn with_integrator_from<R>(
             solver.set_stop_time(t_end).map_err(|e| e.to_string())?;
             let mut w = Wrapped { solver, _eqn: PhantomData };
             let r = body(&mut w);
-            let (stats, t) = (w.stats(), w.t());
+            let (stats, t) = (Stats { jacobian_evaluations: jacobian.borrow().evaluations, ..w.stats() }, w.t());
             Ok((r, stats, t, rhs_calls.get(), Some(History(w.solver.into_state()))))
         }
         Method::Esdirk34 => {
@@ -193,7 +196,7 @@ pub fn with_integrator_from<R>(
             solver.set_stop_time(t_end).map_err(|e| e.to_string())?;
             let mut w = Wrapped { solver, _eqn: PhantomData };
             let r = body(&mut w);
-            Ok((r, w.stats(), w.t(), rhs_calls.get(), None))
+            Ok((r, Stats { jacobian_evaluations: jacobian.borrow().evaluations, ..w.stats() }, w.t(), rhs_calls.get(), None))
         }
     }
 }

@@ -3,7 +3,7 @@
 
 mod dense_lu;
 mod diffsol_backend;
-mod newton_lu;
+pub mod newton_lu;
 
 pub use diffsol_backend::{with_integrator, with_integrator_from, History};
 
@@ -46,6 +46,8 @@ pub struct Stats {
     pub newton_iterations: usize,
     pub newton_failures: usize,
     pub jacobian_setups: usize,
+    /// Jacobians computed (the model's dual pass; a setup may reuse the last one).
+    pub jacobian_evaluations: usize,
 }
 
 /// Solver settings (tolerances act on the scaled states).
