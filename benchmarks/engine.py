@@ -37,9 +37,9 @@ import scipy_engine  # noqa: E402
 PEERS = ("numba-LSODA", "numba-CVODE", "C-CVODE")
 
 
-def rust_run(params, duration):
+def rust_run(params, duration, rtol, atol):
     t0, c0 = time.perf_counter(), time.process_time()
-    result = rd.simulate(params, duration=duration, output_interval=None)
+    result = rd.simulate(params, duration=duration, output_interval=None, rtol=rtol, atol=atol)
     return time.perf_counter() - t0, time.process_time() - c0, result
 
 
@@ -96,12 +96,15 @@ def main(argv=None):
     ap.add_argument("--peers", default=",".join(PEERS), help="compiled peers, or '' for none")
     ap.add_argument("--methods", default="", help="pure-Python solve_ivp methods (BDF, Radau, LSODA), run once")
     ap.add_argument("--tail", type=int, default=20, help="blows compared at the end of the window")
+    ap.add_argument("--rtol", type=float, default=None, help="relative tolerance of every engine (default: the core's)")
+    ap.add_argument("--atol", type=float, default=None, help="absolute tolerance of every engine (default: the core's)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     # the peers integrate the NumPy reference's equations, whose blow is the restitution
     # contact: the core runs the same (the wave contact's own cost: benchmarks/waves.py)
     params = rd.load_params(a.params).replace(contact_model="restitution")
     rtol, atol = rd.default_tolerances()
+    rtol, atol = a.rtol or rtol, a.atol or atol
     peers = [x for x in a.peers.split(",") if x]
     try:
         agreement = {name: checked_peer(name, params) for name in peers}
@@ -115,7 +118,7 @@ def main(argv=None):
     r = None
     for _ in range(a.repeat):
         for name in peers or [None]:
-            t, cpu, r = rust_run(params, a.duration)
+            t, cpu, r = rust_run(params, a.duration, rtol, atol)
             rust_t.append(t)
             rust_cpu.append(cpu)
             if name is not None:

@@ -1,8 +1,8 @@
 //! The steady stop's test: a run may stop once the estimated remaining drift of the mean of
 //! its last blows is below the tolerance. Blows alike to each other are not enough: the drill
-//! approaches its limit cycle geometrically, blow by blow, and a slow mode (the accumulators
-//! evening out) still drifts when successive blows agree to 0.2 % (24 such blows were up to
-//! 0.31 % from the full window). The test estimates what is left of that drift.
+//! approaches its limit cycle geometrically, blow by blow, and a slow mode (the supply side
+//! settling) still drifts when successive blows agree to 0.2 % (24 such blows were up to 0.31 %
+//! from the full window). The test estimates what is left of that drift.
 //!
 //! Over a window of `2h` blows with means `M1` (older half) and `M2` (newer half), an approach
 //! `m_k = L + a rho^k` gives `M2 - M1 = (r - 1) A` with `r = rho^h`, and the window's mean is
