@@ -1,9 +1,11 @@
 """Command-line values turned into the parameters' types without pydantic. typer (0.29) coerces
 each value through a pydantic TypeAdapter built per parameter: importing pydantic and building
 the adapters is a third of a short command's start-up (docs/speed.md). The CLI's parameters are
-plain str, int, float, bool and Path, optional or as lists; those are converted here directly,
-with a message that names the value typed; any other annotation (or one with typer's ranges,
-choices or path checks) is left to typer."""
+plain str, int, float, bool and Path, optional or as lists, or read by a parser of their own
+(`options.in_unit`); those are converted here directly (a parser's ValueError becomes the
+option's one-line error, as typer makes it; its other errors pass), with a message that names
+the value typed; any other annotation (or one with typer's ranges, choices or path checks) is
+left to typer."""
 
 from __future__ import annotations
 
@@ -84,9 +86,11 @@ def _runtime_param(self) -> RuntimeParam:
         d = self.type_descriptor
         info = d.parameter_info
         checks_path = d.is_path and (info.exists or info.writable or info.resolve_path or not info.file_okay or not info.dir_okay)
-        special = d.file_annotation is not None or info.parser is not None or info.min is not None or info.max is not None \
+        special = d.file_annotation is not None or info.min is not None or info.max is not None \
             or d.is_choice or d.is_datetime or checks_path
         found = None if special else _plain(d.validation_annotation)
+        if found is not None and info.parser is not None:  # the option's own parser, as typer calls it
+            found = (info.parser, found[1])
         if found is None:
             return _typers_own(self)
         self._runtime_param = PlainRuntimeParam(d.annotation, info, found[0], found[1])
