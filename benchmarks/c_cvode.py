@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 
-from rockdrill import _core
 from rockdrill.verification import numpy_model as nm
 
 SOURCES = Path(__file__).with_name("c_peer")
@@ -126,23 +125,11 @@ def rates(pa: np.ndarray, y, free: bool) -> tuple[np.ndarray, np.ndarray]:
 
 def check(values, samples: int = 20, seed: int = 0) -> float:
     """Largest relative difference of the C rates to the NumPy model's at random states near
-    the initial one (both modes), as numba_model.check."""
-    pd_ = dict(values)
+    the initial one (both modes), as numba_model.check (scipy_engine.largest_difference)."""
+    import scipy_engine
+
     pa = params_array(values)
-    y0 = np.array(_core.derived(values.vector())["initial_state"], dtype=float)
-    rng = np.random.default_rng(seed)
-    worst = 0.0
-    for _ in range(samples):
-        y = y0 * (1 + 0.2 * rng.standard_normal(N)) + rng.standard_normal(N) * np.array(
-            [5e-3, 2.0, 1e-3, 1.0] + [2e6] * 8 + [1e-5, 1e-3, 1e-5, 1e-3, 1e-3, 1e-3])
-        y[nm.X] = abs(y[nm.X]) % values["max_stroke_m"]
-        y[nm.Y] = abs(y[nm.Y]) % values["spool_stroke_m"]
-        for mode in ("free", "resting"):
-            ref, _, ref_dlnp = nm.evaluate_with_log_rates(pd_, y, mode)
-            got, got_dlnp = rates(pa, y, mode == "free")
-            worst = max(worst, float(np.max(np.abs(got - ref) / np.maximum(np.abs(ref), 1e-12))),
-                        float(np.max(np.abs(got_dlnp - ref_dlnp) / np.maximum(np.abs(ref_dlnp), 1e-12))))
-    return worst
+    return scipy_engine.largest_difference(values, lambda y, free: rates(pa, y, free), samples, seed)
 
 
 def run(params, duration: float, rtol: float, atol: float, max_wall: float = 3600.0) -> dict:

@@ -402,23 +402,8 @@ def compiled(p):
 
 def check(values, samples: int = 20, seed: int = 0) -> float:
     """Largest relative difference of `rates` to the NumPy model at random states near the
-    initial one (both modes): the transcription's test."""
-    from rockdrill import _core
+    initial one (both modes): the transcription's test (scipy_engine.largest_difference)."""
+    import scipy_engine
 
-    pd_ = dict(values)
-    pt = params(pd_)
-    y0 = np.array(_core.derived(values.vector())["initial_state"], dtype=float)
-    rng = np.random.default_rng(seed)
-    worst = 0.0
-    for _ in range(samples):
-        y = y0 * (1 + 0.2 * rng.standard_normal(N_STATES)) + rng.standard_normal(N_STATES) * np.array(
-            [5e-3, 2.0, 1e-3, 1.0] + [2e6] * 8 + [1e-5, 1e-3, 1e-5, 1e-3, 1e-3, 1e-3])
-        y[X] = abs(y[X]) % values["max_stroke_m"]
-        y[Y] = abs(y[Y]) % values["spool_stroke_m"]
-        for mode in ("free", "resting"):
-            ref, _, ref_dlnp = nm.evaluate_with_log_rates(pd_, y, mode)
-            got, got_dlnp = rates(pt, y, mode == "free")
-            scale = np.maximum(np.abs(ref), 1e-12)
-            worst = max(worst, float(np.max(np.abs(got - ref) / scale)),
-                        float(np.max(np.abs(got_dlnp - ref_dlnp) / np.maximum(np.abs(ref_dlnp), 1e-12))))
-    return worst
+    pt = params(dict(values))
+    return scipy_engine.largest_difference(values, lambda y, free: rates(pt, y, free), samples, seed)

@@ -52,6 +52,26 @@ def refuse_unknown_readings(peer: str, readings: dict[str, set[str]], params) ->
                              f"(it implements {', '.join(sorted(readings[name]))})")
 
 
+def largest_difference(values, rates, samples: int = 20, seed: int = 0) -> float:
+    """Largest relative difference of a peer's `rates(y, free) -> (dy/dt, d ln p/dt)` to the
+    NumPy model's at random states near the initial one, in both modes: a transcription's test."""
+    pd_ = dict(values)
+    y0 = np.array(_core.derived(values.vector())["initial_state"], dtype=float)
+    rng = np.random.default_rng(seed)
+    worst = 0.0
+    for _ in range(samples):
+        y = y0 * (1 + 0.2 * rng.standard_normal(nm.N_STATES)) + rng.standard_normal(nm.N_STATES) * np.array(
+            [5e-3, 2.0, 1e-3, 1.0] + [2e6] * 8 + [1e-5, 1e-3, 1e-5, 1e-3, 1e-3, 1e-3])
+        y[nm.X] = abs(y[nm.X]) % values["max_stroke_m"]
+        y[nm.Y] = abs(y[nm.Y]) % values["spool_stroke_m"]
+        for mode in ("free", "resting"):
+            ref, _, ref_dlnp = nm.evaluate_with_log_rates(pd_, y, mode)
+            got, got_dlnp = rates(y, mode == "free")
+            worst = max(worst, float(np.max(np.abs(got - ref) / np.maximum(np.abs(ref), 1e-12))),
+                        float(np.max(np.abs(got_dlnp - ref_dlnp) / np.maximum(np.abs(ref_dlnp), 1e-12))))
+    return worst
+
+
 def tolerances(p, atol):
     a = np.full(nm.N_STATES, atol)
     volume = atol * 1e6 / (p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"])
