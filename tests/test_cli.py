@@ -52,7 +52,7 @@ def test_set_with_aliases_and_units_changes_the_run():
 
 
 def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
-    run("simulate", "--duration", "0.3", "--out", str(tmp_path / "run"))
+    run("simulate", "--duration", "0.3", "--out", str(tmp_path / "run"), "--plots", "all")
     d = tmp_path / "run"
     blows = pd.read_csv(d / "blows.csv")
     assert "impact_velocity [m/s]" in blows.columns and "stroke [m]" in blows.columns
@@ -65,6 +65,12 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
     assert not (d / "series.csv").exists(), "the series is Parquet unless CSV is asked for"
     run("simulate", "--duration", "0.05", "--out", str(tmp_path / "csv"), "--series-format", "csv")
     assert pd.read_csv(tmp_path / "csv" / "series.csv").shape[1] == series.shape[1]
+    # no figure unless asked for; the ones named, each once
+    assert not list((tmp_path / "csv").glob("*.png"))
+    run("simulate", "--duration", "0.05", "--out", str(tmp_path / "two"), "--plots", "overview,control_chamber")
+    assert sorted(p.name for p in (tmp_path / "two").glob("*.png")) == ["control_chamber.png", "overview.png"]
+    assert "--plots = 'bogus': must be all, none" in run("simulate", "--out", str(tmp_path / "x"), "--plots", "bogus", check_code=2).stderr
+    assert "applies only with --out" in run("simulate", "--plots", "all", check_code=2).stderr
     assert "--series-format" in run("simulate", "--series-format", "xlsx", "--out", str(tmp_path / "x"), check_code=2).stderr
     assert "applies only with --out" in run("simulate", "--series-format", "csv", check_code=2).stderr
     # a file where the folder should be is named as such
@@ -78,7 +84,7 @@ def test_out_writes_tables_with_unit_headers_and_plots(tmp_path):
 
 def test_until_steady_stops_early_and_says_how_many_blows():
     m = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady").stdout)
-    assert m["stopped_at_steady"] and m["simulated_s"] < 1.0 and 16 <= m["steady_blows"] <= m["blows"] < 40
+    assert m["stopped_at_steady"] and m["simulated_s"] < 1.0 and 8 == m["steady_blows"] < m["blows"] < 40
     loose = json.loads(run("simulate", "--json", "--duration", "2", "--until-steady", "--steady-tol", "0.05").stdout)
     assert loose["blows"] <= m["blows"]
     assert "stopped there" in run("simulate", "--duration", "2", "--until-steady").stdout
@@ -86,7 +92,7 @@ def test_until_steady_stops_early_and_says_how_many_blows():
     # the library's argument is named as the option the user typed
     assert "--steady-tol = 0.5: must be in (0, 0.05]" in run("simulate", "--until-steady", "--steady-tol", "0.5", check_code=2).stderr
     # a stop asked for and not reached is said
-    assert "stop's rule was not met" in run("simulate", "--duration", "0.6", "--until-steady").stdout
+    assert "stop's rule was not met" in run("simulate", "--duration", "0.5", "--until-steady").stdout
 
 
 def test_params_lists_every_parameter_with_provenance():
