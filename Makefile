@@ -1,7 +1,8 @@
 # The two commands of the README: `make demo` (set up, run the reference drill) and `make test`
-# (set up, run every test). Set-up builds one wheel (the Rust core, and the FMU binary that
-# `rockdrill export-fmu` zips: backend/rockdrill_backend.py) and installs it into the virtualenv
-# .venv: the core alone for the demo, with every extra for the tests and the docs.
+# (set up, run every test). Set-up builds one wheel (the Rust core, the FMU binary that
+# `rockdrill export-fmu` zips and the explorer's site that `rockdrill explore` serves, with the
+# core as WebAssembly: backend/rockdrill_backend.py) and installs it into the virtualenv .venv:
+# the core alone for the demo, with every extra for the tests and the docs.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -9,10 +10,16 @@ WHEELS := $(VENV)/wheel
 SOURCES := pyproject.toml Cargo.toml Cargo.lock LICENSE README.md $(wildcard backend/*.py) \
            $(shell find crates python -name '*.rs' -o -name '*.py' -o -name '*.toml' -o -name py.typed 2>/dev/null)
 WHEEL = "$$(ls $(WHEELS)/rockdrill-*.whl)"
+# the explorer page (web/) and the core as WebAssembly it runs (crates/rockdrill-wasm)
+RUST_SOURCES := Cargo.toml Cargo.lock $(shell find crates -name '*.rs' -o -name Cargo.toml 2>/dev/null)
+WEB_SOURCES := $(shell find web/src -name '*.js' 2>/dev/null) web/index.html web/style.css web/build.mjs web/package.json web/package-lock.json
+# wasm-bindgen's CLI must be the version of the crate the lock file holds
+WASM_BINDGEN := $(shell sed -n '/^name = "wasm-bindgen"$$/{n;s/^version = "\(.*\)"$$/\1/p;}' Cargo.lock)
+TARGET_DIR = "$$(cargo metadata --format-version 1 --no-deps | $(PYTHON) -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
 
 .PHONY: setup demo test test-other-python docs bench clean paper-calibrated
 
-$(WHEELS)/.built: $(SOURCES)
+$(WHEELS)/.built: $(SOURCES) $(WEB_SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	rm -rf $(WHEELS)
@@ -38,8 +45,23 @@ demo: $(VENV)/.core
 	$(BIN)/rockdrill simulate reference
 
 test: setup
-	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu
+	cargo test --release --quiet -p rockdrill-core -p rockdrill-fmu -p rockdrill-wasm
 	$(BIN)/python -m pytest -q tests
+
+# npm packages as the lock file pins them (installed again only when it changes)
+web/node_modules/.package-lock.json: web/package.json web/package-lock.json
+	cd web && npm ci --no-audit --no-fund --loglevel=error
+
+# the explorer's static site in web/dist (a build product the wheel carries): the core built for
+# wasm32 and wrapped by wasm-bindgen, the page bundled by esbuild (the toolchain pieces are
+# installed once, then only checked; wasm-bindgen-cli without --locked: the lock file's
+# webpki-roots is not on this registry)
+web/dist/index.html: $(RUST_SOURCES) $(WEB_SOURCES) web/node_modules/.package-lock.json
+	rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+	test "$$(wasm-bindgen --version 2>/dev/null)" = "wasm-bindgen $(WASM_BINDGEN)" || cargo install --quiet wasm-bindgen-cli --version "=$(WASM_BINDGEN)"
+	cargo build --release --quiet --target wasm32-unknown-unknown -p rockdrill-wasm
+	wasm-bindgen --target web --out-dir web/pkg $(TARGET_DIR)/wasm32-unknown-unknown/release/rockdrill_wasm.wasm
+	cd web && node build.mjs
 
 # the same wheel on another Python (OTHER_PYTHON, default the oldest supported, 3.10, where pyenv
 # has it), in its own virtualenv with every extra: the tests of parameters, the API, the CLI, the
@@ -79,3 +101,4 @@ bench: setup
 
 clean:
 	rm -rf $(VENV) $(OTHER_VENV) target site docs/tutorials
+	git clean -fXq tutorials  # what the docs build's run of the tutorials wrote there (ignored files only)

@@ -1,7 +1,7 @@
 //! `rockdrill._core`: the Python face of rockdrill-core. Values cross as plain lists/dicts and
 //! NumPy arrays; simulations run with the GIL released; a panic never crosses the boundary.
 
-use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
+use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -10,7 +10,7 @@ use rockdrill_core::model::{self, Mode, Model, PistonMode, ValveMode, N_STATES, 
 use rockdrill_core::outputs::{EnergyKind, OutputSpec};
 use rockdrill_core::parts::line::FlowLaw;
 use rockdrill_core::simulate::SUMMARY_METRICS;
-use rockdrill_core::simulate::{Options, Outcome};
+use rockdrill_core::simulate::{CycleState, Options, Outcome, Phase};
 use rockdrill_core::solve::Method;
 use rockdrill_core::{Error, ParamError, Params, SPECS};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -194,7 +194,7 @@ fn audit_dict<'py>(py: Python<'py>, a: &Audit) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
+fn outcome_dict<'py>(py: Python<'py>, mut o: Outcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let blows: Vec<Vec<f64>> = o.blows.iter().map(|b| b.values()).collect();
     d.set_item("blows", blows)?;
@@ -214,28 +214,42 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     d.set_item("audit_steady", o.audit_steady.as_ref().map(|a| audit_dict(py, a)).transpose()?)?;
     d.set_item("audit_run", audit_dict(py, &o.audit_run)?)?;
     if let Some(series) = o.series {
-        let ncol = series.columns.len();
-        let nrow = series.time_s.len();
-        let arr = series.values.into_pyarray(py).reshape([nrow, ncol])?;
-        let arr: Bound<'py, PyArray2<f64>> = arr;
+        // each column moves into its NumPy array as it is: no copy, no transposition
+        let columns = PyList::empty(py);
+        for column in series.values {
+            columns.append(column.into_pyarray(py))?;
+        }
         d.set_item("series_time", series.time_s.into_pyarray(py))?;
-        d.set_item("series_values", arr)?;
+        d.set_item("series_data", columns)?;
         d.set_item("series_columns", series.columns)?;
     }
     if !o.gauges.is_empty() {
-        // one table for all blows: the blow's impact time, then time in the blow and the waves
-        let mut rows: Vec<f64> = Vec::new();
-        for g in &o.gauges {
-            let gauge = &g.gauge;
-            for i in 0..gauge.time_s.len() {
-                rows.extend_from_slice(&[g.impact_time_s, if g.primary { 1.0 } else { 0.0 }, gauge.time_s[i], gauge.force_N(i), gauge.strain(i), gauge.forward_N[i], gauge.backward_N[i]]);
-            }
-        }
-        let n = rows.len() / 7;
-        let arr: Bound<'py, PyArray2<f64>> = rows.into_pyarray(py).reshape([n, 7])?;
-        d.set_item("gauge_values", arr)?;
+        // one table for all blows, a vector per column: the blow's impact time, whether it is
+        // primary, then time in the blow, the force and strain at the gauge and its two waves;
+        // each blow's trace is let go once copied (a 30 s run holds 2.7 million rows)
         d.set_item("gauge_position_m", o.gauges[0].gauge.position_m)?;
         d.set_item("gauge_impedance_N_s_m", o.gauges[0].gauge.impedance)?;
+        let n: usize = o.gauges.iter().map(|g| g.gauge.time_s.len()).sum();
+        let mut primary: Vec<bool> = Vec::with_capacity(n);
+        let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n));
+        for g in o.gauges.drain(..) {
+            let gauge = &g.gauge;
+            for i in 0..gauge.time_s.len() {
+                primary.push(g.primary);
+                let row = [g.impact_time_s, gauge.time_s[i], gauge.force_N(i), gauge.strain(i), gauge.forward_N[i], gauge.backward_N[i]];
+                for (column, v) in columns.iter_mut().zip(row) {
+                    column.push(v);
+                }
+            }
+        }
+        let list = PyList::empty(py);
+        let [impact_time, rest @ ..] = columns;
+        list.append(impact_time.into_pyarray(py))?;
+        list.append(primary.into_pyarray(py))?;
+        for column in rest {
+            list.append(column.into_pyarray(py))?;
+        }
+        d.set_item("gauge_data", list)?;
     }
     let st = PyDict::new(py);
     st.set_item("steps", o.stats.steps)?;
@@ -243,13 +257,44 @@ fn outcome_dict<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>
     st.set_item("newton_iterations", o.stats.newton_iterations)?;
     st.set_item("newton_failures", o.stats.newton_failures)?;
     st.set_item("jacobian_setups", o.stats.jacobian_setups)?;
+    st.set_item("jacobian_evaluations", o.stats.jacobian_evaluations)?;
     st.set_item("rhs_evaluations", o.rhs_evaluations)?;
     st.set_item("wall_time_s", o.wall_time_s)?;
     st.set_item("end_time_s", o.end_time_s)?;
     st.set_item("stopped_at_steady", o.stopped_at_steady)?;
     d.set_item("stats", st)?;
+    d.set_item("cycle", o.cycle.as_ref().map(|c| cycle_dict(py, c)).transpose()?)?;
     d.set_item("warnings", o.warnings)?;
     Ok(d)
+}
+
+const VALVE_MODES: [(&str, ValveMode); 3] =
+    [("dynamic", ValveMode::Dynamic), ("ideal_return", ValveMode::IdealReturn), ("ideal_impact", ValveMode::IdealImpact)];
+
+/// A cycle state as a dict of plain values: phase, names, values (SI), valve.
+fn cycle_dict<'py>(py: Python<'py>, c: &CycleState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("phase", c.phase.name())?;
+    d.set_item("names", c.names.clone())?;
+    d.set_item("values", c.values.clone())?;
+    d.set_item("valve", VALVE_MODES.iter().find(|(_, m)| *m == c.valve).map(|(n, _)| *n).unwrap_or("dynamic"))?;
+    d.set_item("accumulator_pressures_Pa", c.accumulator_pressures_Pa.to_vec())?;
+    Ok(d)
+}
+
+fn cycle_from(d: &Bound<'_, PyDict>) -> PyResult<CycleState> {
+    let item = |key: &str| d.get_item(key)?.ok_or_else(|| PyValueError::new_err(format!("start: missing '{key}'")));
+    let bad = |rule: String| CoreParameterError::new_err((format!("start: {rule}"), "start", f64::NAN, rule.clone()));
+    let phase: String = item("phase")?.extract()?;
+    let valve: String = item("valve")?.extract()?;
+    Ok(CycleState {
+        phase: Phase::parse(&phase).ok_or_else(|| bad(format!("phase {phase:?} must be one of {}", Phase::NAMES.join(", "))))?,
+        names: item("names")?.extract()?,
+        values: item("values")?.extract()?,
+        valve: VALVE_MODES.iter().find(|(n, _)| *n == valve).map(|(_, m)| *m)
+            .ok_or_else(|| bad(format!("valve {valve:?} must be one of dynamic, ideal_return, ideal_impact")))?,
+        accumulator_pressures_Pa: item("accumulator_pressures_Pa")?.extract::<[f64; 2]>()?,
+    })
 }
 
 fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
@@ -275,6 +320,7 @@ fn options_from(opts: &Bound<'_, PyDict>) -> PyResult<Options> {
             "stop_min_blows" => o.stop_min_blows = v.extract()?,
             "ideal_valve" => o.ideal_valve = v.extract()?,
             "record_gauge" => o.record_gauge = v.extract()?,
+            "start" => o.start = if v.is_none() { None } else { Some(cycle_from(&v.extract()?)?) },
             other => return Err(PyValueError::new_err(format!("unknown simulation option '{other}'"))),
         }
     }

@@ -3,11 +3,11 @@
 //! solver back, apply it, restart the method).
 
 use super::events::handle_event;
-use super::{BlowGauge, Options, Series};
+use super::{BlowGauge, CycleState, Options, Series};
 use crate::metrics::energy::Snapshot;
 use crate::metrics::quadrature::RunningIntegral;
 use crate::metrics::{series, Recorder};
-use crate::model::{scale, unscale, Event, Mode, Model, PistonMode, ValveMode, LIFT_THRESHOLD_N, N_POWERS, N_STATES, X};
+use crate::model::{scale, unscale, Event, Mode, Model, N_POWERS, N_STATES, X};
 use crate::error::SimulationError;
 use crate::solve::{Integrator, StepOutcome};
 use crate::wave::CoupledBlow;
@@ -31,13 +31,8 @@ pub(crate) struct Run<'m> {
     /// Asked now and then during a long stretch of waves within one solver step, with the
     /// time reached: an error stops the run (Ctrl-C, the wall-time limit).
     pub(crate) keep_going: Option<Box<dyn FnMut(f64) -> Result<(), String> + 'm>>,
-}
-
-/// The discrete state a run starts in.
-pub(crate) fn initial_mode(model: &Model, options: &Options, y0: &[f64; N_STATES]) -> Mode {
-    let piston = if model.lift_force(y0) > LIFT_THRESHOLD_N { PistonMode::Free } else { PistonMode::Resting };
-    let valve = if options.ideal_valve { ValveMode::IdealReturn } else { ValveMode::Dynamic };
-    Mode { piston, valve }
+    /// The state at the last primary impact: where another run may start.
+    pub(crate) cycle: Option<CycleState>,
 }
 
 impl<'m> Run<'m> {
@@ -47,13 +42,17 @@ impl<'m> Run<'m> {
             model,
             options,
             rec: Recorder::new(model),
-            series: options.output_interval_s.map(|_| Series { time_s: Vec::new(), columns: series::columns(), values: Vec::new() }),
+            series: options.output_interval_s.map(|_| {
+                let columns = series::columns();
+                Series { time_s: Vec::new(), values: vec![Vec::new(); columns.len()], columns }
+            }),
             next_output: 0.0,
             ys: scale(y0),
             energy: RunningIntegral::new(0.0, model.powers(mode, y0)),
             blow: None,
             gauges: Vec::new(),
             keep_going: None,
+            cycle: None,
         };
         run.rec.on_sample(0.0, y0);
         run
@@ -72,7 +71,9 @@ impl<'m> Run<'m> {
             let t = self.next_output.min(t_limit);
             integ.interpolate(t, &mut buf)?;
             series.time_s.push(self.next_output);
-            series.values.extend(series::row(self.model, &mode.at(t), &unscale(&buf)));
+            for (column, v) in series.values.iter_mut().zip(series::row(self.model, &mode.at(t), &unscale(&buf))) {
+                column.push(v);
+            }
             self.next_output = (series.time_s.len() as f64) * dt;
         }
         Ok(())
