@@ -104,25 +104,78 @@ def hunt_crossley(depth, rate, k, c):
     return force, force * rate - k * depth * rate
 
 
-# the Accumulator of the NumPy model
+# the Accumulator of the NumPy model (rockdrill.verification.accumulator), its pocket solved by
+# Newton's method in ln q inside an expanding bracket (scipy's brentq does not compile)
 @njit(cache=True)
-def acc_contact(d, k, dc):
-    if d <= 0:
-        return 0.0
-    if d < dc:
-        return k * d * d / (2 * dc)
-    return k * (d - dc / 2)
-
-
-@njit(cache=True)
-def acc_pressure(oil, p0, v0, kappa, vmax, k, dc):
-    gas = p0 * (v0 / (v0 - oil)) ** kappa
-    return gas - acc_contact(-oil, k, dc) + acc_contact(oil - vmax, k, dc)
+def pocket_taken_in(u, volume, q_ref, beta, air):
+    q = math.exp(u)
+    log_ratio = u - math.log(q + P_CAVITY) - (math.log(q_ref) - math.log(q_ref + P_CAVITY))
+    return volume * ((q - q_ref) / beta + air / P_CAVITY * log_ratio)
 
 
 @njit(cache=True)
-def acc_engagement(oil, vmax, dc):
-    return step01(-oil, dc) + step01(oil - vmax, dc)
+def pocket_pressure(inflow, volume, q_ref, beta, air):
+    u0 = math.log(q_ref)
+    lo, hi, step = u0 - 1.0, u0 + 1.0, 1.0
+    while pocket_taken_in(hi, volume, q_ref, beta, air) < inflow:
+        step *= 2
+        hi = u0 + step
+    step = 1.0
+    while pocket_taken_in(lo, volume, q_ref, beta, air) > inflow:
+        step *= 2
+        lo = u0 - step
+    u = 0.5 * (lo + hi)
+    for _ in range(300):
+        miss = pocket_taken_in(u, volume, q_ref, beta, air) - inflow
+        if miss > 0:
+            hi = u
+        else:
+            lo = u
+        q = math.exp(u)
+        rate = volume * (q / beta + air / (q + P_CAVITY))  # d(taken in)/du
+        nxt = u - miss / rate
+        if not (lo < nxt < hi):
+            nxt = 0.5 * (lo + hi)
+        if abs(nxt - u) <= 1e-15 * (1 + abs(u)):
+            u = nxt
+            break
+        u = nxt
+    return math.exp(u) - P_ATM
+
+
+@njit(cache=True)
+def contact(direction, start, g, pocket_volume, beta, air, inertance):
+    """(ramp, stiffness, q_end, damping) of the screen (direction -1) or the stop (+1)."""
+    ramp_pressure = min(CONTACT_RAMP_PRESSURE, 0.5 * (start + P_ATM))
+    q_end = start + P_ATM + direction * ramp_pressure
+    k = 1 / ((1 / beta + air / (q_end * (q_end + P_CAVITY))) * pocket_volume)
+    return 2 * ramp_pressure / (k + g), k, q_end, 2 * math.sqrt(k * inertance)
+
+
+@njit(cache=True)
+def contact_pressure(e, direction, start, g, pocket_volume, beta, air, inertance):
+    ramp, k, q_end, _ = contact(direction, start, g, pocket_volume, beta, air, inertance)
+    if e <= ramp:
+        return start + direction * (g * e + (k - g) * e * e / (2 * ramp))
+    return pocket_pressure(direction * (e - ramp), pocket_volume, q_end, beta, air)
+
+
+@njit(cache=True)
+def acc_pressure_damping(oil, p0, v0, kappa, min_frac, screen_volume, beta, air, inertance):
+    """(oil-side pressure, contact damping) of an accumulator."""
+    vmax = v0 * (1 - min_frac)
+    gas_min = v0 - vmax
+    p_full = p0 * (v0 / gas_min) ** kappa
+    g_seat, g_full = kappa * p0 / v0, kappa * p_full / gas_min
+    seat_ramp, _, _, seat_damping = contact(-1.0, p0, g_seat, screen_volume, beta, air, inertance)
+    full_ramp, _, _, full_damping = contact(1.0, p_full, g_full, vmax + screen_volume, beta, air, inertance)
+    if oil < 0:
+        pressure = contact_pressure(-oil, -1.0, p0, g_seat, screen_volume, beta, air, inertance)
+    elif oil > vmax:
+        pressure = contact_pressure(oil - vmax, 1.0, p_full, g_full, vmax + screen_volume, beta, air, inertance)
+    else:
+        pressure = p0 * (v0 / (v0 - oil)) ** kappa
+    return pressure, step01(-oil, seat_ramp) * seat_damping + step01(oil - vmax, full_ramp) * full_damping
 
 
 @njit(cache=True)
@@ -259,20 +312,20 @@ def rates(p, y, free):
         dvol_s, dvol_c1, dvol_c2, dvol_t = 0.0, a_v * w, -a_v * w, 0.0
     f_spool = f_press_v + f_flow + f_v_fric + f_cush + f_lo - f_hi
 
-    k_screen = p.oil_bulk_modulus_Pa / p.acc_screen_volume_m3
-    kappa, minf = p.gas_polytropic_exponent, p.acc_min_gas_fraction
-    dc = 2 * CONTACT_RAMP_PRESSURE / k_screen
-    hp_vmax = p.hp_volume_m3 * (1 - minf)
-    lp_vmax = p.lp_volume_m3 * (1 - minf)
     dl, ll = p.acc_line_diameter_m, p.acc_line_length_m
     a_line = math.pi / 4 * dl ** 2
     inertance = p.oil_density_kg_m3 * ll / a_line
+    kappa, minf = p.gas_polytropic_exponent, p.acc_min_gas_fraction
+    air = max(p.entrained_air_fraction, MIN_AIR) * P_ATM
+    p_hp, damping_h = acc_pressure_damping(y[VH], p.hp_precharge_Pa, p.hp_volume_m3, kappa, minf, p.acc_screen_volume_m3,
+                                           p.oil_bulk_modulus_Pa, air, inertance)
+    p_lp, damping_l = acc_pressure_damping(y[VL], p.lp_precharge_Pa, p.lp_volume_m3, kappa, minf, p.acc_screen_volume_m3,
+                                           p.oil_bulk_modulus_Pa, air, inertance)
     k_turb = (p.acc_line_friction_factor * ll / dl + p.acc_line_minor_loss) * p.oil_density_kg_m3 / (2 * a_line ** 2)
     r_lam = 128 * mu * ll / (math.pi * dl ** 4)
-    c_contact = 2 * math.sqrt(k_screen * inertance)
     qh, ql = y[QH], y[QL]
-    loss_h = k_turb * qh * abs(qh) + r_lam * qh + c_contact * acc_engagement(y[VH], hp_vmax, dc) * qh
-    loss_l = k_turb * ql * abs(ql) + r_lam * ql + c_contact * acc_engagement(y[VL], lp_vmax, dc) * ql
+    loss_h = k_turb * qh * abs(qh) + r_lam * qh + damping_h * qh
+    loss_l = k_turb * ql * abs(ql) + r_lam * ql + damping_l * ql
 
     dp_, lp_ = p.passage_diameter_m, p.passage_length_m
     a_pass = math.pi / 4 * dp_ ** 2
@@ -323,8 +376,8 @@ def rates(p, y, free):
     for k in range(8):
         dydt[PS + k] = dlnp[k] * (pres[k] + P_ATM)
     dydt[VH], dydt[VL] = qh, ql
-    dydt[QH] = (ps - acc_pressure(y[VH], p.hp_precharge_Pa, p.hp_volume_m3, kappa, hp_vmax, k_screen, dc) - loss_h) / inertance
-    dydt[QL] = (pt - acc_pressure(y[VL], p.lp_precharge_Pa, p.lp_volume_m3, kappa, lp_vmax, k_screen, dc) - loss_l) / inertance
+    dydt[QH] = (ps - p_hp - loss_h) / inertance
+    dydt[QL] = (pt - p_lp - loss_l) / inertance
     if passages:
         dydt[QA] = (pa - pf - loss_a) / i_pass
         dydt[QB] = (pb - pr - loss_b) / i_pass

@@ -18,13 +18,17 @@ def random_states(n, seed):
     lo = np.array([-1 * MM, -9, -0.2 * MM, -5] + [-0.1 * MPA] * 8 + [0, -6e-3, 0, -6e-3, -8e-3, -8e-3])
     hi = np.array([58 * MM, 9, 6.2 * MM, 5] + [30 * MPA] * 5 + [10 * MPA] + [30 * MPA] * 2 + [190 * ML, 6e-3, 190 * ML, 6e-3, 8e-3, 8e-3])
     ys = lo + (hi - lo) * rng.random((n, N))
-    # a third of the accumulator volumes on or near the screen (contact ramp ~3e-10 m^3),
-    # a sixth at full stretch (187.2 mL)
+    # a sixth of the accumulator volumes on or near the screen (contact ramp ~3e-10 m^3), a sixth
+    # drawn out of the pocket behind it down to its cavity (1e-10 to 1e-4 m^3 out), a sixth at
+    # full stretch (187.2 mL; ramp ~1.4e-8 m^3) and beyond
     for col in (numpy_model.VH, numpy_model.VL):
         k = rng.random(n)
-        ys[k < 1 / 3, col] = rng.uniform(-1.5e-9, 1e-10, (k < 1 / 3).sum())
+        near = k < 1 / 6
+        ys[near, col] = rng.uniform(-1.5e-9, 1e-10, near.sum())
+        deep = (k >= 1 / 6) & (k < 1 / 3)
+        ys[deep, col] = -10 ** rng.uniform(-10, -4, deep.sum())
         full = k > 5 / 6
-        ys[full, col] = 187.2 * ML + rng.uniform(-1e-10, 1.5e-9, full.sum())
+        ys[full, col] = 187.2 * ML + rng.uniform(-1e-10, 1e-7, full.sum())
     # a sixth of the piston positions within 0.1 mm of a control port's edge (28.5 or 8 mm)
     k = rng.random(n)
     near = k < 1 / 6
@@ -51,6 +55,12 @@ def test_states_cover_the_regimes(reference):
     assert (ys[:, 0] > reference["max_stroke_m"]).any()
     assert (ys[:, 2] < 0).any() and (ys[:, 2] > reference["spool_stroke_m"]).any()
     assert (ys[:, numpy_model.VH] < 0).any() and (ys[:, numpy_model.VL] > 187.2 * ML).any()
+    # ... and the pocket's cavity: pressures within 1 kPa of vacuum, and beyond the stop's ramp
+    for col, which in ((numpy_model.VH, "hp"), (numpy_model.VL, "lp")):
+        acc = numpy_model.Accumulator(reference[f"{which}_precharge_Pa"], reference[f"{which}_volume_m3"], 1.4, 0.1, 1e-6, 700e6,
+                                      1e-3 * numpy_model.P_ATM, numpy_model.P_CAVITY, 1e7)
+        pressures = np.array([acc.pressure(v) for v in ys[:, col]])
+        assert (pressures < 1e3 - numpy_model.P_ATM).sum() > 10 and (ys[:, col] > 187.2 * ML + acc.stop.ramp).sum() > 10
     assert ((ys[:, 0] > reference["return_signal_position_m"]) & (ys[:, 0] < reference["return_signal_position_m"] + reference["signal_hole_diameter_m"])).any()
     # the control chamber's ports within 0.1 mm of opening, where edge, orifice and land all act
     for edge in (reference["return_signal_position_m"], reference["stroke_signal_position_m"]):

@@ -239,8 +239,6 @@ pub struct Model {
     pub impact: Impact,
     /// The piston and drill steel in cells, for the wave contact (`contact_model = "wave"`).
     pub steel: Option<Steel>,
-    /// Critical damping of an accumulator contact against its line, `2 sqrt(k I)` (Pa s/m^3).
-    pub contact_damping: f64,
 }
 
 impl Model {
@@ -255,9 +253,8 @@ impl Model {
             critical_reynolds: p.orifice_critical_reynolds,
             min_transition_pressure: p.orifice_min_transition_pressure_Pa,
         };
-        let screen = p.oil_bulk_modulus_Pa / p.acc_screen_volume_m3;
-        let acc = |p0: f64, v0: f64| Accumulator::new(p0, v0, p.gas_polytropic_exponent, p.acc_min_gas_fraction, screen);
         let line = || Line::new(p.acc_line_diameter_m, p.acc_line_length_m, p.acc_line_friction_factor, p.acc_line_minor_loss, p.oil_density_kg_m3, p.oil_viscosity_Pa_s);
+        let acc = |p0: f64, v0: f64| Accumulator::new(p0, v0, p.gas_polytropic_exponent, p.acc_min_gas_fraction, p.acc_screen_volume_m3, &oil, line().inertance);
         let port = |position: f64, direction: f64| SignalPort { position, direction, hole_diameter: p.signal_hole_diameter_m, overlap: p.signal_overlap_m };
         let piston = Piston::from_params(p);
         if p.return_volume_m3 <= piston.area_middle.abs() * p.max_stroke_m {
@@ -280,7 +277,6 @@ impl Model {
             supply: Supply::new(p.pump_flow_m3_s, p.relief_pressure_Pa, p.relief_override_Pa, p.return_line_drop_Pa, p.return_back_pressure_Pa, &oil),
             impact: Impact::from_params(p),
             steel: if p.contact_model == 0.0 { Some(Steel::from_params(p, SteelKind::Drill)?) } else { None },
-            contact_damping: 2.0 * (screen * line().inertance).sqrt(),
         })
     }
 
@@ -414,8 +410,8 @@ impl Model {
         }
         dydt[PS..PS + N_PRESSURES].copy_from_slice(&dp);
         dydt[VH] = qh;
-        let hp_loss = self.hp_line.loss(qh) + qh * self.hp.contact_engagement(vh) * self.contact_damping;
-        let lp_loss = self.lp_line.loss(ql) + ql * self.lp.contact_engagement(vl) * self.contact_damping;
+        let hp_loss = self.hp_line.loss(qh) + qh * self.hp.contact_damping(vh);
+        let lp_loss = self.lp_line.loss(ql) + ql * self.lp.contact_damping(vl);
         dydt[QH] = (ps - p_hp - hp_loss) * (1.0 / self.hp_line.inertance);
         dydt[VL] = ql;
         dydt[QL] = (pt - p_lp - lp_loss) * (1.0 / self.lp_line.inertance);

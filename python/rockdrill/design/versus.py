@@ -35,6 +35,10 @@ LEVELS = [
 ]
 # (A fourth level, 1e12 Pa oil with 0.2 m ports, no longer starts: the solver's Newton iterations
 # fail in the first half millisecond since the paper's valve and passages came in.)
+# The stiffest level's Newton iterations fail at most tolerances near the default (5 of 6
+# rtols from half to 1.25 times the default, at the default atol 1e-3, on the old and the new
+# accumulator law alike); at atol 3e-5 all of 5 rtols from half to twice the default pass.
+IDEAL_ATOL = 3e-5
 # the piston fits and the spool clearance (its leakage Qu1 joins supply and return)
 FITS = ("front_collar_clearance_m", "front_rod_clearance_m", "rear_collar_clearance_m", "rear_rod_clearance_m", "spool_clearance_m")
 COMPARED = ("impact_velocity_m_s", "frequency_Hz", "stroke_mm", "impact_energy_J", "impact_power_kW")
@@ -59,7 +63,7 @@ def ideal_limit(base: ParameterSet, levels=LEVELS):
     rows = []
     for k, level in enumerate(levels):
         q = ideal_drill(base, level)
-        r = simulate(q, output_interval=None, valve="ideal", stop_at_steady=True)
+        r = simulate(q, output_interval=None, valve="ideal", stop_at_steady=True, atol=IDEAL_ATOL)
         m = r.metrics()
         d = _core.derived(q.vector())
         m0 = three_stage.forward(q["piston_mass_kg"], d["front_area_m2"], d["rear_area_m2"], m["mean_supply_pressure_MPa"] * 1e6,

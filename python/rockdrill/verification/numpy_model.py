@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from .. import _core
+from .accumulator import Accumulator, step01
 
 P_ATM = 101_325.0
 G = 9.80665
@@ -39,15 +40,6 @@ def smax0(x, eps):
 
 def smin(a, b, eps):
     return 0.5 * (a + b - math.sqrt((a - b) ** 2 + eps * eps))
-
-
-def step01(x, width):
-    if x <= 0:
-        return 0.0
-    if x >= width:
-        return 1.0
-    s = x / width
-    return s * s * (3.0 - 2.0 * s)
 
 
 def orifice(area, dp, p):
@@ -98,28 +90,6 @@ def hunt_crossley(depth, rate, k, c):
         return 0.0, 0.0
     force = k * depth * max(0.0, 1 + c * rate)
     return force, force * rate - k * depth * rate
-
-
-class Accumulator:
-    def __init__(self, p0, v0, kappa, min_frac, k_screen):
-        self.p0, self.v0, self.kappa = p0, v0, kappa
-        self.vmax = v0 * (1 - min_frac)
-        self.k = k_screen
-        self.dc = 2 * CONTACT_RAMP_PRESSURE / k_screen
-
-    def contact(self, d):
-        if d <= 0:
-            return 0.0
-        if d < self.dc:
-            return self.k * d * d / (2 * self.dc)
-        return self.k * (d - self.dc / 2)
-
-    def pressure(self, oil):
-        gas = self.p0 * (self.v0 / (self.v0 - oil)) ** self.kappa
-        return gas - self.contact(-oil) + self.contact(oil - self.vmax)
-
-    def engagement(self, oil):
-        return step01(-oil, self.dc) + step01(oil - self.vmax, self.dc)
 
 
 def bulk_capacity(p_gauge, p):
@@ -271,19 +241,18 @@ def evaluate_with_log_rates(p: dict, y, mode: str = "free"):
     f_spool = f_press_v + f_flow + f_v_fric + f_cush + f_lo - f_hi
 
     # accumulators and their lines
-    k_screen = p["oil_bulk_modulus_Pa"] / p["acc_screen_volume_m3"]
-    kappa, minf = p["gas_polytropic_exponent"], p["acc_min_gas_fraction"]
-    hp = Accumulator(p["hp_precharge_Pa"], p["hp_volume_m3"], kappa, minf, k_screen)
-    lp = Accumulator(p["lp_precharge_Pa"], p["lp_volume_m3"], kappa, minf, k_screen)
     dl, ll = p["acc_line_diameter_m"], p["acc_line_length_m"]
     a_line = math.pi / 4 * dl ** 2
     inertance = p["oil_density_kg_m3"] * ll / a_line
+    kappa, minf = p["gas_polytropic_exponent"], p["acc_min_gas_fraction"]
+    air = max(p["entrained_air_fraction"], MIN_AIR) * P_ATM
+    hp, lp = (Accumulator(p[f"{k}_precharge_Pa"], p[f"{k}_volume_m3"], kappa, minf, p["acc_screen_volume_m3"], p["oil_bulk_modulus_Pa"],
+                          air, P_CAVITY, inertance) for k in ("hp", "lp"))
     k_turb = (p["acc_line_friction_factor"] * ll / dl + p["acc_line_minor_loss"]) * p["oil_density_kg_m3"] / (2 * a_line ** 2)
     r_lam = 128 * mu * ll / (math.pi * dl ** 4)
-    c_contact = 2 * math.sqrt(k_screen * inertance)
     qh, ql = y[QH], y[QL]
-    loss_h = k_turb * qh * abs(qh) + r_lam * qh + c_contact * hp.engagement(y[VH]) * qh
-    loss_l = k_turb * ql * abs(ql) + r_lam * ql + c_contact * lp.engagement(y[VL]) * ql
+    loss_h = k_turb * qh * abs(qh) + r_lam * qh + hp.damping(y[VH]) * qh
+    loss_l = k_turb * ql * abs(ql) + r_lam * ql + lp.damping(y[VL]) * ql
 
     # passages P2 -> front chamber, P4 -> rear chamber: (Lambda l/d + zeta) rho u^2/2 + Hagen-Poiseuille
     dp_, lp_ = p["passage_diameter_m"], p["passage_length_m"]
