@@ -12,13 +12,36 @@ class ParameterError(ValueError):
         self.rule = rule
         self.source = source
         where = f" (in {source})" if source else ""
-        text = f"{name} = {_short(value)}{where}: {rule}"
-        super().__init__(text.replace("\r", "\\r").replace("\n", "\\n"))  # one line, whatever the user typed
+        super().__init__(printable(f"{name} = {_short(value)}{where}: {rule}"))  # one line, whatever the user typed
+
+
+def printable(text: object) -> str:
+    """`text` as one line of plain characters: line breaks, tabs, terminal escapes and every
+    other control character (C0, DEL, C1) shown as escapes, so that nothing a file holds can
+    break a message or drive the terminal."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else _escape(c) for c in text)
+
+
+def _escape(c: str) -> str:
+    named = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+    if c in named:
+        return named[c]
+    n = ord(c)
+    return f"\\x{n:02x}" if n < 0x100 else f"\\u{n:04x}" if n < 0x10000 else f"\\U{n:08x}"
 
 
 def _short(value: object, limit: int = 240) -> str:
-    """The value as shown in one line: a long one (a whole file's table, say) is cut."""
-    text = repr(value)
+    """The value as shown in one line: a long one (a whole file's table, say) is cut, a deeply
+    nested one shown to a few levels."""
+    try:
+        text = repr(value)
+    except RecursionError:
+        import reprlib
+
+        text = reprlib.repr(value)
     return text if len(text) <= limit else f"{text[:limit - 40]}... ({len(text)} characters)"
 
 

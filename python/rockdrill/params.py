@@ -21,7 +21,7 @@ what differs; an entry may then be a bare value (provenance "user"):
 
 from __future__ import annotations
 
-import tomllib
+import os
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -314,30 +314,63 @@ def builtin_names() -> list[str]:
 
 def load(name_or_path: str | PathLike = "reference") -> ParameterSet:
     """A shipped set by name (`reference`) or a TOML file by path."""
-    return _load(name_or_path, ())
-
-
-def _load(name_or_path: str | PathLike, chain: tuple[str, ...]) -> ParameterSet:
     if isinstance(name_or_path, bool) or not isinstance(name_or_path, (str, PathLike)):
         raise ParameterError("parameter set", name_or_path, "must be a built-in set name or the path of a .toml file")
-    text, source = _read(name_or_path)
-    if source in chain or len(chain) > 16:
-        raise ParameterError("base", str(name_or_path), f"names itself through {' -> '.join(chain + (source,))}", chain[-1])
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ParameterError("file", source, f"is not valid TOML: {e}") from None
-    doc = _validated(_File, raw, source, "")
+    # the chain of files, read one after another (not by recursion): the file, its base, the
+    # base's base, ... up to a built-in set or a file without a base; then applied from there on
+    chain: list[tuple[_File, str, str | PathLike]] = []
+    ref: str | PathLike = name_or_path
+    while True:
+        text, source = _read(ref)
+        sources = [c[1] for c in chain]
+        if source in sources:
+            raise ParameterError("base", str(ref), f"names itself through {' -> '.join(sources + [source])}", sources[-1])
+        if len(chain) > MAX_BASES:
+            raise ParameterError("base", str(ref), f"makes a chain of more than {MAX_BASES} base files", sources[-1])
+        doc = _document(text, source, named_in=sources[-1] if chain else None)
+        chain.append((doc, source, ref))
+        if doc.base is None:
+            break
+        ref = doc.base
+        if doc.base not in builtin_names() and source not in _builtin_sources():
+            ref = str(Path(chain[-1][2]).parent / doc.base)  # a file's base is relative to the file
     base = None
-    if doc.base is not None:
-        base_ref = doc.base
-        if doc.base not in builtin_names() and isinstance(name_or_path, (str, PathLike)) and source not in _builtin_sources():
-            base_ref = str(Path(name_or_path).parent / doc.base)  # a file's base is relative to the file
-        base = _load(base_ref, chain + (source,))
+    for doc, source, ref in reversed(chain):
+        base = _applied(doc, source, ref, base, foreign=ref is not name_or_path)
+    return base
+
+
+# the longest chain of `base` files a drill file may start
+MAX_BASES = 256
+# characters a set's text may not hold (its name and title print on one line, its description as text)
+_TEXT_FIELDS = {"name": "", "title": "", "description": "\n\t"}
+
+
+def _document(text: str, source: str, named_in: str | None) -> "_File":
+    """The file's top level, checked. A file reached as a `base` that is not a parameter set (any
+    TOML file a base may name) is refused without showing what it holds."""
+    from .reading import parse_toml
+
+    raw = parse_toml(text, "file", source)
+    if named_in is not None and not (isinstance(raw, dict) and set(raw) <= set(_SCHEMAS[_File])):
+        raise ParameterError("base", source, "is not a rockdrill parameter set (its top level holds keys other than "
+                             f"{', '.join(_SCHEMAS[_File])}; its content is not shown)", named_in)
+    doc = _validated(_File, raw, source, "")
+    for key, allowed in _TEXT_FIELDS.items():
+        value = getattr(doc, key)
+        if value is not None and not all(c.isprintable() or c == " " or c in allowed for c in value):
+            what = "line breaks, tabs" if not allowed else "control characters other than line breaks and tabs"
+            raise ParameterError(key, value, f"must not hold {what} or terminal escapes", source)
+    return doc
+
+
+def _applied(doc: "_File", source: str, name_or_path: str | PathLike, base: "ParameterSet | None", foreign: bool) -> ParameterSet:
+    """The set `doc` describes on top of its `base`. In a file reached as a base (`foreign`), an
+    unknown parameter is named without the value given under it."""
     entries: dict[str, Entry] = dict(base.entries) if base else {}
     given: dict[str, str] = {}
     for key, item in doc.parameters.items():
-        name = resolve_name(key, source, _value_of(item))
+        name = resolve_name(key, source) if foreign else resolve_name(key, source, _value_of(item))
         if name in given:
             raise ParameterError(key, _value_of(item), f"given twice (also as {given[name]})", source)
         given[name] = key
@@ -353,7 +386,8 @@ def _load(name_or_path: str | PathLike, chain: tuple[str, ...]) -> ParameterSet:
         raise ParameterError(missing[0], None, f"is missing: every parameter must be given{more} ({', '.join(missing[:5])}), "
                              "or name a `base` set and give only what differs", source)
     name = doc.name or (Path(name_or_path).stem if source not in _builtin_sources() else str(name_or_path))
-    title = doc.title if doc.title is not None else (f"{base.title} (changed: {', '.join(given)})" if base else "")
+    title = doc.title if doc.title is not None else (f"{base.title} (changed: {', '.join(given)})" if base and given else
+                                                     base.title if base else "")
     description = doc.description if doc.description is not None else (base.description if base else "")
     out = ParameterSet(name, entries, title, description, source)
     out.check()
@@ -415,20 +449,17 @@ def _builtin_sources() -> set[str]:
 
 
 def _read(name_or_path: str | PathLike) -> tuple[str, str]:
+    from .reading import read_text
+
     p = Path(name_or_path)
     if isinstance(name_or_path, str) and name_or_path in builtin_names():
         res = resources.files("rockdrill.data") / f"{name_or_path}.toml"
         return res.read_text(encoding="utf-8"), f"built-in '{name_or_path}'"
     try:
-        exists = p.exists()
+        exists = os.path.lexists(p)
     except (OSError, ValueError):  # a name with a NUL byte, or too long for the file system
         exists = False
     if p.suffix == ".toml" or exists:
-        try:
-            return p.read_text(encoding="utf-8"), str(p)
-        except FileNotFoundError:
-            raise ParameterError("file", str(p), "does not exist") from None
-        except (IsADirectoryError, PermissionError, UnicodeDecodeError, ValueError, OSError) as e:
-            raise ParameterError("file", str(p), f"cannot be read: {e.__class__.__name__}") from None
+        return read_text(p, "file"), str(p)
     raise ParameterError("parameter set", str(name_or_path),
                          f"is neither a built-in set ({', '.join(builtin_names())}) nor a .toml file")

@@ -29,9 +29,7 @@ the simulator computes them (not `RIG_READ_DIFFERENTLY`). Paths are relative to 
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -134,12 +132,10 @@ def builtin_targets() -> list[str]:
 def load_targets(name_or_path: str | Path) -> Targets:
     """A shipped targets file by name (`paper-sr`) or a TOML file by path; bad content raises
     ParameterError naming the entry, its value and the rule."""
+    from ..reading import parse_toml
+
     text, source, folder = _read(name_or_path)
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ParameterError("targets", source, f"is not valid TOML: {e}") from None
-    return parse_targets(raw, source, folder)
+    return parse_targets(parse_toml(text, "targets", source), source, folder)
 
 
 def parse_targets(raw: dict, source: str = "targets", folder: Path | None = None) -> Targets:
@@ -270,12 +266,16 @@ def _summary(ref: object, where: str, source: str, folder: Path | None) -> dict:
         path = folder / path
     if path.is_dir():
         path = path / "summary.json"
+    from ..reading import parse_json, read_text
+
+    what = f"{where}: analyze"
     try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ParameterError(f"{where}: analyze", str(path), "does not exist (write it with `rockdrill analyze REC --out DIR`)", source) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise ParameterError(f"{where}: analyze", str(path), f"cannot be read as JSON: {type(e).__name__}", source) from None
+        text = read_text(path, what)
+    except ParameterError as e:
+        if e.rule != "does not exist":
+            raise
+        raise ParameterError(what, str(path), "does not exist (write it with `rockdrill analyze REC --out DIR`)", source) from None
+    summary = parse_json(text, what, str(path))
     if not isinstance(summary, dict):
         raise ParameterError(f"{where}: analyze", str(path), "is not an analysis summary (a JSON object)", source)
     return summary
@@ -287,11 +287,13 @@ def _read(name_or_path: str | Path) -> tuple[str, str, Path | None]:
     if isinstance(name_or_path, str) and name_or_path in builtin_targets():
         res = resources.files("rockdrill.data") / "targets" / f"{name_or_path}.toml"
         return res.read_text(encoding="utf-8"), f"built-in targets '{name_or_path}'", None
+    from ..reading import read_text
+
     p = Path(name_or_path)
     try:
-        return p.read_text(encoding="utf-8"), str(p), p.parent
-    except FileNotFoundError:
+        return read_text(p, "targets"), str(p), p.parent
+    except ParameterError as e:
+        if e.rule != "does not exist":
+            raise
         shipped = ", ".join(builtin_targets()) or "none"
         raise ParameterError("targets", str(p), f"does not exist (shipped targets: {shipped})") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError, OSError, ValueError) as e:
-        raise ParameterError("targets", str(p), f"cannot be read: {type(e).__name__}") from None

@@ -22,7 +22,6 @@ or from CLI options (`--channel piston_position=Laser:mm`)."""
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,18 +63,10 @@ class ChannelMap:
 
     @classmethod
     def load(cls, path: str | Path) -> "ChannelMap":
+        from ..reading import parse_toml, read_text
+
         p = Path(path)
-        try:
-            raw = tomllib.loads(p.read_text())
-        except FileNotFoundError:
-            raise ParameterError("map", str(p), "does not exist") from None
-        except IsADirectoryError:
-            raise ParameterError("map", str(p), "is a folder, not a channel map (TOML)") from None
-        except OSError as e:
-            raise ParameterError("map", str(p), f"cannot be read: {e.strerror or e}") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-            raise ParameterError("map", str(p), f"is not valid TOML: {e}") from None
-        return cls.from_dict(raw, str(p))
+        return cls.from_dict(parse_toml(read_text(p, "map"), "map", str(p)), str(p))
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "channel map") -> "ChannelMap":
