@@ -131,7 +131,9 @@ def test_recovers_known_settings_from_the_drills_own_noisy_metrics(reference):
     """The truth: relief and return-line drop moved off the reference; its steady metrics with
     0.1 % noise are the targets; the fit starts at the reference and must find the truth within
     its own stated uncertainty (3 sigma) and within 2 %."""
-    truth = {"relief_pressure_Pa": 21.0e6, "return_line_drop_Pa": 1.6e6}
+    # at 20 MPa the relief opens on the supply's peaks, so the metrics see it; at 21 MPa it hardly
+    # does (their change with it flattens out there) and the fit passed or failed with the noise
+    truth = {"relief_pressure_Pa": 20.0e6, "return_line_drop_Pa": 1.6e6}
     m = rd.simulate(reference.replace(truth), output_interval=None, **RUN).metrics()
     rng = np.random.default_rng(7)
     metrics = ["impact_velocity_m_s", "frequency_Hz", "mean_supply_pressure_MPa", "stroke_mm"]
