@@ -6,11 +6,19 @@ there rather than writing through it; a reader sees the old file or the new one,
 one. A folder rockdrill creates inside an output (`<out>.d/rows`, say) must not be a symbolic link
 it did not make. An output folder is locked while a run writes to it, so a second run into the
 same folder is refused instead of mixing its files with the first's.
+
+An output goes to a regular file or a new path: a FIFO, a device, a socket or a folder where a
+file is to be written is refused, never replaced (a symbolic link is replaced, never followed).
+A file that cannot be written (no space left, no permission) is one ParameterError naming it.
+rockdrill removes only files it wrote: each output folder keeps a manifest of the files written
+into it (`MANIFEST_NAME`), and a file is removed only if listed there and unchanged since.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import stat
 import tempfile
 from contextlib import contextmanager, suppress
 from pathlib import Path
@@ -19,6 +27,9 @@ from typing import BinaryIO, Callable, Iterator
 from .errors import ParameterError
 
 LOCK_NAME = ".rockdrill.lock"
+MANIFEST_NAME = ".rockdrill-manifest.json"
+# the name a write error carries until the command renames it after its option (`as_option`)
+OUTPUT = "output file"
 
 
 def _umask() -> int:
@@ -31,11 +42,35 @@ def _umask() -> int:
 FILE_MODE = 0o666 & ~_umask()
 
 
+def check_output_file(path: str | Path, option: str = OUTPUT) -> Path:
+    """`path` if a file may be written there: a new path, a regular file or a symbolic link (the
+    write replaces the link, never follows it); anything else is refused, never replaced."""
+    from .reading import kind
+
+    path = Path(path)
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return path
+    except (OSError, ValueError) as e:
+        raise ParameterError(option, str(path), f"cannot be written: {getattr(e, 'strerror', None) or e}") from None
+    if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+        raise ParameterError(option, str(path), f"is a {kind(mode)}: an output goes to a regular file or a new path")
+    return path
+
+
+def write_error(path: str | Path, e: OSError, option: str = OUTPUT) -> ParameterError:
+    return ParameterError(option, str(path), f"cannot be written: {e.strerror or e}")
+
+
 def atomic_write(path: str | Path, data: bytes | str | Callable[[BinaryIO], None]) -> Path:
     """Writes `data` (or what `data(file)` writes) to `path` through a unique temporary file in
     the same folder."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    path = check_output_file(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as e:
+        raise write_error(path, e) from None
     try:
         with os.fdopen(fd, "wb") as f:
             if callable(data):
@@ -45,10 +80,13 @@ def atomic_write(path: str | Path, data: bytes | str | Callable[[BinaryIO], None
             f.flush()
             os.fsync(f.fileno())
             os.fchmod(f.fileno(), FILE_MODE)
+        check_output_file(path)  # nothing else took the name meanwhile
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as e:
         with suppress(OSError):
             os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise write_error(path, e) from None
         raise
     return path
 
@@ -59,17 +97,82 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     unique temporary path in the same folder, with `path`'s suffix (some libraries choose the
     format by it), renamed over `path` when the block ends without error and removed otherwise.
     It exists (empty, created exclusively) when the block starts."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    path = check_output_file(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    except OSError as e:
+        raise write_error(path, e) from None
     os.close(fd)
     try:
         yield Path(tmp)
         os.chmod(tmp, FILE_MODE)
+        check_output_file(path)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as e:
         with suppress(OSError):
             os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise write_error(path, e) from None
         raise
+
+
+@contextmanager
+def as_option(option: str, path: str | Path) -> Iterator[None]:
+    """An output that cannot be written (no space left, no permission, a FIFO in its place) is bad
+    input naming the option the user typed: `--out = 'x.fmu': cannot be written: ...`."""
+    try:
+        yield
+    except ParameterError as e:
+        if e.name != OUTPUT:
+            raise
+        raise ParameterError(option, e.value, e.rule, e.source) from None
+    except OSError as e:
+        raise write_error(path, e, option) from None
+
+
+class Manifest:
+    """The files rockdrill wrote into an output folder, each with its size and modification time
+    as written (`MANIFEST_NAME` in the folder). `remove` removes a file only if it is listed and
+    unchanged since: a user's file of that name, or one edited since, stays."""
+
+    def __init__(self, folder: str | Path):
+        self.folder = Path(folder)
+        self.path = self.folder / MANIFEST_NAME
+        self.files = self._read()
+
+    def _read(self) -> dict[str, list[int]]:
+        from .reading import read_text
+
+        try:
+            files = json.loads(read_text(self.path, "manifest", limit=1_000_000)).get("files", {})
+        except (ParameterError, ValueError, AttributeError):
+            return {}  # none, or not one of ours: then nothing is ours to remove
+        return {k: v for k, v in files.items() if isinstance(k, str) and "/" not in k and isinstance(v, list)}
+
+    @staticmethod
+    def _signature(st: os.stat_result) -> list[int]:
+        return [st.st_size, st.st_mtime_ns, st.st_ino]
+
+    def record(self, paths: list[Path]) -> None:
+        for p in paths:
+            p = Path(p)
+            if p.parent.resolve() == self.folder.resolve():
+                self.files[p.name] = self._signature(os.lstat(p))
+        atomic_write(self.path, json.dumps({"written_by": "rockdrill", "files": self.files}, indent=1) + "\n")
+
+    def remove(self, name: str) -> bool:
+        """Removes `name` if rockdrill wrote it and it is unchanged since; True if it did."""
+        path = self.folder / name
+        try:
+            st = os.lstat(path)
+        except FileNotFoundError:
+            self.files.pop(name, None)
+            return False
+        if not stat.S_ISREG(st.st_mode) or self.files.get(name) != self._signature(st):
+            return False
+        path.unlink()
+        del self.files[name]
+        return True
 
 
 def write_figure(fig, path: str | Path, dpi: int = 100) -> Path:
@@ -156,11 +259,8 @@ def locked_output(path: str | Path, option: str = "--out") -> Iterator[Path]:
     """The output folder `path` (made if missing), locked while the block writes into it; an
     unwritable folder is bad input (ParameterError naming `option`)."""
     directory = output_dir(path, option)
-    with OutputLock(directory, option):
-        try:
-            yield directory
-        except OSError as e:
-            raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
+    with OutputLock(directory, option), as_option(option, path):
+        yield directory
 
 
 class OutputLock:

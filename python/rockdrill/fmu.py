@@ -14,7 +14,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from .errors import ParameterError
-from .files import atomic_write
+from .files import as_option, atomic_write, check_output_file
 from .params import ParameterSet
 
 LIBRARY = "librockdrill_fmu.so"
@@ -66,6 +66,7 @@ def export(params: ParameterSet, out: str | Path, fmi: int = 2) -> Path:
     out = Path(out)
     if out.suffix != ".fmu":
         raise ParameterError("--out", str(out), "must be a file ending in .fmu")
+    check_output_file(out, "--out")
     files = {
         "modelDescription.xml": _file("modelDescription.xml", fmi, params),
         "resources/parameters.txt": _file("parameters.txt", fmi, params),
@@ -79,9 +80,8 @@ def export(params: ParameterSet, out: str | Path, fmi: int = 2) -> Path:
                 zf.writestr(name, text)
             zf.write(library, binary)
 
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(out, write_zip)  # whole or not at all, never through a planted link
-    except OSError as e:
-        raise ParameterError("--out", str(out), f"cannot be written: {e.strerror or e}") from e
+    if not out.parent.is_dir():  # as every command's output: the folder must be there
+        raise ParameterError("--out", str(out), f"cannot be written: the folder {out.parent} does not exist")
+    with as_option("--out", out):
+        atomic_write(out, write_zip)  # whole or not at all, never through a planted link, never onto a FIFO
     return out

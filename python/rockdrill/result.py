@@ -234,9 +234,9 @@ class Result:
         or "both"; a long series as CSV takes over ten times as long to write), the metrics
         and, if asked, the paper's plots as PNG. Each file is written whole or not at all
         (`files.atomic_write`); a series or gauge file an earlier write left in the other format
-        is removed. The folder is locked while this writes (`lock=False`: the caller holds the
+        is removed if the folder's manifest lists it as written by rockdrill and unchanged since. The folder is locked while this writes (`lock=False`: the caller holds the
         lock)."""
-        from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet, write_series_parquet
+        from .files import Manifest, OutputLock, atomic_write, output_dir, write_csv, write_parquet, write_series_parquet
 
         if series_format not in SERIES_FORMATS:
             from .errors import ParameterError
@@ -263,18 +263,20 @@ class Result:
                 if "parquet" in formats:
                     units = df.attrs["units"]
                     written.append(write_series_parquet(h, out / f"{name}.parquet", tuple(header(c, units[c]) for c in repeated)))
-            # an earlier write's series or gauge in the other format (or from a run that had
-            # one) would sit beside this run's as if it were this run's
-            for name in series:
-                for suffix in ("csv", "parquet"):
-                    stale = out / f"{name}.{suffix}"
-                    if stale not in written and (stale.is_file() or stale.is_symlink()):
-                        stale.unlink()
             written.append(atomic_write(out / "metrics.json", self.to_json() + "\n"))
             if plots and self.series is not None:
                 from .plots import save_overview
 
                 written.extend(save_overview(self, out))
+            # an earlier write's series or gauge in the other format (or from a run that had
+            # one) would sit beside this run's as if it were this run's: removed if the manifest
+            # says rockdrill wrote it and it is unchanged (a user's file of that name stays)
+            manifest = Manifest(out)
+            for name in series:
+                for suffix in ("csv", "parquet"):
+                    if out / f"{name}.{suffix}" not in written:
+                        manifest.remove(f"{name}.{suffix}")
+            manifest.record(written)
             return written
         finally:
             if held is not None:

@@ -50,13 +50,12 @@ def design_variables(specs: List[str]):
     return parse_variables(list(specs))
 
 
-@contextmanager
 def writing(option: str, path: Path):
-    """Output that cannot be written (a missing disk, no permission) is bad input, exit 2."""
-    try:
-        yield
-    except OSError as e:
-        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
+    """Output that cannot be written (a full disk, no permission, a FIFO in its place) is bad
+    input naming `option`, exit 2."""
+    from ..files import as_option
+
+    return as_option(option, path)
 
 
 @contextmanager

@@ -9,7 +9,11 @@ import hashlib
 import json
 from pathlib import Path
 
+from ..errors import ParameterError
 from ..files import OutputLock, atomic_write, own_dir
+from ..reading import read_text
+
+ROW_LIMIT = 1_000_000  # a design's row is about 2 kB
 
 
 def design_key(base_vector: list[float], changes_si: dict[str, float], options: dict) -> str:
@@ -42,17 +46,19 @@ class Store:
     def done(self) -> dict[str, dict]:
         rows = {}
         for f in (self.dir / "rows").glob("*.json"):
-            try:
-                rows[f.stem] = json.loads(f.read_text())
-            except (OSError, json.JSONDecodeError):
-                continue  # a torn file cannot exist (atomic writes), but never trust the disk blindly
+            row = self.get(f.stem)
+            if row is not None:
+                rows[f.stem] = row
         return rows
 
     def get(self, key: str) -> dict | None:
+        """The row of `key`, if its file is one of ours: a torn file cannot exist (atomic writes),
+        but never trust the disk blindly (a FIFO or a device planted there is not read)."""
         try:
-            return json.loads((self.dir / "rows" / f"{key}.json").read_text())
-        except (OSError, json.JSONDecodeError):
+            row = json.loads(read_text(self.dir / "rows" / f"{key}.json", "row", limit=ROW_LIMIT))
+        except (ParameterError, ValueError, RecursionError):
             return None
+        return row if isinstance(row, dict) else None
 
     def put(self, key: str, row: dict) -> None:
         atomic_write(self.dir / "rows" / f"{key}.json", json.dumps(row, default=_plain))

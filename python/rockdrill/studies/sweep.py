@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ParameterError, SimulationError, StudyError
-from ..files import write_parquet
+from ..files import OUTPUT, check_output_file, write_parquet
 from ..params import ParameterSet, convert, load, resolve_name, specs
 from ..simulation import simulate
 from .executor import SerialExecutor, given_executor, make_executor
@@ -177,10 +177,21 @@ def run_designs(tasks: list[Task], executor=None, store: Store | None = None, pr
             where = f"; the {len(rows)} finished designs are kept in {store.dir}, rerun to continue" if store else \
                 f"; {len(rows)} designs had finished (give --out to keep them)"
             raise StudyError(f"{e}{where}") from None
+        except ParameterError as e:
+            if e.name != OUTPUT or store is None:
+                raise
+            # the study's files cannot be written (a full disk): what finished is kept
+            raise ParameterError(store.option, e.value, f"{e.rule}; the {len(rows)} finished designs are kept in {store.dir} "
+                                 "(those written), rerun to continue") from None
         finally:
             bar.close()
             if checkpoint is not None:
-                checkpoint(finished())
+                failing = sys.exc_info()[0] is not None
+                try:
+                    checkpoint(finished())
+                except ParameterError:
+                    if not failing:  # else the error on its way says more than the table's write
+                        raise
     elif checkpoint is not None:
         checkpoint(finished())
     return [rows[t.key] for t in tasks]
@@ -249,6 +260,7 @@ def _open_store(out: str | Path, tasks: list[Task]) -> Store:
         raise ParameterError("--out", str(out), "is a folder: give the Parquet file to write, e.g. study.parquet")
     if out.is_symlink():
         raise ParameterError("--out", str(out), "is a symbolic link; give a file name rockdrill may replace")
+    check_output_file(out, "--out")
     parent = out.parent
     if not parent.is_dir():
         raise ParameterError("--out", str(out), f"cannot be written: the folder {parent} does not exist")
