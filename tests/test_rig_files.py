@@ -202,22 +202,65 @@ def test_mdf_mixed_channel_types_and_conversions(tmp_path):
     from asammdf import Signal
 
     counts = np.round(X_MM * 100).astype(np.int32)  # a raw ADC channel: mm = counts / 100
+    # the pressure as the raw x of each numeric conversion of MDF 4: bar = (x^2 + 2x + 3) / (0 x^2 + 0 x + 1) ...
+    x = np.sqrt(P_BAR - 2.0) - 1.0  # ... so that (x + 1)^2 + 2 = P_BAR
+    keys = np.linspace(0.0, 20.0, 41)
+    table = {**{f"raw_{k}": float(v) for k, v in enumerate(keys)}, **{f"phys_{k}": float((v + 1) ** 2 + 2) for k, v in enumerate(keys)}}
     f = _write_mdf(tmp_path / "mixed.mf4", [
         [Signal(counts, T, name="Laser", unit="mm", conversion={"a": 0.01, "b": 0.0}),
-         Signal((P_BAR - 0.5) / 3, T, name="P front", unit="bar", conversion={"formula": "X*3+0.5"}),
-         Signal(P_BAR, T, name="P bad", unit="bar", conversion={"formula": "undefined_function(X)"}),
+         Signal(x, T, name="P rational", unit="bar", conversion={"P1": 1.0, "P2": 2.0, "P3": 3.0, "P4": 0.0, "P5": 0.0, "P6": 1.0}),
+         Signal(x, T, name="P table", unit="bar", conversion={**table, "interpolation": True}),
+         Signal(np.round(x * 2) / 2, T, name="P steps", unit="bar", conversion=dict(table)),
+         Signal((P_BAR - 0.5) / 3, T, name="P formula", unit="bar", conversion={"formula": "X*3+0.5"}),
          Signal(np.arange(N, dtype=np.int8) % 2, T, name="Valve state",
                 conversion={"val_0": 0, "text_0": b"closed", "val_1": 1, "text_1": b"open", "default": b"?"})],
         [Signal(np.array([b"ok"] * N), T, name="Comment", encoding="utf-8")],
     ])
-    rec = read(f, _map("Laser", "P front", time=None))
+    rec = read(f, _map("Laser", "P rational", time=None))
     assert rec.rate == pytest.approx(RATE, rel=1e-9)
     assert np.allclose(rec["piston_position"] - rec["piston_position"].min(), np.round(X_MM * 100) / 100 * 1e-3 - X_MM.min() * 1e-3, atol=1e-9)
-    assert np.allclose(rec["front_pressure"], P_BAR * 1e5, rtol=1e-9)  # the formula applied
-    for source, fragment in (("P bad", "cannot apply"), ("Valve state", "text"), ("Comment", "not numeric")):
+    assert np.allclose(rec["front_pressure"], P_BAR * 1e5, rtol=1e-12)  # the rational conversion, applied by rockdrill
+    # the table with interpolation: its chords between keys 0.5 apart (the pressure is a parabola in x)
+    assert np.allclose(read(f, _map("Laser", "P table", time=None))["front_pressure"], np.interp(x, keys, (keys + 1) ** 2 + 2) * 1e5)
+    # without interpolation: the nearest key's value (x rounded to a key first, so exactly a key's)
+    steps = np.round(x * 2) / 2
+    assert np.allclose(read(f, _map("Laser", "P steps", time=None))["front_pressure"], ((steps + 1) ** 2 + 2) * 1e5)
+    for source, fragment in (("P formula", "evaluates no formula"), ("Valve state", "text"), ("Comment", "not numeric")):
         with pytest.raises(ParameterError) as e:
             read(f, _map("Laser", source, time=None))
         assert fragment in str(e.value) and source in str(e.value)
+
+
+def test_no_formula_in_an_mdf_file_is_ever_evaluated(tmp_path, monkeypatch):
+    """A conversion formula is text from the file that asammdf would evaluate as code (numexpr,
+    then sympy's lambdify): on a channel or on the time channel, it is refused unevaluated."""
+    from asammdf import Signal
+    from asammdf.blocks import v4_blocks
+
+    evaluated = []
+    monkeypatch.setattr(v4_blocks.ChannelConversion, "convert", lambda self, *a, **k: evaluated.append(self) or a[0])
+    payload = f"__import__('os').system('touch {tmp_path / 'PWNED'}')"
+    f = _write_mdf(tmp_path / "crafted.mf4", [[Signal(X_MM, T, name="Laser", unit="mm", conversion={"formula": payload}),
+                                               Signal(P_BAR, T, name="P front", unit="bar")]])
+    with pytest.raises(ParameterError, match="evaluates no formula"):
+        read(f, _map("Laser", "P front", time=None))
+    # the time channel's formula: every channel of its group is refused
+    from asammdf import MDF
+
+    mdf = MDF(f)
+    master = mdf.groups[0].channels[mdf.masters_db[0]]
+    assert master.name == "time"
+    mdf.close()
+    g = _write_mdf(tmp_path / "crafted_time.mf4", [[Signal(X_MM, T, name="Laser", unit="mm"), Signal(P_BAR, T, name="P front", unit="bar")]])
+    from asammdf.blocks.conversion_utils import from_dict
+
+    mdf = MDF(g)
+    mdf.groups[0].channels[mdf.masters_db[0]].conversion = from_dict({"formula": payload})
+    mdf.save(tmp_path / "crafted_time2.mf4", overwrite=True)
+    mdf.close()
+    with pytest.raises(ParameterError, match="time channel that has an algebraic conversion formula"):
+        read(tmp_path / "crafted_time2.mf4", _map("Laser", "P front", time=None))
+    assert evaluated == [] and not (tmp_path / "PWNED").exists()
 
 
 def test_truncated_binary_files_are_refused(tmp_path):

@@ -104,6 +104,11 @@ def check_recording_file(path, fmt: str, file_bytes: int) -> None:
           file_bytes * BYTES_READ_PER_FILE_BYTE.get(fmt, max(BYTES_READ_PER_FILE_BYTE.values())))
 
 
+def recording_read_limit(fmt: str) -> int:
+    """The largest file of format `fmt` the budget lets a reader take in (bytes)."""
+    return int(budget() // BYTES_READ_PER_FILE_BYTE.get(fmt, max(BYTES_READ_PER_FILE_BYTE.values())))
+
+
 def check_rig_work(source: str, values: int, model_samples: float = 0.0, model_columns: int = 0, model_what: str = "") -> None:
     """A recording's analysis (`values` = samples x channels) and, for a comparison or a fit, the
     model's run sampled like it (`model_samples` x `model_columns`), checked before either starts."""

@@ -2,7 +2,8 @@
 in any of the usual conventions, delimiter and decimal comma detected), MATLAB .mat v4/v5
 (scipy.io) and v7.3 (pymatreader, HDF5) with structs and matrices, NI TDMS (npTDMS; groups,
 either byte order), Universal File dataset 58/58b (pyuff; the LMS Testlab export) and ASAM MDF4
-(asammdf; conversions applied or refused). Every reader returns a `Raw`: source channels
+(asammdf, read raw; only linear, rational and tabular conversions, applied here: no formula from a
+file is ever evaluated). Every reader returns a `Raw`: source channels
 (values, unit if the file states one), the time base the format gives if any, and the source
 channels it could not use with the reason; `read` picks the time, maps, converts and checks.
 Anything unreadable ends in one ParameterError naming the file and the problem.
@@ -20,13 +21,15 @@ from __future__ import annotations
 import csv
 import io
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..limits import check_recording_file
+from ..limits import check_recording_file, recording_read_limit
+from ..reading import check_input, read_bytes
 from .recording import ChannelMap, Recording, assemble
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".tdms": "tdms", ".uff": "uff", ".unv": "uff", ".mf4": "mdf",
@@ -44,17 +47,15 @@ class Raw:
 
 def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = False) -> Recording:
     p = Path(path)
-    if not p.exists():
-        raise ParameterError("file", str(p), "does not exist")
-    if p.is_dir():
-        raise ParameterError("file", str(p), "is a directory, not a recording")
+    size = check_input(p, "file")  # a regular file (a FIFO would block, /dev/zero never end)
     fmt = FORMATS.get(p.suffix.lower())
     if fmt is None:
         raise ParameterError("file", str(p), f"has an unknown format '{p.suffix}': one of {', '.join(sorted(FORMATS))}")
     cmap = cmap or ChannelMap.default()
-    check_recording_file(p, fmt, p.stat().st_size)
+    check_recording_file(p, fmt, size)
     try:
-        raw = _READERS[fmt](p)
+        with _libraries_quiet():
+            raw = _READERS[fmt](p)
         if not raw.channels:
             skipped = f" ({_listing(raw.skipped)})" if raw.skipped else ""
             raise ParameterError("file", str(p), f"holds no numeric channels{skipped}: empty, truncated or not a {fmt.upper()} file")
@@ -67,6 +68,23 @@ def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = Fa
         raise ParameterError("file", str(p), f"cannot be read as {fmt.upper()}: {type(e).__name__}: {text}") from None
     return assemble(str(p), fmt, time, raw.channels, cmap, raw.label, time_unit=time_unit, skipped=raw.skipped,
                     allow_gaps=allow_gaps)
+
+
+@contextmanager
+def _libraries_quiet():
+    """The reading libraries' own log lines and warnings (npTDMS' "Unrecognised version number",
+    asammdf's, scipy's) are not shown: what makes a file unusable ends in one ParameterError."""
+    import logging
+    import warnings
+
+    before = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)  # every logger, whatever handler and level a library gave its own
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield
+    finally:
+        logging.disable(before)
 
 
 def _listing(skipped: dict[str, str]) -> str:
@@ -182,7 +200,7 @@ def _unit_or_none(u: str | None) -> str | None:
 
 
 def _decode(p: Path) -> str:
-    data = p.read_bytes()
+    data = read_bytes(p, "file", recording_read_limit("csv"))
     for enc in ("utf-8-sig", "cp1252", "latin-1"):
         try:
             return data.decode(enc)
@@ -201,6 +219,18 @@ def _delimiter(lines: list[str]) -> str:
     return ","
 
 
+def _whole_rows(p: Path, lines: list[str], d: str, fields: int) -> None:
+    """ParameterError for a row with fewer fields than the header: a file cut mid-row (its last
+    row), or a broken line. (A missing sample is an empty field, which keeps the count.)"""
+    short = [i for i, ln in enumerate(lines) if ln.count(d) < fields - 1]  # quotes aside: checked below
+    for i in short:
+        n = len(next(csv.reader([lines[i]], delimiter=d)))
+        if n < fields:
+            where = "its last row" if i == len(lines) - 1 else f"row {i + 1}"
+            raise ParameterError("file", str(p), f"{where} has {n} of the header's {fields} fields: "
+                                 + ("cut mid-row (truncated)" if i == len(lines) - 1 else "a broken or cut line"))
+
+
 def _csv(p: Path) -> Raw:
     import pandas as pd
 
@@ -211,6 +241,7 @@ def _csv(p: Path) -> Raw:
     d = _delimiter(lines[:40])
     head = list(csv.reader(lines[:3], delimiter=d))
     header = [h.strip() for h in head[0]]
+    _whole_rows(p, lines, d, len(head[0]))
     units_row = len(head) > 2 and not any(_NUMBER.match(c) for c in head[1] if c.strip()) and any(
         _NUMBER.match(c) for c in head[2] if c.strip())
     sample = [c for row in csv.reader(lines[2 if units_row else 1:60], delimiter=d) for c in row]
@@ -266,11 +297,18 @@ def _mat(p: Path) -> Raw:
 
 
 def _flatten(name: str, v, raw: Raw, units: dict) -> None:
-    """Variables, struct fields (`a.b`) and matrix columns and rows (`m[:, k]`, `m[k, :]`)."""
-    if isinstance(v, dict):
-        for k, sub in v.items():
-            _flatten(f"{name}.{k}", sub, raw, units)
-        return
+    """Variables, struct fields (`a.b`, walked with a stack: structs may nest deeply) and matrix
+    columns and rows (`m[:, k]`, `m[k, :]`)."""
+    stack = [(name, v)]
+    while stack:
+        name, v = stack.pop()
+        if isinstance(v, dict):
+            stack.extend((f"{name}.{k}", sub) for k, sub in reversed(list(v.items())))
+        else:
+            _variable(name, v, raw, units)
+
+
+def _variable(name: str, v, raw: Raw, units: dict) -> None:
     if isinstance(v, (list, tuple)):
         raw.skipped[name] = "is a cell or struct array (give its elements as variables or struct fields)"
         return
@@ -335,7 +373,9 @@ def _tdms(p: Path) -> Raw:
 def _uff(p: Path) -> Raw:
     import pyuff
 
-    tail = p.read_bytes()[-200:].rstrip()
+    with open(p, "rb") as f:  # a regular file (`read` checked it)
+        f.seek(max(0, f.seek(0, 2) - 200))
+        tail = f.read().rstrip()
     if not tail.endswith(b"-1") or tail[-6:].strip() != b"-1":
         raise ParameterError("file", str(p), "does not end with a dataset delimiter ('    -1'): truncated")
     u = pyuff.UFF(str(p))
@@ -367,8 +407,58 @@ def _uff(p: Path) -> Raw:
 
 # --- MDF ---------------------------------------------------------------------------------------
 
-# asammdf leaves the values unconverted (with a log message) when it cannot evaluate a formula
-_FORMULA_CONVERSIONS = (2, 3)  # rational, algebraic
+# The MDF4 conversions (cc_type, ASAM MDF 4.x) rockdrill applies itself to the raw values. No
+# conversion is ever left to asammdf: it evaluates an algebraic one's formula, text from the file,
+# as code (numexpr, then sympy), and a text table may name a formula too. So every channel's
+# conversion, its time channel's included, is taken off before asammdf reads a value.
+_IDENTITY, _LINEAR, _RATIONAL, _ALGEBRAIC, _TABLE_INTERPOLATED, _TABLE, _RANGES = range(7)
+_NUMERIC = {_IDENTITY, _LINEAR, _RATIONAL, _TABLE_INTERPOLATED, _TABLE, _RANGES}
+
+
+def _conversion_refused(conversion) -> str | None:
+    """Why a channel's conversion is not applied (None: it is one of ours)."""
+    if conversion is None or conversion.conversion_type in _NUMERIC:
+        return None
+    if conversion.conversion_type == _ALGEBRAIC:
+        formula = " ".join(str(getattr(conversion, "formula", "") or "").split())
+        shown = formula if len(formula) <= 60 else formula[:57] + "..."
+        return (f"has an algebraic conversion formula ('{shown}'): rockdrill evaluates no formula from a file; "
+                "export the channel with a linear conversion or as physical values")
+    return "has a value-to-text or text conversion: its values are not numbers"
+
+
+def _converted(conversion, raw: np.ndarray) -> np.ndarray:
+    """The physical values of `raw` under a numeric conversion (the formulas of the MDF 4 standard)."""
+    x = raw.astype(float)
+    kind = None if conversion is None else conversion.conversion_type
+    if kind in (None, _IDENTITY):
+        return x
+    if kind == _LINEAR:
+        return conversion.a * x + conversion.b
+    if kind == _RATIONAL:
+        p1, p2, p3, p4, p5, p6 = (float(getattr(conversion, f"P{k}")) for k in range(1, 7))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return (p1 * x * x + p2 * x + p3) / (p4 * x * x + p5 * x + p6)
+    if kind in (_TABLE_INTERPOLATED, _TABLE):
+        n = conversion.val_param_nr // 2
+        pairs = sorted((float(conversion[f"raw_{k}"]), float(conversion[f"phys_{k}"])) for k in range(n))
+        keys, values = np.array([a for a, _ in pairs]), np.array([b for _, b in pairs])
+        if kind == _TABLE_INTERPOLATED:
+            return np.interp(x, keys, values)
+        # without interpolation: the value of the nearest key (the lower one on a tie)
+        upper = np.clip(np.searchsorted(keys, x), 0, n - 1)
+        lower = np.clip(upper - 1, 0, n - 1)
+        return np.where(np.abs(x - keys[lower]) <= np.abs(x - keys[upper]), values[lower], values[upper])
+    # value ranges: [lower, upper] for integers, [lower, upper) for floats; the default elsewhere
+    n = (conversion.val_param_nr - 1) // 3
+    out = np.full(x.shape, float(conversion.default))
+    done = np.zeros(x.shape, bool)
+    for k in range(n):
+        lo, hi = float(conversion[f"lower_{k}"]), float(conversion[f"upper_{k}"])
+        inside = ~done & (x >= lo) & ((x <= hi) if raw.dtype.kind in "iub" else (x < hi))
+        out[inside] = float(conversion[f"phys_{k}"])
+        done |= inside
+    return out
 
 
 def _open_mdf(p: Path):
@@ -400,11 +490,14 @@ def _mdf(p: Path) -> Raw:
     raw = Raw({})
     with _open_mdf(p) as mdf:
         names: dict[str, int] = {}
-        for group in mdf.groups:
-            for ch in group.channels:
+        conversions = {}
+        for gi, group in enumerate(mdf.groups):
+            for ci, ch in enumerate(group.channels):
                 names[ch.name] = names.get(ch.name, 0) + 1
+                conversions[gi, ci], ch.conversion = ch.conversion, None  # asammdf converts nothing
         for gi, group in enumerate(mdf.groups):
             master = mdf.masters_db.get(gi)
+            time_refused = _conversion_refused(conversions.get((gi, master)))
             for ci, ch in enumerate(group.channels):
                 if ci == master:
                     continue
@@ -412,22 +505,19 @@ def _mdf(p: Path) -> Raw:
                 if names[name] > 1:
                     raw.skipped[name] = "is in several channel groups"
                     continue
-                sig = mdf.get(name, group=gi, index=ci)
-                conv = mdf.get(name, group=gi, index=ci, raw=True)
-                values = np.asarray(sig.samples)
-                if values.dtype.kind not in "iufb":
-                    why = "has a value-to-text conversion" if conv.conversion is not None else "is not numeric"
-                    raw.skipped[name] = f"{why} ({values.dtype} values)"
+                conversion = conversions[gi, ci]
+                refused = _conversion_refused(conversion)
+                if refused or time_refused:
+                    raw.skipped[name] = refused or f"has a time channel that {time_refused}"
                     continue
-                c = conv.conversion
-                if c is not None and c.conversion_type in _FORMULA_CONVERSIONS:
-                    formula = str(getattr(c, "formula", "") or "").strip()
-                    unchanged = values.dtype == np.asarray(conv.samples).dtype and np.array_equal(values, conv.samples)
-                    if unchanged and formula not in ("X", "x", "X1"):
-                        raw.skipped[name] = f"has a conversion formula '{formula}' that asammdf cannot apply (values refused unconverted)"
-                        continue
-                raw.channels[name] = (values.astype(float), sig.unit or None)
-                raw.times[name] = (np.asarray(sig.timestamps, dtype=float), "s")
+                sig = mdf.get(name, group=gi, index=ci, raw=True)
+                values = np.asarray(sig.samples)
+                if values.dtype.kind not in "iufb" or values.ndim != 1:
+                    raw.skipped[name] = f"is not numeric ({values.dtype} values)"
+                    continue
+                unit = (conversion.unit if conversion is not None and conversion.unit else None) or sig.unit or None
+                raw.channels[name] = (_converted(conversion, values), unit)
+                raw.times[name] = (_converted(conversions.get((gi, master)), np.asarray(sig.timestamps)), "s")
         raw.label = "generated" if "generated" in (mdf.header.comment or "") else ""
     return raw
 
