@@ -34,6 +34,10 @@ BYTES_READ_PER_FILE_BYTE = {"csv": 12, "mat": 16, "tdms": 6, "mdf": 8, "uff": 6}
 # Peak memory per value (one channel, one sample) of a recording in memory, added by its blow
 # analysis (`rig.analyze`: filters, velocity, per-blow fits): measured 9 B (3.6e6 values, 32 MB).
 BYTES_PER_ANALYSED_VALUE = 16
+# Peak memory of one pool worker: measured 97 MB resident (47 MB its own) for a worker that
+# imported a study's modules (pandas, pyarrow) and ran the reference drill for 3 s; 200 MB leaves
+# room for a design's curves.
+BYTES_PER_WORKER = 200_000_000
 
 _budget: int | None = None
 
@@ -58,7 +62,16 @@ def parse_budget(text: object, option: str = "--memory-budget") -> int:
     value = to_si(option, text, "byte", "byte", example="2 GB")
     if not value >= 1e6:
         raise ParameterError(option, text, "must be at least 1 MB")
-    return int(value)
+    return _within_machine(option, text, int(value))
+
+
+def _within_machine(option: str, text: object, value: int) -> int:
+    """A budget above the physical memory would let work start that ends in an allocation failure."""
+    total = machine_memory()
+    if total and value > total:
+        raise ParameterError(option, text, f"is more than this machine's memory ({size_text(total)}): work that needs it "
+                             "would end in an allocation failure instead of a refusal")
+    return value
 
 
 def budget() -> int:
@@ -71,7 +84,33 @@ def budget() -> int:
 def set_budget(value: int | str | None) -> None:
     """The budget for this process (None: back to the default)."""
     global _budget
-    _budget = None if value is None else (value if isinstance(value, int) and not isinstance(value, bool) else parse_budget(value))
+    if value is None:
+        _budget = None
+    elif isinstance(value, int) and not isinstance(value, bool):
+        if value < 1_000_000:
+            raise ParameterError("memory budget", value, "must be at least 1 MB")
+        _budget = _within_machine("memory budget", value, value)
+    else:
+        _budget = parse_budget(value)
+
+
+def available_cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def check_workers(option: str, workers: int) -> int:
+    """`workers` if a pool of that many fits this machine: at most its cores (more run no faster
+    and each holds its own memory), and within the memory budget."""
+    cores = available_cores()
+    if workers > cores:
+        raise ParameterError(option, workers, f"must be at most {cores}, the cores this process may use (more workers than "
+                             "cores run no faster, and each takes memory)")
+    check(option, workers, f"a pool of {workers} workers", workers * BYTES_PER_WORKER)
+    return workers
 
 
 def size_text(n: float) -> str:

@@ -143,9 +143,22 @@ class PoolExecutor(SerialExecutor):
     name = "pool"
 
     def __init__(self, workers: int | None = None, batch: int | None = None):
-        self.workers = workers or os.cpu_count() or 1
+        from ..limits import available_cores, check_workers
+
+        self.workers = available_cores() if workers is None else check_workers("--workers", workers)
         self.batch = batch  # items per task; None: `batch_sizes`
-        self._pool = self._start()
+        self._pool: ProcessPoolExecutor | None = None  # started for the first items, no larger than they need
+        self._size = 0
+
+    def _ensure(self, count: int | None) -> None:
+        """A pool of as many workers as the items need, up to `workers` (64 for 2 designs forked
+        64 processes): started for the first items, grown for more."""
+        size = min(self.workers, count) if count else self.workers
+        if self._pool is None or size > self._size:
+            if self._pool is not None:
+                self._stop()
+            self._size = max(size, 1, self._size)
+            self._pool = self._start()
 
     def _start(self) -> ProcessPoolExecutor:
         import multiprocessing as mp
@@ -159,7 +172,7 @@ class PoolExecutor(SerialExecutor):
             ctx.set_forkserver_preload(["rockdrill.studies.sweep"])
         else:
             ctx = mp.get_context("spawn")
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_die_with_parent)
+        return ProcessPoolExecutor(max_workers=self._size, mp_context=ctx, initializer=_die_with_parent)
 
     def _restart(self) -> None:
         self._stop()
@@ -171,11 +184,14 @@ class PoolExecutor(SerialExecutor):
             count = len(items)  # type: ignore[arg-type]
         except TypeError:
             count = None
-        sizes = itertools.repeat(self.batch) if self.batch else batch_sizes(count, self.workers)
+        if count == 0:
+            return
+        self._ensure(count)
+        sizes = itertools.repeat(self.batch) if self.batch else batch_sizes(count, self._size)
         batches = _batched(enumerate(items), sizes)
         suspects: deque = deque()  # items of the batches that were running when a worker died
         pending: dict = {}  # future -> ([(index, item), ...], alone)
-        limit = 4 * self.workers  # a bounded number in flight: huge studies do not queue everything
+        limit = 4 * self._size  # a bounded number in flight: huge studies do not queue everything
         exhausted = False
         while True:
             if suspects:
@@ -228,6 +244,8 @@ class PoolExecutor(SerialExecutor):
     def _stop(self) -> None:
         """Ends the workers now: a finished study has nothing running, an interrupted one keeps
         what finished, and waiting for long runs to end would make Ctrl-C slow."""
+        if self._pool is None:
+            return
         processes = list((getattr(self._pool, "_processes", None) or {}).values())
         manager = getattr(self._pool, "_executor_manager_thread", None)
         self._pool.shutdown(wait=False, cancel_futures=True)
@@ -240,13 +258,45 @@ class PoolExecutor(SerialExecutor):
         # interpreter's exit hook for its wake-up pipe ("Exception ignored ... Bad file descriptor")
         if manager is not None:
             manager.join(5)
+        self._pool = None
 
     def close(self) -> None:
         self._stop()
 
 
+# Every exchange with a Dask scheduler has a time limit: the first contact (distributed waits for
+# a handshake without one, so a listener that never answers hung a study), each question asked
+# during the study, and each result fetched.
+CONNECT_TIMEOUT_S = 10.0
+RESULT_TIMEOUT_S = 120.0
+
+
 def _worker_count(client) -> int:
-    return sum(client.nthreads().values())
+    return sum(client.nthreads(callback_timeout=CONNECT_TIMEOUT_S).values())
+
+
+def _probe(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """Raises unless a Dask scheduler answers at `address` within `timeout` s: the connection, the
+    handshake and its identity, together bounded."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask() -> None:
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            reply = await comm.read()
+        finally:
+            comm.abort()
+        kind = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
+        if kind != "Scheduler":
+            raise ValueError(f"it answers as {kind!r}, not as a Dask scheduler")
+
+    try:
+        asyncio.run(asyncio.wait_for(ask(), timeout))
+    except asyncio.TimeoutError:
+        raise TimeoutError(f"it gave no Dask handshake within {timeout:g} s") from None
 
 
 class DaskExecutor(SerialExecutor):
@@ -272,8 +322,13 @@ class DaskExecutor(SerialExecutor):
         if isinstance(scheduler, str):
             if "://" not in scheduler:
                 raise ParameterError("--scheduler", scheduler, "must be a Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+            import dask
+
             try:
-                self._client = Client(scheduler, timeout="10s")
+                _probe(scheduler)
+                with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT_S}s",
+                                      "distributed.comm.timeouts.tcp": f"{3 * CONNECT_TIMEOUT_S}s"}):
+                    self._client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
             except Exception as e:  # noqa: BLE001 - OSError, TimeoutError, ValueError from the address parser ...
                 raise ParameterError("--scheduler", scheduler, f"no Dask scheduler answers there ({type(e).__name__}: "
                                      f"{' '.join(str(e).split())[:120]})") from None
@@ -307,7 +362,7 @@ class DaskExecutor(SerialExecutor):
                     remaining.discard(f)
                     i, item = futures[f]
                     if f.status == "finished":
-                        yield i, f.result()
+                        yield i, f.result(timeout=RESULT_TIMEOUT_S)
                     elif f.status == "error":
                         error = f.exception()
                         if not isinstance(error, KilledWorker):
@@ -361,8 +416,12 @@ def _comm_error(e: BaseException) -> bool:
 def make_executor(kind: str = "pool", workers: int | None = None, scheduler: str | None = None,
                   no_worker_timeout: float = 60.0):
     """`serial`, `pool` (default) or, with a scheduler address, `dask`."""
-    if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise ParameterError("--workers", workers, "must be at least 1")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ParameterError("--workers", workers, "must be a whole number, at least 1")
+    if workers is not None and not scheduler:
+        from ..limits import check_workers
+
+        check_workers("--workers", workers)
     if scheduler:
         return DaskExecutor(scheduler, no_worker_timeout)
     if kind == "serial" or workers == 1:
