@@ -94,20 +94,28 @@ def values(key: str, given: object, source: str = "sweep") -> list:
         return items
     text = given.strip()
     if spec.options:
-        out = [v.strip() for v in text.split(",") if v.strip()]
-        if not out:
-            raise ParameterError(key, text, "needs at least one option", source)
+        out = _items(key, text, text, "option", source)
     else:
         body, unit = split_unit(text)
         if ":" in body:
             out = [_with_unit(v, unit) for v in _range(key, text, body)]
         else:
-            out = [_with_unit(v, unit) for v in body.split(",") if v.strip()]
-            if not out:
-                raise ParameterError(key, text, "needs at least one value", source)
+            out = [_with_unit(v, unit) for v in _items(key, text, body, "value", source)]
     for v in out:
         convert(key, v, source)  # every value must be valid before anything runs
     return out
+
+
+def _items(key: str, text: str, body: str, what: str, source: str) -> list[str]:
+    """The comma-separated items of `body`; an empty one (`26.5,,28.5`, a trailing comma) is
+    refused, not dropped: it is a value the user meant to type."""
+    items = [v.strip() for v in body.split(",")]
+    if not any(items):
+        raise ParameterError(key, text, f"needs at least one {what}", source)
+    if not all(items):
+        k = items.index("")
+        raise ParameterError(key, text, f"{what} {k + 1} of {len(items)} is empty (two commas in a row, or one at an end)", source)
+    return items
 
 
 def _text(value: object) -> object:
@@ -130,6 +138,8 @@ def _range(key: str, text: str, body: str) -> list[str]:
         lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
     except ValueError:
         raise ParameterError(key, text, "a range is LO:HI:N with numbers LO, HI and a whole N") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ParameterError(key, text, "a range's LO and HI must be finite numbers")
     if n < 1:
         raise ParameterError(key, text, "N must be at least 1")
     check_designs(key, text, n)

@@ -56,7 +56,8 @@ class BlowResult:
         r = self._raw
         m: dict[str, Any] = {name: r[key] * f for key, (name, f) in _FROM_CORE.items()}
         e = self.energy
-        m["energy_balance_error"] = abs(e["residual_J"]) / (e["initial_J"] + abs(e["external_work_J"]))
+        scale = e["initial_J"] + abs(e["external_work_J"])  # 0 when the impact's energy underflows (1e-300 m/s)
+        m["energy_balance_error"] = abs(e["residual_J"]) / scale if scale > 0 else math.nan
         m["piston_internal_energy_J"] = e["piston_internal_J"]
         m["string_residual_energy_J"] = e["string_waves_J"]
         m["secondary_impacts"] = int(r["secondary_impacts"])
