@@ -28,7 +28,8 @@ struct Component {
     name: CString,
     logger: Option<Logger>,
     environment: *mut c_void,
-    start_time: f64,
+    /// The experiment fmi2SetupExperiment gave: start time, stop time and tolerance if defined.
+    experiment: (f64, Option<f64>, Option<f64>),
 }
 
 /// The message is a printf format for the host: a '%' in it must be doubled.
@@ -103,7 +104,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         Instance::new(&resource_dir(&text(resource_location))?)
     });
     match made {
-        Ok(instance) => Box::into_raw(Box::new(Component { instance, name, logger, environment, start_time: 0.0 })) as *mut c_void,
+        Ok(instance) => Box::into_raw(Box::new(Component { instance, name, logger, environment, experiment: (0.0, None, None) })) as *mut c_void,
         Err(message) => {
             log(logger, environment, &name, ERROR, &format!("fmi2Instantiate: {message}"));
             std::ptr::null_mut()
@@ -124,17 +125,21 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2SetupExperiment(c: *mut c_void, _tolerance_defined: c_int, _tolerance: f64, start_time: f64, _stop_time_defined: c_int, _stop_time: f64) -> Status {
-    // the drill integrates to its own accuracy (the convergence study's tolerances)
+pub extern "C" fn fmi2SetupExperiment(c: *mut c_void, tolerance_defined: c_int, tolerance: f64, start_time: f64, stop_time_defined: c_int, stop_time: f64) -> Status {
+    // checked when initialization is entered, as fmi3 does (the drill integrates to its own
+    // accuracy, the convergence study's tolerances)
     call(c, "fmi2SetupExperiment", |comp| {
-        comp.start_time = start_time;
+        comp.experiment = (start_time, (stop_time_defined != 0).then_some(stop_time), (tolerance_defined != 0).then_some(tolerance));
         Ok(())
     })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Status {
-    call(c, "fmi2EnterInitializationMode", |comp| comp.instance.enter_initialization(comp.start_time))
+    call(c, "fmi2EnterInitializationMode", |comp| {
+        let (start, stop, tolerance) = comp.experiment;
+        comp.instance.enter_initialization(start, stop, tolerance)
+    })
 }
 
 #[no_mangle]
@@ -151,7 +156,7 @@ pub extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {
 pub extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
     call(c, "fmi2Reset", |comp| {
         comp.instance.reset();
-        comp.start_time = 0.0;
+        comp.experiment = (0.0, None, None);
         Ok(())
     })
 }

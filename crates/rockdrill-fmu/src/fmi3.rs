@@ -135,8 +135,10 @@ pub unsafe extern "C" fn fmi3FreeInstance(c: *mut c_void) {
 }
 
 #[no_mangle]
-pub extern "C" fn fmi3EnterInitializationMode(c: *mut c_void, _tolerance_defined: bool, _tolerance: f64, start_time: f64, _stop_time_defined: bool, _stop_time: f64) -> Status {
-    call(c, "fmi3EnterInitializationMode", |comp| comp.instance.enter_initialization(start_time))
+pub extern "C" fn fmi3EnterInitializationMode(c: *mut c_void, tolerance_defined: bool, tolerance: f64, start_time: f64, stop_time_defined: bool, stop_time: f64) -> Status {
+    call(c, "fmi3EnterInitializationMode", |comp| {
+        comp.instance.enter_initialization(start_time, stop_time_defined.then_some(stop_time), tolerance_defined.then_some(tolerance))
+    })
 }
 
 #[no_mangle]

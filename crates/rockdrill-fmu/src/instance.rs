@@ -40,6 +40,8 @@ pub struct Instance {
     /// Inputs the host set; `None`: unconnected, the parameter set's own value holds.
     inputs: [Option<f64>; 2],
     start_time: f64,
+    /// The experiment's stop time, if the host gave one: no step goes past it.
+    stop_time: Option<f64>,
     /// How the drill is integrated (the tests shorten the limits to provoke a failure).
     options: Options,
     running: Option<Running>,
@@ -69,7 +71,8 @@ impl Instance {
         let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read the start values {}: {e}", file.display()))?;
         let start = read_start_values(&text)?;
         Params::from_slice(&start).map_err(|e| format!("{START_VALUES}: {e}"))?;
-        Ok(Instance { params: start.clone(), start, inputs: [None; 2], start_time: 0.0, options: options(), running: None, phase: Phase::Instantiated })
+        Ok(Instance { params: start.clone(), start, inputs: [None; 2], start_time: 0.0, stop_time: None, options: options(), running: None,
+                      phase: Phase::Instantiated })
     }
 
     /// Back to the state after instantiation: start values, no inputs, not running.
@@ -77,6 +80,7 @@ impl Instance {
         self.params = self.start.clone();
         self.inputs = [None; 2];
         self.start_time = 0.0;
+        self.stop_time = None;
         self.running = None;
         self.phase = Phase::Instantiated;
     }
@@ -91,12 +95,27 @@ impl Instance {
         Err(format!("{what} is not allowed in phase {:?}", self.phase))
     }
 
-    pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
+    /// The experiment: the drill starts at rest at `start_time` (finite, not negative: its
+    /// time is the time since it started), and runs to `stop_time` if the host gives one (after
+    /// the start); `tolerance`, if given, must be a positive number (the drill integrates to
+    /// its own accuracy, the convergence study's).
+    pub fn enter_initialization(&mut self, start_time: f64, stop_time: Option<f64>, tolerance: Option<f64>) -> Result<(), String> {
         self.expect(&[Phase::Instantiated], "entering initialization")?;
-        if !start_time.is_finite() {
-            return Err(format!("start time {start_time} must be finite"));
+        if !(start_time.is_finite() && start_time >= 0.0) {
+            return Err(format!("start time {start_time} s must be a finite time, 0 or later"));
+        }
+        if let Some(stop) = stop_time {
+            if !(stop.is_finite() && stop > start_time) {
+                return Err(format!("stop time {stop} s must be a finite time after the start time {start_time} s"));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(format!("tolerance {tol} must be a positive number"));
+            }
         }
         self.start_time = start_time;
+        self.stop_time = stop_time;
         self.phase = Phase::Initialization;
         Ok(())
     }
@@ -192,6 +211,11 @@ impl Instance {
         if (t - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(format!("doStep from t = {t} s, but the instance is at t = {now} s: each step must start where the last one ended"));
         }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop * (1.0 + 1e-12) + 1e-12 {
+                return Err(format!("doStep to t = {} s goes past the experiment's stop time {stop} s", t + h));
+            }
+        }
         let target = t + h - self.start_time;
         let running = self.running.as_mut().expect("stepping has a running drill");
         if let Err(e) = running.with_dependent_mut(|_, s| s.step_to(target)) {
@@ -231,7 +255,7 @@ mod tests {
     fn a_failed_step_is_an_error_and_leaves_the_instance_failed_until_reset() {
         let mut i = instance();
         i.options.max_steps = 3;
-        i.enter_initialization(0.0).unwrap();
+        i.enter_initialization(0.0, None, None).unwrap();
         i.exit_initialization().unwrap();
         let e = i.do_step(0.0, 1e-2).unwrap_err();
         assert!(e.contains("simulation stopped") && e.contains("solver failed"), "{e}");
@@ -239,16 +263,33 @@ mod tests {
         assert!(i.do_step(0.0, 1e-2).unwrap_err().contains("reset it first"));
         i.reset();
         i.options = options();
-        i.enter_initialization(0.0).unwrap();
+        i.enter_initialization(0.0, None, None).unwrap();
         i.exit_initialization().unwrap();
         i.do_step(0.0, 1e-2).unwrap();
+    }
+
+    #[test]
+    fn the_experiment_starts_at_0_or_later_and_stops_after_its_start() {
+        let mut i = instance();
+        for (start, stop, tol, fragment) in [(-1.0, None, None, "0 or later"), (f64::NAN, None, None, "finite"), (1.0, Some(0.5), None, "after the start"),
+                                             (0.0, Some(0.0), None, "after the start"), (0.0, Some(f64::INFINITY), None, "finite"),
+                                             (0.0, None, Some(-1e-4), "tolerance")] {
+            let e = i.enter_initialization(start, stop, tol).unwrap_err();
+            assert!(e.contains(fragment), "{start} {stop:?} {tol:?}: {e}");
+            assert_eq!(i.phase, Phase::Instantiated);
+        }
+        i.enter_initialization(2.0, Some(2.002), Some(1e-4)).unwrap();
+        i.exit_initialization().unwrap();
+        i.do_step(2.0, 1e-3).unwrap();
+        i.do_step(2.001, 1e-3).unwrap();
+        assert!(i.do_step(2.002, 1e-3).unwrap_err().contains("past the experiment's stop time"));
     }
 
     #[test]
     fn geometry_rules_are_checked_at_the_end_of_initialization() {
         let mut i = instance();
         i.set_real(vr_of("front_rod_diameter_m"), 0.09).unwrap();
-        i.enter_initialization(0.0).unwrap();
+        i.enter_initialization(0.0, None, None).unwrap();
         let e = i.exit_initialization().unwrap_err();
         assert!(e.contains("front_collar_diameter_m"), "{e}");
     }
@@ -256,7 +297,7 @@ mod tests {
     #[test]
     fn steps_resume_where_they_ended_and_reset_starts_over() {
         let mut i = instance();
-        i.enter_initialization(0.0).unwrap();
+        i.enter_initialization(0.0, None, None).unwrap();
         i.exit_initialization().unwrap();
         i.do_step(0.0, 1e-3).unwrap();
         i.do_step(1e-3, 1e-3).unwrap();
