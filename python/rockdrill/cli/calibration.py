@@ -58,6 +58,10 @@ def calibrate_metrics(
     runs = len(t.points) * (1 + max_iterations * (len(params) + 1) + 2 * len(params))
     if global_search:
         runs += len(t.points) * popsize * len(params) * (maxiter + 1)
+    from ..limits import check_designs
+
+    check_designs("--max-iterations" + ("/--popsize/--maxiter" if global_search else ""),
+                  f"{max_iterations}/{popsize}/{maxiter}" if global_search else max_iterations, runs)  # before any run
     bar = progress_bar(runs, 0, progress and not json_out, "model runs (at most)", "run")
     store = out / "designs" if out is not None else None
     ex = open_executor(executor, workers, scheduler, no_worker_timeout)

@@ -13,7 +13,7 @@ FAILED = 1
 
 
 def fail(e: Exception, code: int) -> None:
-    typer.echo(f"error: {e}", err=True)
+    typer.echo(f"error: {_one_line(e)}", err=True)
     raise typer.Exit(code)
 
 
@@ -27,7 +27,11 @@ def _click_exceptions():
 
 
 def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    """One line of plain characters, whatever a file or the user put in the text (no line
+    breaks, no terminal escapes)."""
+    from ..errors import printable
+
+    return printable(" ".join(str(text).split()))
 
 
 def main(argv: Optional[List[str]] = None) -> None:

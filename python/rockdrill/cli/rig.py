@@ -178,6 +178,9 @@ def calibrate(
     p = load(params)
     fixed = [Free.parse(f, p) for f in free]
     check_free(fixed)
+    from ..limits import check_designs
+
+    check_designs("--max-evaluations", max_evaluations, (max_evaluations + 1) * (len(fixed) + 1))
     rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     check_memory(rec, anti_alias=anti_alias)  # before the progress bar: a refusal is one line
     runs = Path(f"{out}.d") if out is not None else None

@@ -12,6 +12,7 @@ from typing import Any
 
 from ..errors import ParameterError, SimulationError, StudyError
 from ..files import OUTPUT, check_output_file, write_parquet
+from ..reading import check_input
 from ..params import ParameterSet, convert, load, resolve_name, specs
 from ..simulation import simulate
 from .executor import SerialExecutor, given_executor, make_executor
@@ -247,6 +248,7 @@ def sweep(designs: list[dict[str, str]], base: ParameterSet | str = "reference",
     if store is not None:
         for key, c in curves.items():
             if c is None and store.series_path(key).exists():
+                check_input(store.series_path(key), "--out")  # our own file, but never read a FIFO planted there
                 curves[key] = pd.read_parquet(store.series_path(key))
     names = list(designs[0]) if designs else []
     return Study(names, pd.DataFrame(rows), curves)
