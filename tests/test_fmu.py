@@ -160,6 +160,26 @@ def test_bad_values_are_refused_with_a_named_reason(unzipped):
     fmu.freeInstance()
 
 
+def test_the_experiment_starts_at_0_or_later_and_stops_after_its_start(unzipped):
+    log = []
+    fmu, _ = _slave(unzipped, "experiment", log)
+    for start, stop, fragment in ((-1.0, None, "0 or later"), (1.0, 0.5, "after the start time")):
+        fmu.setupExperiment(startTime=start, stopTime=stop)
+        with pytest.raises(Exception):
+            fmu.enterInitializationMode()
+        assert log[-1][0] == 3 and fragment in log[-1][1], log[-1]
+    fmu.setupExperiment(startTime=0.5, stopTime=0.502)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.5, 1e-3)
+    fmu.doStep(0.501, 1e-3)
+    with pytest.raises(Exception):
+        fmu.doStep(0.502, 1e-3)
+    assert "past the experiment's stop time" in log[-1][1]
+    fmu.terminate()
+    fmu.freeInstance()
+
+
 def test_export_refuses_a_bad_version_or_path(reference, tmp_path):
     with pytest.raises(rd.ParameterError, match="--fmi"):
         export(reference, tmp_path / "x.fmu", 4)

@@ -77,9 +77,10 @@ def positive(option: str, value: float) -> float:
 
 
 def budget(text: Optional[str]) -> None:
-    from ..limits import set_budget
+    from ..limits import budget as current, set_budget
 
     set_budget(text)  # None: the default (so one command's budget never carries over to the next)
+    current()  # ROCKDRILL_MEMORY_BUDGET, if set, checked now, not when the first estimate needs it
 
 
 def one_format(**chosen: bool) -> None:

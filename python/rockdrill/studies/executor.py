@@ -275,12 +275,14 @@ def _worker_count(client) -> int:
     return sum(client.nthreads(callback_timeout=CONNECT_TIMEOUT_S).values())
 
 
-def _probe(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
-    """Raises unless a Dask scheduler answers at `address` within `timeout` s: the connection, the
-    handshake and its identity, together bounded."""
+def _probe(address: str, timeout: float | None = None) -> None:
+    """Raises unless a Dask scheduler answers at `address` within `timeout` s (default
+    CONNECT_TIMEOUT_S): the connection, the handshake and its identity, together bounded."""
     import asyncio
 
     from distributed.comm import connect
+
+    timeout = CONNECT_TIMEOUT_S if timeout is None else timeout
 
     async def ask() -> None:
         comm = await connect(address, timeout=timeout)
