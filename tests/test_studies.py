@@ -299,6 +299,7 @@ def test_optimize_without_a_feasible_design_says_which_constraint_failed_by_how_
             "--popsize", "1", "--maxiter", "1", "--duration", "0.3", "--executor", "serial", "--no-progress"]
     code, out, err = cli(capsys, *args, "--json")
     assert code == 1, err  # the study ran (its result is printed) but found nothing feasible
+    assert err.startswith("error: no evaluated design meets the constraints") and err.count("\n") == 1, err
     result = json.loads(out)
     stroke, rear = result["constraints"]
     assert result["success"] is False

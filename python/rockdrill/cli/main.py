@@ -40,9 +40,16 @@ def main(argv: Optional[List[str]] = None) -> None:
     code 1. An unexpected exception is a bug: one line too, its traceback with ROCKDRILL_TRACEBACK=1."""
     import os
 
+    import warnings
+
     click = _click_exceptions()
     try:
-        code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
+        with warnings.catch_warnings():
+            if not os.environ.get("ROCKDRILL_TRACEBACK"):
+                # a library's warning (numpy's overflow on a damaged recording, say) is not ours to
+                # print: what matters ends in a warning line of ours or in the one error line
+                warnings.simplefilter("ignore")
+            code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
     except click.NoArgsIsHelpError as e:
         typer.echo(e.ctx.get_help())
         sys.exit(0)

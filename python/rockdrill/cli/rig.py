@@ -244,7 +244,10 @@ def generate_recording(
     p = load_with(params, set_)
     rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
     try:
-        path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
-    except (OSError, ValueError) as e:
-        raise ParameterError("out", str(out), f"cannot be written: {getattr(e, 'strerror', None) or e}") from e
+        with writing("out", out):
+            path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
+    except ParameterError:
+        raise
+    except ValueError as e:  # a library's refusal of the data
+        raise ParameterError("out", str(out), f"cannot be written: {e}") from e
     typer.echo(f"wrote {path} (generated from {p.name}; units mm and bar)")

@@ -8,7 +8,7 @@ import typer
 
 from ..errors import ParameterError, StudyError
 from .app import app
-from .main import FAILED
+from .main import FAILED, fail
 from .tables import records_json
 from .options import (BaseSet, DesignDuration, Duration, ExecutorName, JsonOutput, MemoryBudget, NoWorkerTimeout,
                       PoolWorkers, Progress, SchedulerAddress, Seed, StopAtSteady, budget, check_options, design_variables, where_kept,
@@ -211,8 +211,8 @@ def optimize(
     if not json_out:
         for n in notes:
             typer.echo(f"warning: {n}", err=True)
-    if not pareto_with and not res.success:
-        raise typer.Exit(FAILED)  # the study ran, its result is written, but no design is feasible
+    if not pareto_with and not res.success:  # the study ran, its result is written, but no design is feasible
+        fail(StudyError(f"{res.message}; {result['evaluated']} designs evaluated"), FAILED)
 
 
 @app.command()

@@ -66,8 +66,9 @@ def read(path: str | Path, cmap: ChannelMap | None = None, allow_gaps: bool = Fa
     except Exception as e:  # noqa: BLE001 - each library fails its own way on a bad file
         text = " ".join(str(e).split())  # one line, whatever the library wrote
         raise ParameterError("file", str(p), f"cannot be read as {fmt.upper()}: {type(e).__name__}: {text}") from None
-    return assemble(str(p), fmt, time, raw.channels, cmap, raw.label, time_unit=time_unit, skipped=raw.skipped,
-                    allow_gaps=allow_gaps)
+    with np.errstate(over="ignore", invalid="ignore"):  # a damaged file's huge values become inf: refused as non-finite
+        return assemble(str(p), fmt, time, raw.channels, cmap, raw.label, time_unit=time_unit, skipped=raw.skipped,
+                        allow_gaps=allow_gaps)
 
 
 @contextmanager
