@@ -97,7 +97,10 @@ def read_text(path: str | Path, what: str = "file", limit: int = MAX_TEXT_BYTES)
 def parse_toml(text: str, what: str, source: str) -> dict:
     """A TOML document, checked for its depth; a syntax error or a document nested too deep to
     parse is one ParameterError."""
-    import tomllib
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
 
     try:
         doc = tomllib.loads(text)

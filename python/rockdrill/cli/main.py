@@ -7,6 +7,7 @@ import typer
 
 from ..errors import ParameterError, SimulationError, StudyError
 from .app import app
+from .options import OptionValueError
 
 BAD_INPUT = 2
 FAILED = 1
@@ -34,12 +35,30 @@ def _one_line(text: str) -> str:
     return printable(" ".join(str(text).split()))
 
 
+def _reader_left() -> None:
+    """`rockdrill outputs | head`: the reader has what it wanted; nothing more to say, exit 0."""
+    import os
+
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.__stdout__.fileno())
+    sys.exit(0)
+
+
+def _internal_error(e: Exception) -> None:
+    """A bug: one line, and the way to see its traceback."""
+    import os
+
+    if os.environ.get("ROCKDRILL_TRACEBACK"):
+        raise e
+    typer.echo(f"error: internal error {type(e).__name__}: {_one_line(e)[:300]} "
+               "(a bug; ROCKDRILL_TRACEBACK=1 shows where)", err=True)
+    sys.exit(FAILED)
+
+
 def main(argv: Optional[List[str]] = None) -> None:
     """The entry point: every command's bad input (a bad value, and a usage error such as a missing
     option) ends here as one line and exit code 2, a failed simulation or study as one line and exit
     code 1. An unexpected exception is a bug: one line too, its traceback with ROCKDRILL_TRACEBACK=1."""
     import os
-
     import warnings
 
     click = _click_exceptions()
@@ -50,6 +69,7 @@ def main(argv: Optional[List[str]] = None) -> None:
                 # print: what matters ends in a warning line of ours or in the one error line
                 warnings.simplefilter("ignore")
             code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
+        sys.stdout.flush()  # a reader that left shows here, as a BrokenPipeError, not at exit
     except click.NoArgsIsHelpError as e:
         typer.echo(e.ctx.get_help())
         sys.exit(0)
@@ -63,7 +83,7 @@ def main(argv: Optional[List[str]] = None) -> None:
     except typer.Abort:
         typer.echo("interrupted", err=True)
         sys.exit(130)
-    except ParameterError as e:
+    except (ParameterError, OptionValueError) as e:
         typer.echo(f"error: {_one_line(e)}", err=True)
         sys.exit(BAD_INPUT)
     except (SimulationError, StudyError) as e:
@@ -72,15 +92,23 @@ def main(argv: Optional[List[str]] = None) -> None:
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
-    except BrokenPipeError:  # the reader left (`rockdrill params | head`): nothing more to say
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(1)
+    except ModuleNotFoundError as e:  # an optional part not installed: name the extra (rockdrill.extras)
+        from ..extras import missing_extra
+
+        message = missing_extra(e)
+        if message is None:
+            _internal_error(e)
+        typer.echo(f"error: {message}", err=True)
+        sys.exit(BAD_INPUT)
+    except BrokenPipeError:  # the reader left (`rockdrill outputs | head`): it has what it wanted
+        _reader_left()
+    except SystemExit as e:
+        # click answers a reader that left with exit 1, its stdout wrapped to stay quiet
+        if e.code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            _reader_left()
+        raise
     except Exception as e:  # noqa: BLE001 - a bug, but the user gets one line and the way to see more
-        if os.environ.get("ROCKDRILL_TRACEBACK"):
-            raise
-        typer.echo(f"error: internal error {type(e).__name__}: {_one_line(e)[:300]} "
-                   "(a bug; ROCKDRILL_TRACEBACK=1 shows where)", err=True)
-        sys.exit(FAILED)
+        _internal_error(e)
     if isinstance(code, int) and code:
         sys.exit(code)
 
