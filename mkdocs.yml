@@ -85,6 +85,7 @@ nav:
   - Accuracy: accuracy.md
   - Speed: speed.md
   - Limits and bad input: limits.md
+  - Robustness: robustness.md
   - Reference:
       - Command line: reference/cli.md
       - Python API: reference/api.md

@@ -396,8 +396,8 @@ class DaskExecutor(SerialExecutor):
             raise self._lost_scheduler(e) from None
         finally:
             if remaining:
-                try:
-                    self._client.cancel(list(remaining))
+                try:  # (Client.cancel, with the time limit its public form does not take)
+                    self._client.sync(self._client._cancel, list(remaining), callback_timeout=CONNECT_TIMEOUT_S)
                 except Exception:  # noqa: BLE001 - nothing to cancel on a lost scheduler
                     pass
 

@@ -1,5 +1,5 @@
-"""The diaphragm accumulator of the independent reference (physics-notes §3.11), written from the
-equations, not from the Rust code.
+"""The diaphragm accumulator of the independent reference, written from the equations as
+docs/model/circuit.md states them, not from the Rust code.
 
 Free diaphragm (0 <= V <= V_max): polytropic gas, p = p0 (V0 / (V0 - V))^kappa.
 Seated (V < 0): the gas keeps p0 in V0; the oil leaves the pocket V_s behind the screen, which

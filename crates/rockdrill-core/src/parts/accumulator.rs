@@ -1,7 +1,7 @@
 //! Diaphragm gas accumulator on a short line.
 //!
 //! The state `V` is the oil that has entered since the diaphragm left its oil-side screen (m^3).
-//! Along it the diaphragm has three regimes (physics-notes §3.11):
+//! Along it the diaphragm has three regimes (docs/model/circuit.md, Accumulators):
 //!
 //! - **Free**, `0 <= V <= V_max = (1 - min_gas_fraction) V0`: the gas is polytropic,
 //!   `p = p0 (V0 / (V0 - V))^kappa`, and the oil side carries the gas pressure. Its energy is
