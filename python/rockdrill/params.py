@@ -31,6 +31,7 @@ from typing import Any, Iterator, Literal, Mapping, get_args
 
 from . import _core
 from .errors import ParameterError
+from .reading import tomllib  # noqa: F401 - this Python's TOML reader (tomli on 3.10), as the tests read files
 from .units import from_si, number_and_unit, to_si
 
 Provenance = Literal["paper", "paper-text", "assumed", "calibrated", "derived", "user"]

@@ -15,6 +15,11 @@ from pathlib import Path
 
 from .errors import ParameterError
 
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
 # a drill file, a channel map or a targets file: the reference drill's complete file is 30 kB
 MAX_TEXT_BYTES = 16_000_000
 # nested tables or arrays a document may hold: a drill file needs 3 ([parameters.NAME] value)
@@ -97,11 +102,6 @@ def read_text(path: str | Path, what: str = "file", limit: int = MAX_TEXT_BYTES)
 def parse_toml(text: str, what: str, source: str) -> dict:
     """A TOML document, checked for its depth; a syntax error or a document nested too deep to
     parse is one ParameterError."""
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

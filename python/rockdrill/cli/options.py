@@ -29,6 +29,11 @@ def in_unit(option: str, unit: str):
         try:
             return from_si(to_si(option, text, si_unit, unit, example=f"1 {unit}"), si_unit, unit)
         except ParameterError as e:
+            try:  # a bare number (nan, inf) is shown in the unit it was read in
+                float(text)
+                e = ParameterError(e.name, f"{str(text).strip()} {unit}", e.rule, e.source)
+            except (TypeError, ValueError):
+                pass
             raise OptionValueError(e) from None
 
     parse.__name__ = f"number [{unit}]"  # the metavar --help shows
