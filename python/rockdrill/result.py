@@ -266,9 +266,9 @@ class Result:
         `figures.DEFAULT_PLOTS`, "all", "none", names; True is all, False none; each figure
         drawn once). Each file is written whole or not at all
         (`files.atomic_write`); a series or gauge file an earlier write left in the other format
-        is removed. The folder is locked while this writes (`lock=False`: the caller holds the
+        is removed if the folder's manifest lists it as written by rockdrill and unchanged since. The folder is locked while this writes (`lock=False`: the caller holds the
         lock)."""
-        from .files import OutputLock, atomic_write, output_dir, write_csv, write_parquet, write_series_parquet
+        from .files import Manifest, OutputLock, atomic_write, output_dir, write_csv, write_parquet, write_series_parquet
 
         figures = plot_names(plots)
         if series_format not in SERIES_FORMATS:
@@ -296,18 +296,20 @@ class Result:
                 if "parquet" in formats:
                     units = df.attrs["units"]
                     written.append(write_series_parquet(h, out / f"{name}.parquet", tuple(header(c, units[c]) for c in repeated)))
-            # an earlier write's series or gauge in the other format (or from a run that had
-            # one) would sit beside this run's as if it were this run's
-            for name in series:
-                for suffix in ("csv", "parquet"):
-                    stale = out / f"{name}.{suffix}"
-                    if stale not in written and (stale.is_file() or stale.is_symlink()):
-                        stale.unlink()
             written.append(atomic_write(out / "metrics.json", self.to_json() + "\n"))
             if figures and self.series is not None:
                 from .plots import save_plots
 
                 written.extend(save_plots(self, out, figures))
+            # an earlier write's series or gauge in the other format (or from a run that had
+            # one) would sit beside this run's as if it were this run's: removed if the manifest
+            # says rockdrill wrote it and it is unchanged (a user's file of that name stays)
+            manifest = Manifest(out)
+            for name in series:
+                for suffix in ("csv", "parquet"):
+                    if out / f"{name}.{suffix}" not in written:
+                        manifest.remove(f"{name}.{suffix}")
+            manifest.record(written)
             return written
         finally:
             if held is not None:

@@ -14,7 +14,7 @@ FAILED = 1
 
 
 def fail(e: Exception, code: int) -> None:
-    typer.echo(f"error: {e}", err=True)
+    typer.echo(f"error: {_one_line(e)}", err=True)
     raise typer.Exit(code)
 
 
@@ -28,7 +28,11 @@ def _click_exceptions():
 
 
 def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    """One line of plain characters, whatever a file or the user put in the text (no line
+    breaks, no terminal escapes)."""
+    from ..errors import printable
+
+    return printable(" ".join(str(text).split()))
 
 
 def _reader_left() -> None:
@@ -55,10 +59,16 @@ def main(argv: Optional[List[str]] = None) -> None:
     option) ends here as one line and exit code 2, a failed simulation or study as one line and exit
     code 1. An unexpected exception is a bug: one line too, its traceback with ROCKDRILL_TRACEBACK=1."""
     import os
+    import warnings
 
     click = _click_exceptions()
     try:
-        code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
+        with warnings.catch_warnings():
+            if not os.environ.get("ROCKDRILL_TRACEBACK"):
+                # a library's warning (numpy's overflow on a damaged recording, say) is not ours to
+                # print: what matters ends in a warning line of ours or in the one error line
+                warnings.simplefilter("ignore")
+            code = app(args=argv, prog_name="rockdrill", standalone_mode=False)
         sys.stdout.flush()  # a reader that left shows here, as a BrokenPipeError, not at exit
     except click.NoArgsIsHelpError as e:
         typer.echo(e.ctx.get_help())

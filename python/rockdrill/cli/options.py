@@ -33,6 +33,11 @@ def in_unit(option: str, unit: str):
         try:
             return from_si(to_si(option, text, si_unit, unit, example=f"1 {unit}"), si_unit, unit)
         except ParameterError as e:
+            try:  # a bare number (nan, inf) is shown in the unit it was read in
+                float(text)
+                e = ParameterError(e.name, f"{str(text).strip()} {unit}", e.rule, e.source)
+            except (TypeError, ValueError):
+                pass
             raise OptionValueError(e) from None
 
     parse.__name__ = f"number [{unit}]"  # the metavar --help shows
@@ -84,13 +89,12 @@ def design_variables(specs: List[str]):
     return parse_variables(list(specs))
 
 
-@contextmanager
 def writing(option: str, path: Path):
-    """Output that cannot be written (a missing disk, no permission) is bad input, exit 2."""
-    try:
-        yield
-    except OSError as e:
-        raise ParameterError(option, str(path), f"cannot be written: {e.strerror or e}") from e
+    """Output that cannot be written (a full disk, no permission, a FIFO in its place) is bad
+    input naming `option`, exit 2."""
+    from ..files import as_option
+
+    return as_option(option, path)
 
 
 @contextmanager
@@ -112,9 +116,10 @@ def positive(option: str, value: float) -> float:
 
 
 def budget(text: Optional[str]) -> None:
-    from ..limits import set_budget
+    from ..limits import budget as current, set_budget
 
     set_budget(text)  # None: the default (so one command's budget never carries over to the next)
+    current()  # ROCKDRILL_MEMORY_BUDGET, if set, checked now, not when the first estimate needs it
 
 
 def one_format(**chosen: bool) -> None:

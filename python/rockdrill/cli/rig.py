@@ -201,6 +201,9 @@ def calibrate(
     p = load(params)
     fixed = [Free.parse(f, p) for f in free]
     check_free(fixed)
+    from ..limits import check_designs
+
+    check_designs("--max-evaluations", max_evaluations, (max_evaluations + 1) * (len(fixed) + 1))
     rec = _read_recording(recording, map_file, channel, rate, allow_gaps)
     check_memory(rec, anti_alias=anti_alias)  # before the progress bar: a refusal is one line
     runs = Path(f"{out}.d") if out is not None else None
@@ -264,7 +267,10 @@ def generate_recording(
     p = load_with(params, set_)
     rec = g.degrade(g.clean(p, duration=duration), g.Degradation(rate=rate, anti_alias=0.4 * rate, seed=seed))
     try:
-        path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
-    except (OSError, ValueError) as e:
-        raise ParameterError("out", str(out), f"cannot be written: {getattr(e, 'strerror', None) or e}") from e
+        with writing("out", out):
+            path = g.write_mat73(rec, out) if mat73 else g.write(rec, out)
+    except ParameterError:
+        raise
+    except ValueError as e:  # a library's refusal of the data
+        raise ParameterError("out", str(out), f"cannot be written: {e}") from e
     typer.echo(f"wrote {path}: a GENERATED recording, simulated from {p.name} and degraded like a rig's (units mm and bar; labelled generated in the file)")
