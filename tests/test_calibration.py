@@ -131,15 +131,16 @@ def test_recovers_known_settings_from_the_drills_own_noisy_metrics(reference):
     """The truth: relief and return-line drop moved off the reference; its steady metrics with
     0.1 % noise are the targets; the fit starts at the reference and must find the truth within
     its own stated uncertainty (3 sigma) and within 2 %."""
-    # at 20 MPa the relief opens on the supply's peaks, so the metrics see it; at 21 MPa it hardly
-    # does (their change with it flattens out there) and the fit passed or failed with the noise
-    truth = {"relief_pressure_Pa": 20.0e6, "return_line_drop_Pa": 1.6e6}
+    # at 18.5 MPa the relief opens on the supply's peaks (about 20 MPa on the reference), so the
+    # metrics see it; where it hardly opens (20 MPa and above) their change with it flattens out
+    # and the fit passed or failed with the noise
+    truth = {"relief_pressure_Pa": 18.5e6, "return_line_drop_Pa": 1.6e6}
     m = rd.simulate(reference.replace(truth), output_interval=None, **RUN).metrics()
     rng = np.random.default_rng(7)
     metrics = ["impact_velocity_m_s", "frequency_Hz", "mean_supply_pressure_MPa", "stroke_mm"]
     noisy = {k: m[k] * (1 + 0.001 * rng.standard_normal()) for k in metrics}
     targets = parse_targets({"point": [{"name": "truth", "targets": {k: {"value": v, "tolerance": "0.1 %"} for k, v in noisy.items()}}]})
-    cal = calibrate_metrics(targets, reference, ["relief_pressure_Pa=18 MPa:24 MPa", "return_line_drop_Pa=1 MPa:3 MPa"],
+    cal = calibrate_metrics(targets, reference, ["relief_pressure_Pa=17 MPa:24 MPa", "return_line_drop_Pa=1 MPa:3 MPa"],
                             options=RUN, max_iterations=12)
     f = cal.fit
     assert cal.trusted and f.success
@@ -284,13 +285,21 @@ def test_a_rig_recordings_blow_metrics_calibrate_through_the_same_path(tmp_path,
     assert cal.fit.chi2 < 0.05 * cal.fit.chi2_start
 
 
-def test_the_shipped_calibrated_set_differs_from_the_reference_only_in_its_fitted_settings(reference):
+def test_the_shipped_calibrated_set_differs_from_the_reference_only_in_its_fitted_settings_and_readings(reference):
+    from rockdrill.calibration import prepare_readings
+
     p = rd.load_params("paper-calibrated")
-    _, _, free = prepare("paper-sr")
-    assert sorted(n for n in reference if p[n] != reference[n]) == sorted(f.name for f in free)
+    t, _, free = prepare("paper-sr")
+    readings = prepare_readings(t)
+    changed = {n for n in reference if p[n] != reference[n]}
+    # the fitted settings all moved; a reading may equal the reference's, and is then no change
+    assert {f.name for f in free} <= changed <= {f.name for f in free} | set(readings)
     for f in free:
         e = p.entries[f.name]
         assert e.provenance == "calibrated" and "paper-sr" in e.note and f.lo <= p[f.name] <= f.hi
+    for name, options in readings.items():
+        e = p.entries[name]
+        assert e.provenance == "calibrated" and "AIC" in e.note and e.given in options
     assert "residuals" in p.description and reference.entries["relief_pressure_Pa"].provenance == "assumed"
 
 

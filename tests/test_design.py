@@ -189,14 +189,18 @@ def test_design_cli(tmp_path):
         assert p.returncode == code, p.stderr
         return p
 
-    m = json.loads(rd_cli("design", "--json").stdout)
-    assert m["stroke_mm"] <= 57 and m["ideal_flow_L_min"] == pytest.approx(140, rel=1e-6) and m["matched_to_pump_flow"]
+    done = rd_cli("design", "--json")
+    m = json.loads(done.stdout)
+    assert m["ideal_flow_L_min"] == pytest.approx(140, rel=1e-6) and m["matched_to_pump_flow"]
+    # a linear stroke beyond S_max is the theory's finding about the drill, said with the S_R that would keep it within
+    beyond = [w for w in m["warnings"] if "beyond S_max" in w]
+    assert bool(beyond) == (m["stroke_mm"] > 57) and all("at most" in w for w in beyond)
     m = json.loads(rd_cli("design", "--json", "--pressure", "16", "--friction", "0", "--switching-time", "0.25").stdout)
     assert m["switch_position_mm"] == pytest.approx(m["return_signal_mm"] + m["advance_mm"]) and m["advance_mm"] > 0
     assert m["switching_time_ms"] == pytest.approx(0.25)  # zero is refused on the CLI (tests/test_inputs.py)
     a = json.loads(rd_cli("accumulator", "--json", "--pressure", "18", "--ripple", "2").stdout)
     assert a["natural_frequency_Hz"] > 0 and a["required_volume_mL"] > 0
-    bad = rd_cli("design", "--set", "S_R=50", code=2)
-    assert "beyond S_max" in bad.stderr and "Traceback" not in bad.stderr
+    far = rd_cli("design", "--set", "S_R=50")
+    assert "beyond S_max" in far.stderr and "S_R would be at most" in far.stderr and "Traceback" not in far.stderr
     bad = rd_cli("accumulator", "--pressure", "3", code=2)
     assert "pre-charge" in bad.stderr

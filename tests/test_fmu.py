@@ -27,7 +27,10 @@ def fmus(tmp_path_factory, reference):
 
 @pytest.fixture(scope="module")
 def native(reference):
-    return rd.simulate(reference, duration=1.0, output_interval=None).metrics()
+    """The native run of the same second: its metrics, and its last blow (the FMU reports the
+    last blow it saw)."""
+    r = rd.simulate(reference, duration=1.0, output_interval=None)
+    return {**r.metrics(), "last_blow": r.blows.iloc[-1]}
 
 
 def test_cli_exports_an_fmu_fmpy_finds_valid(tmp_path):
@@ -62,10 +65,12 @@ def test_one_second_gives_the_native_blow_metrics(fmus, native, fmi, step):
     r = fmpy.simulate_fmu(str(fmus[fmi]), stop_time=1.0, output_interval=step, output=OUTPUTS)
     end = r[-1]
     assert end["time"] == pytest.approx(1.0)
-    # the FMU reports the last blow; the native run averages its steady blows
-    assert end["impact_velocity_m_s"] == pytest.approx(native["impact_velocity_m_s"], rel=5e-3)
-    assert end["blow_frequency_Hz"] == pytest.approx(native["frequency_Hz"], rel=5e-3)
-    assert end["impact_power_W"] == pytest.approx(native["impact_power_kW"] * 1e3, rel=5e-3)
+    # the FMU reports the last blow: the native run's last blow is its like (the blows still
+    # differ by a few tenths of a percent from one to the next at 1 s)
+    last = native["last_blow"]
+    assert end["impact_velocity_m_s"] == pytest.approx(last["impact_velocity"], rel=5e-3)
+    assert end["blow_frequency_Hz"] == pytest.approx(last["frequency"], rel=5e-3)
+    assert end["impact_power_W"] == pytest.approx(last["impact_power"], rel=5e-3)
     assert end["blow_count"] >= native["blows"]
 
 

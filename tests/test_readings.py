@@ -30,17 +30,17 @@ def synthetic_targets(reference, truth: dict, points=("26.5 mm", "30.5 mm")):
 
 
 def test_the_true_reading_is_ranked_first_with_the_truths_fit(reference, tmp_path):
-    # the truth: Churchill's friction in the passages and a relief of 21 MPa; the fit starts at
-    # the reference's 20 MPa under both readings of the passage flow law
-    truth = {"passage_flow_law": "churchill", "relief_pressure_Pa": "21 MPa"}
+    # the truth: Churchill's friction in the passages and a return line dropping 1.5 MPa; the fit
+    # starts at the reference's 2 MPa under both readings of the passage flow law
+    truth = {"passage_flow_law": "churchill", "return_line_drop_Pa": "1.5 MPa"}
     targets = synthetic_targets(reference, truth)
     # each reading screened with 3 least-squares steps, the best continued to convergence
-    cmp = compare_readings(targets, reference, ["relief_pressure_Pa=18 MPa:24 MPa"],
+    cmp = compare_readings(targets, reference, ["return_line_drop_Pa=1 MPa:3 MPa"],
                            ["passage_flow_law=constant,churchill"], options=RUN, max_iterations=10, screen_iterations=3)
     best, other = cmp.candidates
     assert best.readings == {"passage_flow_law": "churchill"}
     assert best.calibration.trusted and best.calibration.fit.success
-    assert best.calibration.fit.x[0] == pytest.approx(21e6, rel=0.01)
+    assert best.calibration.fit.x[0] == pytest.approx(1.5e6, rel=0.01)
     assert best.chi2 < 1.0 and best.k == 1
     assert other.aic - best.aic > 10, cmp.markdown()
     # the table, the verdict and the files

@@ -103,7 +103,9 @@ class ReadingComparison:
     readings: dict[str, list[str]]
 
     def __post_init__(self):
-        self.candidates.sort(key=lambda c: (not c.calibration.trusted, c.aic))
+        # by AIC alone: a screened fit that stopped before converging still ranks by its chi2
+        # (its flag says so), and the best is the one continued
+        self.candidates.sort(key=lambda c: c.aic)
 
     @property
     def best(self) -> Candidate:

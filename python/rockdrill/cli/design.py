@@ -43,13 +43,18 @@ def design(
     if ps <= p0:
         raise ParameterError("--pressure", f"{ps / 1e6:g} MPa", f"must exceed the return pressure ({p0 / 1e6:g} MPa)")
     fr = fr_of(ps)
-    d = calc.forward(m, ps, p0, t_v, k_v=k_v, friction=fr)
+    # the drill is given: a linear stroke beyond S_max is the theory's finding about it, said
+    d = calc.forward(m, ps, p0, t_v, k_v=k_v, friction=fr, check_stroke=False)
     out = d.metrics()
     out["matched_to_pump_flow"] = pressure is None
     out["relief_pressure_MPa"] = p["relief_pressure_Pa"] / 1e6
     rows, warnings = sizing.against_simulator(d, p) if simulate_check else ([], [])
     if not simulate_check and d.supply_pressure > p["relief_pressure_Pa"]:
         warnings = [f"the operating point {d.supply_pressure / 1e6:.2f} MPa exceeds the relief setting {p['relief_pressure_Pa'] / 1e6:.2f} MPa"]
+    if d.stroke > d.max_stroke:
+        warnings.append(f"the linear theory's stroke {d.stroke * 1e3:.2f} mm is beyond S_max = {d.max_stroke * 1e3:.4g} mm: "
+                        f"for it to stay within, S_R would be at most {d.max_return_signal * 1e3:.2f} mm at {ps / 1e6:.4g} MPa "
+                        "(the theory has no losses and overestimates the stroke; the simulator's is shown beside it)")
     if json_out:
         typer.echo(json.dumps({**out, "simulated": {r["metric"]: r["simulated"] for r in rows} if rows else None,
                                "warnings": warnings}))
