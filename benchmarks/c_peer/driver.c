@@ -135,7 +135,11 @@ static const char *NAMES[] = {
 const char **peer_names(void) { return NAMES; }
 
 /* the named choices the C model implements, "name=option" (the NumPy model's readings) */
-static const char *READINGS[] = {"valve_topology=differential", "valve_topology=double_pilot", "passage_model=inertial",
-                                 "passage_model=none", "contact_model=restitution", NULL};
+static const char *READINGS[] = {"valve_topology=differential", "valve_topology=double_pilot",
+                                 "passage_model=inertial", "passage_model=none", "passage_model=resistive",
+                                 "passage_flow_law=constant", "passage_flow_law=churchill", "passage_flow_law=laminar",
+                                 "piston_clamping_law=static", "piston_clamping_law=sliding",
+                                 "fit_shear_law=eccentric", "fit_shear_law=concentric",
+                                 "return_line_law=turbulent", "return_line_law=laminar", "contact_model=restitution", NULL};
 
 const char **peer_readings(void) { return READINGS; }

@@ -51,19 +51,29 @@ static double hole(double s, double d) {
     return r * r * acos((r - s) / r) - (r - s) * sqrt(2 * r * s - s * s);
 }
 
-/* an annular fit (diameter d, length l, clearance h, eccentricity e): leakage, shear force,
-   hydraulic clamping force */
+/* an annular fit (diameter d, length l, clearance h, eccentricity e): leakage, shear force
+   (e_shear: the eccentricity the shear sees, zero for the concentric reading), hydraulic
+   clamping force while the land dwells (static) and once the moving land's wedge film carries
+   the piston (sliding) */
 static double leak(double d, double l, double h, double e, double dp, double u, double mu) {
     double g = PI * d * h * h * h * (1 + 1.5 * e * e) / (12 * mu * l);
     return g * dp + PI * d * h / 2 * u;
 }
 
-static double shear(double d, double l, double h, double e, double dp, double u, double mu) {
-    double c = mu * PI * d * l / (h * sqrt(1 - e * e));
+static double shear(double d, double l, double h, double e_shear, double dp, double u, double mu) {
+    double c = mu * PI * d * l / (h * sqrt(1 - e_shear * e_shear));
     return PI * d * h / 2 * dp - c * u;
 }
 
 static double clamp_force(double d, double l, double dp, double tau) { return tau * l * d * sqrt(dp * dp + 1e8); }
+
+/* the lock over 1 + (wedge film load / lock)^2, the film's load K mu |u| l^2 d / h^2 */
+static double sliding_clamp(double d, double l, double h, double dp, double u, double tau, double k_wedge, double mu) {
+    double lock = clamp_force(d, l, dp, tau);
+    double wedge = k_wedge * mu * fabs(u) * l * l * d / (h * h);
+    double r = wedge / lock;
+    return lock / (1 + r * r);
+}
 
 /* Hunt-Crossley stop force for penetration `depth` at `rate`, never pulling */
 static double hunt_crossley(double depth, double rate, double k, double c) {
@@ -104,12 +114,86 @@ static double groove(double s_open, double d3, double a0, const Params *p) {
     return e * a0 / sqrt(e * e + a0 * a0);
 }
 
-/* the pressure drop along a drilled passage at flow q: turbulent plus Hagen-Poiseuille */
-static double passage_loss(double q, double a_pass, const Params *p) {
-    double dp_ = p->passage_diameter_m, lp_ = p->passage_length_m, rho = p->oil_density_kg_m3;
-    double kp = p->passage_friction_factor * lp_ / dp_ + p->passage_minor_loss;
-    double r_pass = 128 * p->oil_viscosity_Pa_s * lp_ / (PI * pow(dp_, 4));
-    return kp * rho / 2 * q * fabs(q) / (a_pass * a_pass) + r_pass * q;
+/* Churchill (1977): the Darcy friction factor from the Reynolds number, laminar to turbulent;
+   its derivative in Re in *slope (for the resistive passage's Newton iteration) */
+static double churchill_darcy(double re, double rel_rough, double *slope) {
+    double w = pow(7 / re, 0.9) + 0.27 * rel_rough;
+    double c = -2.457 * log(w);
+    double a = pow(c, 16), b = pow(37530 / re, 16), lam = pow(8 / re, 12);
+    double s = lam + pow(a + b, -1.5);
+    double f = 8 * pow(s, 1.0 / 12);
+    double da = 16 * pow(c, 15) * (-2.457 / w) * (-0.9 * pow(7 / re, 0.9) / re);
+    double ds = -12 * lam / re - 1.5 * pow(a + b, -2.5) * (da - 16 * b / re);
+    *slope = f / (12 * s) * ds;
+    return f;
+}
+
+/* Hagen-Poiseuille resistance of the n passage bores in parallel (Pa s/m^3): every flow law
+   loses at least this drop */
+static double passage_laminar_resistance(const Params *p) {
+    return 128 * p->oil_viscosity_Pa_s * p->passage_length_m / (PI * pow(p->passage_diameter_m, 4) * p->passage_count);
+}
+
+/* the pressure lost in the valve-to-chamber passages at total flow q (n bores in parallel), by
+   the set's flow law (constant, churchill, laminar); d loss / dq in *slope */
+static double passage_loss(double q, const Params *p, double *slope) {
+    double rho = p->oil_density_kg_m3, mu = p->oil_viscosity_Pa_s;
+    double d = p->passage_diameter_m, l = p->passage_length_m, n = p->passage_count;
+    double q1 = q / n, a1 = PI / 4 * d * d; /* each of the n bores */
+    double u = q1 / a1;
+    double hagen_poiseuille = 128 * mu * l * q1 / (PI * pow(d, 4));
+    double r_lam = passage_laminar_resistance(p);
+    if (p->passage_flow_law == 2) { /* laminar: the slender-hole law alone */
+        *slope = r_lam;
+        return hagen_poiseuille;
+    }
+    double zeta = p->passage_minor_loss;
+    double minor = zeta * rho / 2 * u * fabs(u);
+    if (p->passage_flow_law == 1) { /* churchill */
+        double re = fabs(u) * d * rho / mu;
+        if (re == 0) {
+            *slope = r_lam;
+            return 0.0;
+        }
+        double df, f = churchill_darcy(re, p->passage_roughness_m / d, &df);
+        /* d/du of f(Re) u|u| is |u| (Re f' + 2 f) */
+        *slope = (l / d * rho / 2 * fabs(u) * (re * df + 2 * f) + zeta * rho * fabs(u)) / (n * a1);
+        return f * l / d * rho / 2 * u * fabs(u) + minor;
+    }
+    double lambda = p->passage_friction_factor;
+    *slope = (lambda * l / d + zeta) * rho * fabs(u) / (n * a1) + r_lam;
+    return lambda * l / d * rho / 2 * u * fabs(u) + minor + hagen_poiseuille;
+}
+
+/* the flow whose passage loss is dp (a resistive passage). The loss is odd and increasing in the
+   flow: Newton's iteration on the magnitude from the laminar bound |dp| / r, kept inside the
+   bracket [0, |dp| / r] that each iterate narrows (bisecting where Newton would leave it), as
+   the core's Line::flow does */
+static double passage_flow(double dp, const Params *p) {
+    if (dp == 0) return 0.0;
+    double target = fabs(dp);
+    double lo = 0.0, hi = target / passage_laminar_resistance(p), q = hi;
+    for (int k = 0; k < 100; k++) {
+        double slope, residual = passage_loss(q, p, &slope) - target;
+        if (residual == 0) break;
+        if (residual > 0) hi = q;
+        else lo = q;
+        double next = q - residual / slope;
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        double step = fabs(next - q);
+        q = next;
+        if (step <= 1e-15 * q) break;
+    }
+    return copysign(q, dp);
+}
+
+/* the return line's flow to the tank at return pressure pt: laminar, the drop in proportion to
+   the flow; turbulent, an orifice passing the pump flow at the drop */
+static double return_line(double pt, const Params *p) {
+    double q_pump = p->pump_flow_m3_s;
+    if (p->return_line_law == 1) return q_pump * (pt - p->return_back_pressure_Pa) / p->return_line_drop_Pa;
+    double a_ret_line = q_pump / (p->discharge_coefficient * sqrt(2 * p->return_line_drop_Pa / p->oil_density_kg_m3));
+    return orifice(a_ret_line, pt - p->return_back_pressure_Pa, p);
 }
 
 /* ------------------------------------------------------------------ the balances */
@@ -121,8 +205,9 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
     double x = y[X], v = free ? y[V] : 0.0;
     double ys = y[Y], w = y[W];
     double ps = y[PS], pf = y[PF], pr = y[PR], pc1 = y[PC1], pc2 = y[PC2], pt = y[PT], pa = y[PA], pb = y[PB];
-    int passages = p->passage_model == 0.0;
-    if (!passages) {
+    int passages = p->passage_model != 1.0; /* inertial (0) or resistive (2) */
+    int inertial = p->passage_model == 0.0;
+    if (!passages) { /* the valve's edges open straight into the piston chambers */
         pa = pf;
         pb = pr;
     }
@@ -171,19 +256,23 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
 
     double q_pump = p->pump_flow_m3_s;
     double q_rv = q_pump / p->relief_override_Pa * smax0(ps - p->relief_pressure_Pa, p->RELIEF_CORNER);
-    double a_ret_line = q_pump / (p->discharge_coefficient * sqrt(2 * p->return_line_drop_Pa / p->oil_density_kg_m3));
-    double q_ret = orifice(a_ret_line, pt - p->return_back_pressure_Pa, p);
+    double q_ret = return_line(pt, p);
 
     /* piston fits, front to rear */
     double fd[4] = {d2, d1, d3, d4};
     double fl[4] = {p->front_rod_fit_length_m, p->front_collar_length_m, p->rear_collar_length_m, p->rear_rod_fit_length_m};
     double fh[4] = {p->front_rod_clearance_m, p->front_collar_clearance_m, p->rear_collar_clearance_m, p->rear_rod_clearance_m};
     double fdp[4] = {0.0 - pf, pf - pt, pt - pr, pr - 0.0};
+    double ecc_shear = p->fit_shear_law == 0 ? ecc : 0.0; /* eccentric: the shear takes 1/sqrt(1 - eps^2) too */
+    double tau1 = p->piston_clamping_coefficient;
     double q_fit[4], shear_sum = 0.0, clamp_sum = 0.0;
     for (int k = 0; k < 4; k++) {
         q_fit[k] = leak(fd[k], fl[k], fh[k], ecc, fdp[k], v, mu);
-        shear_sum += shear(fd[k], fl[k], fh[k], ecc, fdp[k], v, mu);
-        clamp_sum += clamp_force(fd[k], fl[k], fdp[k], p->piston_clamping_coefficient);
+        shear_sum += shear(fd[k], fl[k], fh[k], ecc_shear, fdp[k], v, mu);
+        if (p->piston_clamping_law == 1) /* sliding: the wedge film takes the lock over */
+            clamp_sum += sliding_clamp(fd[k], fl[k], fh[k], fdp[k], v, tau1, p->clamping_wedge_coefficient, mu);
+        else /* static: the dwelling land's lock at all times */
+            clamp_sum += clamp_force(fd[k], fl[k], fdp[k], tau1);
     }
     double sgn_v = tanh(v / p->friction_smoothing_velocity_m_s);
     double f_clamp = -p->friction_coefficient * clamp_sum * sgn_v;
@@ -204,7 +293,7 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
     double sgn_w = tanh(w / p->friction_smoothing_velocity_m_s);
     double tau2 = p->valve_clamping_coefficient;
     double v_clamp = p->friction_coefficient * (clamp_force(d6, l6, ps - pa, tau2) + clamp_force(d6, l6, ps - pb, tau2));
-    double f_v_fric = 2 * shear(d6, l6, h5, ecc, 0.0, w, mu) - v_clamp * sgn_w;
+    double f_v_fric = 2 * shear(d6, l6, h5, ecc_shear, 0.0, w, mu) - v_clamp * sgn_w;
     double k_flow = p->JET_CV * cos(p->spool_jet_angle_deg * PI / 180.0) * rho / cd;
     double f_flow = k_flow * (q_pa * q_pa / a_ret + q_bt * q_bt / a_ret - q_at * q_at / a_imp - q_pb * q_pb / a_imp);
     double hc = p->cushion_clearance_m;
@@ -251,15 +340,18 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
     double loss_h = k_turb * qh * fabs(qh) + r_lam * qh + c_contact * acc_engagement(y[VH], hp_vmax, dc) * qh;
     double loss_l = k_turb * ql * fabs(ql) + r_lam * ql + c_contact * acc_engagement(y[VL], lp_vmax, dc) * ql;
 
-    /* passages from the valve chambers to the piston chambers */
-    double a_pass = PI / 4 * p->passage_diameter_m * p->passage_diameter_m;
-    double i_pass = rho * p->passage_length_m / a_pass;
-    double qa, qb, loss_a = 0.0, loss_b = 0.0;
-    if (passages) {
+    /* passages from the valve chambers to the piston chambers, by the set's flow law (n bores of
+       d x l in parallel: inertance rho l / (n A)) */
+    double i_pass = rho * p->passage_length_m / (p->passage_count * PI / 4 * p->passage_diameter_m * p->passage_diameter_m);
+    double qa, qb, loss_a = 0.0, loss_b = 0.0, slope;
+    if (inertial) {
         qa = y[QA];
         qb = y[QB];
-        loss_a = passage_loss(qa, a_pass, p);
-        loss_b = passage_loss(qb, a_pass, p);
+        loss_a = passage_loss(qa, p, &slope);
+        loss_b = passage_loss(qb, p, &slope);
+    } else if (passages) { /* resistive: the flow whose loss is the pressure drop */
+        qa = passage_flow(pa - pf, p);
+        qb = passage_flow(pb - pr, p);
     } else {
         qa = q_pa - q_at;
         qb = q_pb - q_bt;
@@ -298,7 +390,7 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
     dydt[VL] = ql;
     dydt[QH] = (ps - acc_pressure(y[VH], p->hp_precharge_Pa, p->hp_volume_m3, kappa, hp_vmax, k_screen, dc) - loss_h) / inertance;
     dydt[QL] = (pt - acc_pressure(y[VL], p->lp_precharge_Pa, p->lp_volume_m3, kappa, lp_vmax, k_screen, dc) - loss_l) / inertance;
-    if (passages) {
+    if (inertial) {
         dydt[QA] = (pa - pf - loss_a) / i_pass;
         dydt[QB] = (pb - pr - loss_b) / i_pass;
     }

@@ -6,25 +6,27 @@
 
 #define PEER_PARAMETERS(X) \
     X(acc_line_diameter_m) X(acc_line_friction_factor) X(acc_line_length_m) X(acc_line_minor_loss) \
-    X(acc_min_gas_fraction) X(acc_screen_volume_m3) X(control_area_m2) X(control_land_length_m) \
-    X(cushion_clearance_m) X(cushion_land_length_m) X(cushion_length_m) X(discharge_coefficient) \
-    X(eccentricity) X(entrained_air_fraction) X(friction_coefficient) X(friction_smoothing_velocity_m_s) \
-    X(front_collar_clearance_m) X(front_collar_diameter_m) X(front_collar_length_m) X(front_dead_volume_m3) \
-    X(front_rod_clearance_m) X(front_rod_diameter_m) X(front_rod_fit_length_m) X(gas_polytropic_exponent) \
-    X(hp_precharge_Pa) X(hp_volume_m3) X(inclination_deg) X(lp_precharge_Pa) X(lp_volume_m3) \
-    X(max_stroke_m) X(oil_bulk_modulus_Pa) X(oil_density_kg_m3) X(oil_viscosity_Pa_s) \
-    X(orifice_critical_reynolds) X(orifice_min_transition_pressure_Pa) X(passage_diameter_m) \
+    X(acc_min_gas_fraction) X(acc_screen_volume_m3) X(clamping_wedge_coefficient) X(control_area_m2) \
+    X(control_land_length_m) X(cushion_clearance_m) X(cushion_land_length_m) X(cushion_length_m) \
+    X(discharge_coefficient) X(eccentricity) X(entrained_air_fraction) X(fit_shear_law) \
+    X(friction_coefficient) X(friction_smoothing_velocity_m_s) X(front_collar_clearance_m) \
+    X(front_collar_diameter_m) X(front_collar_length_m) X(front_dead_volume_m3) X(front_rod_clearance_m) \
+    X(front_rod_diameter_m) X(front_rod_fit_length_m) X(gas_polytropic_exponent) X(hp_precharge_Pa) \
+    X(hp_volume_m3) X(inclination_deg) X(lp_precharge_Pa) X(lp_volume_m3) X(max_stroke_m) \
+    X(oil_bulk_modulus_Pa) X(oil_density_kg_m3) X(oil_viscosity_Pa_s) X(orifice_critical_reynolds) \
+    X(orifice_min_transition_pressure_Pa) X(passage_count) X(passage_diameter_m) X(passage_flow_law) \
     X(passage_friction_factor) X(passage_length_m) X(passage_minor_loss) X(passage_model) \
-    X(pilot_dead_volume_m3) X(piston_clamping_coefficient) X(piston_mass_kg) X(pump_flow_m3_s) \
-    X(rear_collar_clearance_m) X(rear_collar_diameter_m) X(rear_collar_length_m) X(rear_dead_volume_m3) \
-    X(rear_rod_clearance_m) X(rear_rod_diameter_m) X(rear_rod_fit_length_m) X(rear_stop_damping_s_m) \
-    X(rear_stop_stiffness_N_m) X(relief_override_Pa) X(relief_pressure_Pa) X(return_back_pressure_Pa) \
-    X(return_line_drop_Pa) X(return_signal_position_m) X(return_volume_m3) X(seal_breakaway_ratio) \
-    X(seal_preload_pressure_Pa) X(seal_pressure_coefficient) X(seal_width_m) X(signal_hole_diameter_m) \
-    X(signal_overlap_m) X(spool_clearance_m) X(spool_jet_angle_deg) X(spool_land_length_m) \
-    X(spool_large_diameter_m) X(spool_mass_kg) X(spool_overlap_m) X(spool_small_diameter_m) \
-    X(spool_stop_damping_s_m) X(spool_stop_stiffness_N_m) X(spool_stroke_m) X(stribeck_velocity_m_s) \
-    X(stroke_signal_position_m) X(supply_volume_m3) X(valve_chamber_volume_m3) X(valve_clamping_coefficient) \
+    X(passage_roughness_m) X(pilot_dead_volume_m3) X(piston_clamping_coefficient) X(piston_clamping_law) \
+    X(piston_mass_kg) X(pump_flow_m3_s) X(rear_collar_clearance_m) X(rear_collar_diameter_m) \
+    X(rear_collar_length_m) X(rear_dead_volume_m3) X(rear_rod_clearance_m) X(rear_rod_diameter_m) \
+    X(rear_rod_fit_length_m) X(rear_stop_damping_s_m) X(rear_stop_stiffness_N_m) X(relief_override_Pa) \
+    X(relief_pressure_Pa) X(return_back_pressure_Pa) X(return_line_drop_Pa) X(return_line_law) \
+    X(return_signal_position_m) X(return_volume_m3) X(seal_breakaway_ratio) X(seal_preload_pressure_Pa) \
+    X(seal_pressure_coefficient) X(seal_width_m) X(signal_hole_diameter_m) X(signal_overlap_m) \
+    X(spool_clearance_m) X(spool_jet_angle_deg) X(spool_land_length_m) X(spool_large_diameter_m) \
+    X(spool_mass_kg) X(spool_overlap_m) X(spool_small_diameter_m) X(spool_stop_damping_s_m) \
+    X(spool_stop_stiffness_N_m) X(spool_stroke_m) X(stribeck_velocity_m_s) X(stroke_signal_position_m) \
+    X(supply_volume_m3) X(valve_chamber_volume_m3) X(valve_clamping_coefficient) \
     X(valve_port_diameter_m) X(valve_topology)
 
 #define PEER_CONSTANTS(X) \
