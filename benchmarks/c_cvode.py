@@ -123,13 +123,17 @@ def rates(pa: np.ndarray, y, free: bool) -> tuple[np.ndarray, np.ndarray]:
     return dydt, dlnp
 
 
-def check(values, samples: int = 20, seed: int = 0) -> float:
-    """Largest relative difference of the C rates to the NumPy model's at random states near
-    the initial one (both modes), as numba_model.check (scipy_engine.largest_difference)."""
+def check(values, samples: int = 8, seed: int = 0) -> dict:
+    """The C rates against the NumPy model's at random states near the initial one (both modes),
+    in every combination of the readings it implements, as numba_model.check
+    (scipy_engine.check_transcription)."""
     import scipy_engine
 
-    pa = params_array(values)
-    return scipy_engine.largest_difference(values, lambda y, free: rates(pa, y, free), samples, seed)
+    def rates_for(drill):
+        pa = params_array(drill)
+        return lambda y, free: rates(pa, y, free)
+
+    return scipy_engine.check_transcription(values, readings(), rates_for, samples, seed)
 
 
 def run(params, duration: float, rtol: float, atol: float, max_wall: float = 3600.0) -> dict:

@@ -11,9 +11,10 @@ this process:
 - pure-Python peers (`--methods`, none by default: each takes minutes): scipy's solve_ivp on the
   NumPy model itself, run once after the core's runs.
 
-Each peer is first checked: its equations against the NumPy model at random states (their largest
-relative difference is reported), and the parameter set's named choices against the readings
-it implements (one line and exit code 2 for one it does not). Prints the times, the ratios, the
+Each peer is first checked: the parameter set's named choices against the readings it implements,
+and its equations against the NumPy model at random states in every combination of those readings
+(the largest relative difference is reported); one line and exit code 2 for a reading it does not
+implement or a difference beyond 1e-9. Prints the times, the ratios, the
 step counts and the metric agreement; --json prints one object.
 
     python benchmarks/engine.py [--params reference] [--duration 3] [--repeat 5] [--peers numba-LSODA,numba-CVODE,C-CVODE] [--methods BDF,LSODA] [--json]
@@ -60,9 +61,11 @@ def c_cvode():
     return c
 
 
-def checked_peer(name, params) -> float:
-    """Refuses a parameter set with a reading the peer does not implement (one line, exit 2);
-    returns the largest relative difference of the peer's equations to the NumPy model's."""
+def checked_peer(name, params) -> dict:
+    """Refuses a parameter set with a reading the peer does not implement, and a peer whose
+    equations differ from the NumPy model's by more than scipy_engine.EQUATIONS_TOLERANCE in any
+    combination of the readings it implements (one line each, exit 2); returns that check
+    (scipy_engine.check_transcription)."""
     if name not in PEERS:
         raise SystemExit(f"--peers: unknown peer {name!r} ({', '.join(PEERS)})")
     try:
@@ -76,7 +79,12 @@ def checked_peer(name, params) -> float:
     except ImportError as e:
         raise SystemExit(f"{name}: {e} (the peers need the bench extra: pip install '.[bench]')") from None
     scipy_engine.refuse_unknown_readings(name, readings, params)
-    return check(params)
+    checked = check(params)
+    if not checked["largest"] <= scipy_engine.EQUATIONS_TOLERANCE:
+        where = ", ".join(f"{k} = {v}" for k, v in checked["readings"].items())
+        raise SystemExit(f"{name}: its equations differ from the NumPy model's by {checked['largest']:.2e} at random states "
+                         f"with {where} (at most {scipy_engine.EQUATIONS_TOLERANCE:g}): the transcription is wrong")
+    return checked
 
 
 def peer_report(s, rust_m, tail):
@@ -102,7 +110,11 @@ def main(argv=None):
     a = ap.parse_args(argv)
     # the peers integrate the NumPy reference's equations, whose blow is the restitution
     # contact: the core runs the same (the wave contact's own cost: benchmarks/waves.py)
-    params = rd.load_params(a.params).replace(contact_model="restitution")
+    try:
+        params = rd.load_params(a.params).replace(contact_model="restitution")
+    except rd.ParameterError as e:  # one line, exit code 2
+        print(f"error: --params: {e}", file=sys.stderr)
+        raise SystemExit(2) from None
     rtol, atol = rd.default_tolerances()
     rtol, atol = a.rtol or rtol, a.atol or atol
     peers = [x for x in a.peers.split(",") if x]
@@ -143,7 +155,9 @@ def main(argv=None):
                                  "cpu_median_s": statistics.median(s["cpu_s"] for _, _, s in pairs),
                                  "ratio_to_rust": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios),
                                  "cpu_ratio_to_rust": statistics.median(cpu_ratios),
-                                 "equations_vs_numpy_model": agreement[name]}
+                                 "equations_vs_numpy_model": agreement[name]["largest"],
+                                 "readings_checked": agreement[name]["combinations"],
+                                 "equations_worst_readings": agreement[name]["readings"]}
     report["load_average_end"] = os.getloadavg()[0]
     for method in [x for x in a.methods.split(",") if x]:
         s = scipy_engine.run(params, a.duration, method, rtol, atol)
@@ -164,7 +178,8 @@ def main(argv=None):
         print(f"  {k:12s}: median {v['wall_s']:8.2f} s ({v['ratio_to_rust']:6.1f} x rust, pairs {v['ratio_min']:.1f}..{v['ratio_max']:.1f}; "
               f"CPU {v['cpu_ratio_to_rust']:.1f} x); {v['steps']} steps, {v['rhs_evaluations']} right-hand sides; "
               f"v_i {v['impact_velocity_diff']:+.2e}, f {v['frequency_diff']:+.2e} relative to rust; "
-              f"equations within {v['equations_vs_numpy_model']:.1e} of the NumPy model")
+              f"equations within {v['equations_vs_numpy_model']:.1e} of the NumPy model "
+              f"in {v['readings_checked']} combinations of readings")
     for k, v in report["scipy"].items():
         print(f"  scipy {k:6s}: {v['wall_s']:8.2f} s  ({v['ratio_to_rust']:7.1f} x rust); {v['steps']} steps; "
               f"v_i {v['impact_velocity_diff']:+.2e}, f {v['frequency_diff']:+.2e} relative to rust")

@@ -23,7 +23,9 @@ CUSHION_CHAMFER, JET_CV, SIGNAL_MIN_LAND = nm.CUSHION_CHAMFER, nm.JET_CV, nm.SIG
 X, V, Y, W, PS, PF, PR, PC1, PC2, PT, PA, PB, VH, QH, VL, QL, QA, QB = range(18)
 # the named choices transcribed (the NumPy model's readings; the hybrid runner's blow is the
 # restitution contact)
-READINGS = {"valve_topology": {"differential", "double_pilot"}, "passage_model": {"inertial", "none"},
+READINGS = {"valve_topology": {"differential", "double_pilot"}, "passage_model": {"inertial", "none", "resistive"},
+            "passage_flow_law": {"constant", "churchill", "laminar"}, "piston_clamping_law": {"static", "sliding"},
+            "fit_shear_law": {"eccentric", "concentric"}, "return_line_law": {"turbulent", "laminar"},
             "contact_model": {"restitution"}}
 N_STATES = 18
 
@@ -90,14 +92,102 @@ def leak(d, l, h, e, dp, u, mu):  # noqa: E741
 
 
 @njit(cache=True)
-def shear(d, l, h, e, dp, u, mu):  # noqa: E741
-    c = mu * math.pi * d * l / (h * math.sqrt(1 - e ** 2))
+def shear(d, l, h, e_shear, dp, u, mu):  # noqa: E741
+    """e_shear: the eccentricity the shear sees (zero for the concentric reading)."""
+    c = mu * math.pi * d * l / (h * math.sqrt(1 - e_shear ** 2))
     return math.pi * d * h / 2 * dp - c * u
 
 
 @njit(cache=True)
 def clamp(d, l, dp, tau):  # noqa: E741
     return tau * l * d * math.sqrt(dp * dp + 1e8)
+
+
+@njit(cache=True)
+def sliding_clamp(d, l, h, dp, u, tau, k_wedge, mu):  # noqa: E741
+    """The lock over 1 + (wedge film load / lock)^2, the film's load K mu |u| l^2 d / h^2."""
+    lock = clamp(d, l, dp, tau)
+    wedge = k_wedge * mu * abs(u) * l ** 2 * d / h ** 2
+    return lock / (1 + (wedge / lock) ** 2)
+
+
+@njit(cache=True)
+def churchill_darcy(re, rel_rough):
+    """Churchill (1977): the Darcy friction factor, laminar to turbulent, and its derivative in Re
+    (for the resistive passage's Newton iteration)."""
+    w = (7 / re) ** 0.9 + 0.27 * rel_rough
+    c = -2.457 * math.log(w)
+    a, b, lam = c ** 16, (37530 / re) ** 16, (8 / re) ** 12
+    s = lam + (a + b) ** -1.5
+    f = 8 * s ** (1 / 12)
+    da = 16 * c ** 15 * (-2.457 / w) * (-0.9 * (7 / re) ** 0.9 / re)
+    ds = -12 * lam / re - 1.5 * (a + b) ** -2.5 * (da - 16 * b / re)
+    return f, f / (12 * s) * ds
+
+
+@njit(cache=True)
+def passage_laminar_resistance(p):
+    """Hagen-Poiseuille resistance of the n bores in parallel: every flow law loses at least it."""
+    return 128 * p.oil_viscosity_Pa_s * p.passage_length_m / (math.pi * p.passage_diameter_m ** 4 * p.passage_count)
+
+
+@njit(cache=True)
+def passage_loss(q, p):
+    """(pressure lost in the valve-to-chamber passages at total flow q by the set's flow law,
+    its derivative in q)."""
+    rho, mu = p.oil_density_kg_m3, p.oil_viscosity_Pa_s
+    d, length, n = p.passage_diameter_m, p.passage_length_m, p.passage_count
+    q1 = q / n  # each of the n bores
+    a1 = math.pi / 4 * d ** 2
+    u = q1 / a1
+    hagen_poiseuille = 128 * mu * length * q1 / (math.pi * d ** 4)
+    r_lam = passage_laminar_resistance(p)
+    law = p.passage_flow_law
+    if law == 2:  # laminar: the slender-hole law alone
+        return hagen_poiseuille, r_lam
+    zeta = p.passage_minor_loss
+    minor = zeta * rho / 2 * u * abs(u)
+    if law == 1:  # churchill
+        re = abs(u) * d * rho / mu
+        if re == 0:
+            return 0.0, r_lam
+        f, df = churchill_darcy(re, p.passage_roughness_m / d)
+        # d/du of f(Re) u|u| is |u| (Re f' + 2 f)
+        slope = (length / d * rho / 2 * abs(u) * (re * df + 2 * f) + zeta * rho * abs(u)) / (n * a1)
+        return f * length / d * rho / 2 * u * abs(u) + minor, slope
+    lam_f = p.passage_friction_factor
+    slope = (lam_f * length / d + zeta) * rho * abs(u) / (n * a1) + r_lam
+    return lam_f * length / d * rho / 2 * u * abs(u) + minor + hagen_poiseuille, slope
+
+
+@njit(cache=True)
+def passage_flow(dp, p):
+    """The flow whose passage loss is dp (a resistive passage). The loss is odd and increasing in
+    the flow: Newton's iteration on the magnitude from the laminar bound |dp| / r, kept inside
+    the bracket [0, |dp| / r] each iterate narrows (bisecting where Newton would leave it), as
+    the core's Line::flow and the C peer do."""
+    if dp == 0:
+        return 0.0
+    target = abs(dp)
+    lo, hi = 0.0, target / passage_laminar_resistance(p)
+    q = hi
+    for _ in range(100):
+        loss, slope = passage_loss(q, p)
+        residual = loss - target
+        if residual == 0:
+            break
+        if residual > 0:
+            hi = q
+        else:
+            lo = q
+        nxt = q - residual / slope
+        if not (lo < nxt < hi):
+            nxt = 0.5 * (lo + hi)
+        step = abs(nxt - q)
+        q = nxt
+        if step <= 1e-15 * q:
+            break
+    return math.copysign(q, dp)
 
 
 @njit(cache=True)
@@ -148,6 +238,17 @@ def groove(s_open, d3, a0):
 
 
 @njit(cache=True)
+def return_line(pt, p):
+    """The return line's flow to the tank: laminar, the drop in proportion to the flow;
+    turbulent, an orifice passing the pump flow at the drop."""
+    q_pump = p.pump_flow_m3_s
+    if p.return_line_law == 1:
+        return q_pump * (pt - p.return_back_pressure_Pa) / p.return_line_drop_Pa
+    a_ret_line = q_pump / (p.discharge_coefficient * math.sqrt(2 * p.return_line_drop_Pa / p.oil_density_kg_m3))
+    return orifice(a_ret_line, pt - p.return_back_pressure_Pa, p)
+
+
+@njit(cache=True)
 def rates(p, y, free):
     """dy/dt (SI) and d ln(p_abs)/dt of the eight pressure nodes at SI state `y`
     (`free`: the piston moves; else it rests)."""
@@ -159,8 +260,9 @@ def rates(p, y, free):
     v = y[V] if free else 0.0
     ys, w = y[Y], y[W]
     ps, pf, pr, pc1, pc2, pt, pa, pb = y[PS], y[PF], y[PR], y[PC1], y[PC2], y[PT], y[PA], y[PB]
-    passages = p.passage_model == 0.0
-    if not passages:
+    passages = p.passage_model != 1.0  # inertial (0) or resistive (2)
+    inertial = p.passage_model == 0.0
+    if not passages:  # the valve's edges open straight into the piston chambers
         pa, pb = pf, pr
 
     d1, d2, d3, d4 = p.front_collar_diameter_m, p.front_rod_diameter_m, p.rear_collar_diameter_m, p.rear_rod_diameter_m
@@ -209,21 +311,25 @@ def rates(p, y, free):
 
     q_pump = p.pump_flow_m3_s
     q_rv = q_pump / p.relief_override_Pa * smax0(ps - p.relief_pressure_Pa, RELIEF_CORNER)
-    a_ret_line = q_pump / (p.discharge_coefficient * math.sqrt(2 * p.return_line_drop_Pa / p.oil_density_kg_m3))
-    q_ret = orifice(a_ret_line, pt - p.return_back_pressure_Pa, p)
+    q_ret = return_line(pt, p)
 
     # piston fits, front to rear (the NumPy model's list, unrolled)
     fd = (d2, d1, d3, d4)
     fl = (p.front_rod_fit_length_m, p.front_collar_length_m, p.rear_collar_length_m, p.rear_rod_fit_length_m)
     fh = (p.front_rod_clearance_m, p.front_collar_clearance_m, p.rear_collar_clearance_m, p.rear_rod_clearance_m)
     fdp = (0.0 - pf, pf - pt, pt - pr, pr - 0.0)
+    ecc_shear = ecc if p.fit_shear_law == 0 else 0.0  # eccentric: the shear takes 1/sqrt(1 - eps^2) too
+    tau1 = p.piston_clamping_coefficient
     q_fit = np.empty(4)
     shear_sum = 0.0
     clamp_sum = 0.0
     for k in range(4):
         q_fit[k] = leak(fd[k], fl[k], fh[k], ecc, fdp[k], v, mu)
-        shear_sum += shear(fd[k], fl[k], fh[k], ecc, fdp[k], v, mu)
-        clamp_sum += clamp(fd[k], fl[k], fdp[k], p.piston_clamping_coefficient)
+        shear_sum += shear(fd[k], fl[k], fh[k], ecc_shear, fdp[k], v, mu)
+        if p.piston_clamping_law == 1:  # sliding: the wedge film takes the lock over
+            clamp_sum += sliding_clamp(fd[k], fl[k], fh[k], fdp[k], v, tau1, p.clamping_wedge_coefficient, mu)
+        else:  # static: the dwelling land's lock at all times
+            clamp_sum += clamp(fd[k], fl[k], fdp[k], tau1)
     sgn_v = math.tanh(v / p.friction_smoothing_velocity_m_s)
     f_clamp = -p.friction_coefficient * clamp_sum * sgn_v
     cp_f = p.seal_preload_pressure_Pa + p.seal_pressure_coefficient * smax0(pf, 1e3)
@@ -241,7 +347,7 @@ def rates(p, y, free):
     sgn_w = math.tanh(w / p.friction_smoothing_velocity_m_s)
     tau2 = p.valve_clamping_coefficient
     v_clamp = p.friction_coefficient * (clamp(d6, l6, ps - pa, tau2) + clamp(d6, l6, ps - pb, tau2))
-    f_v_fric = 2 * shear(d6, l6, h5, ecc, 0.0, w, mu) - v_clamp * sgn_w
+    f_v_fric = 2 * shear(d6, l6, h5, ecc_shear, 0.0, w, mu) - v_clamp * sgn_w
     k_flow = JET_CV * math.cos(math.radians(p.spool_jet_angle_deg)) * rho / cd
     f_flow = k_flow * (q_pa ** 2 / a_ret + q_bt ** 2 / a_ret - q_at ** 2 / a_imp - q_pb ** 2 / a_imp)
     c_cush = a_v ** 2 * 12 * mu * p.cushion_land_length_m / (math.pi * d6 * p.cushion_clearance_m ** 3)
@@ -278,15 +384,16 @@ def rates(p, y, free):
     loss_h = k_turb * qh * abs(qh) + r_lam * qh + c_contact * acc_engagement(y[VH], hp_vmax, dc) * qh
     loss_l = k_turb * ql * abs(ql) + r_lam * ql + c_contact * acc_engagement(y[VL], lp_vmax, dc) * ql
 
-    dp_, lp_ = p.passage_diameter_m, p.passage_length_m
-    a_pass = math.pi / 4 * dp_ ** 2
-    i_pass = rho * lp_ / a_pass
-    if passages:
+    # passages P2 -> front chamber, P4 -> rear chamber, by the set's flow law (n bores of d x l in
+    # parallel: inertance rho l / (n A))
+    i_pass = rho * p.passage_length_m / (p.passage_count * math.pi / 4 * p.passage_diameter_m ** 2)
+    loss_a = loss_b = 0.0
+    if inertial:
         qa, qb = y[QA], y[QB]
-        kp = p.passage_friction_factor * lp_ / dp_ + p.passage_minor_loss
-        r_pass = 128 * mu * lp_ / (math.pi * dp_ ** 4)
-        loss_a = kp * rho / 2 * qa * abs(qa) / a_pass ** 2 + r_pass * qa
-        loss_b = kp * rho / 2 * qb * abs(qb) / a_pass ** 2 + r_pass * qb
+        loss_a = passage_loss(qa, p)[0]
+        loss_b = passage_loss(qb, p)[0]
+    elif passages:  # resistive: the flow whose loss is the pressure drop
+        qa, qb = passage_flow(pa - pf, p), passage_flow(pb - pr, p)
     else:
         qa, qb = q_pa - q_at, q_pb - q_bt
         loss_a = loss_b = 0.0
@@ -329,7 +436,7 @@ def rates(p, y, free):
     dydt[VH], dydt[VL] = qh, ql
     dydt[QH] = (ps - acc_pressure(y[VH], p.hp_precharge_Pa, p.hp_volume_m3, kappa, hp_vmax, k_screen, dc) - loss_h) / inertance
     dydt[QL] = (pt - acc_pressure(y[VL], p.lp_precharge_Pa, p.lp_volume_m3, kappa, lp_vmax, k_screen, dc) - loss_l) / inertance
-    if passages:
+    if inertial:
         dydt[QA] = (pa - pf - loss_a) / i_pass
         dydt[QB] = (pb - pr - loss_b) / i_pass
     return dydt, dlnp
@@ -400,10 +507,14 @@ def compiled(p):
     return _compiled[pt]
 
 
-def check(values, samples: int = 20, seed: int = 0) -> float:
-    """Largest relative difference of `rates` to the NumPy model at random states near the
-    initial one (both modes): the transcription's test (scipy_engine.largest_difference)."""
+def check(values, samples: int = 8, seed: int = 0) -> dict:
+    """`rates` against the NumPy model at random states near the initial one (both modes), in
+    every combination of the readings it implements: the transcription's test
+    (scipy_engine.check_transcription)."""
     import scipy_engine
 
-    pt = params(dict(values))
-    return scipy_engine.largest_difference(values, lambda y, free: rates(pt, y, free), samples, seed)
+    def rates_for(drill):
+        pt = params(dict(drill))
+        return lambda y, free: rates(pt, y, free)
+
+    return scipy_engine.check_transcription(values, READINGS, rates_for, samples, seed)

@@ -3,6 +3,7 @@ tolerances as the Rust core, integrated by scipy's solve_ivp: the baseline of en
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 
@@ -50,6 +51,42 @@ def refuse_unknown_readings(peer: str, readings: dict[str, set[str]], params) ->
         if option not in readings[name]:
             raise SystemExit(f"{peer}: the parameter set uses {name} = {option}, a reading the peer does not implement "
                              f"(it implements {', '.join(sorted(readings[name]))})")
+
+
+# the largest relative difference to the NumPy model's equations a peer may show (the tests hold
+# the core to the same, tests/test_reference_rhs.py); beyond it the benchmark refuses the peer
+EQUATIONS_TOLERANCE = 1e-9
+# the passage bores in parallel the check takes besides the set's own count
+PARALLEL_BORES = 3
+
+
+def reading_combinations(values, readings: dict[str, set[str]]) -> list[dict]:
+    """Every combination of the options a peer implements of each choice parameter (the contact
+    model aside: the hybrid driver, not the equations, sees it), those with passages both with the
+    set's passage count and with PARALLEL_BORES: the readings a transcription is checked in."""
+    choices = sorted(k for k in readings if k != "contact_model")
+    out = []
+    for options in itertools.product(*(sorted(readings[k]) for k in choices)):
+        combination = dict(zip(choices, options))
+        out.append(combination)
+        if combination.get("passage_model", "none") != "none" and values["passage_count"] != PARALLEL_BORES:
+            out.append({**combination, "passage_count": PARALLEL_BORES})
+    return out
+
+
+def check_transcription(values, readings: dict[str, set[str]], rates_for, samples: int = 8, seed: int = 0) -> dict:
+    """A peer's equations against the NumPy model's in every combination of the readings it
+    implements (reading_combinations), `samples` random states each (largest_difference);
+    `rates_for(params)` gives the peer's rates(y, free) for a parameter set. Returns the
+    largest relative difference, the combination it was found in and how many were checked."""
+    worst, where = -1.0, None
+    combinations = reading_combinations(values, readings)
+    for k, combination in enumerate(combinations):
+        drill = values.replace(**combination)
+        d = largest_difference(drill, rates_for(drill), samples, seed + k)
+        if not math.isnan(worst) and not d <= worst:  # a NaN is the worst of all
+            worst, where = d, combination
+    return {"largest": worst, "readings": where, "combinations": len(combinations)}
 
 
 def largest_difference(values, rates, samples: int = 20, seed: int = 0) -> float:
