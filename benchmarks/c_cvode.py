@@ -1,5 +1,6 @@
 """The compiled peer: the NumPy reference model's equations in C (c_peer/model.c, a line-for-line
-transcription as numba_model.py is; `check()` compares it with the NumPy model at random states)
+transcription as numba_model.py is; `check()` compares it with the NumPy model at random states,
+in every combination of the readings it implements)
 integrated by SUNDIALS CVODE (c_peer/driver.c: BDF, dense direct solver with CVODE's own
 difference-quotient Jacobian, the same tolerances, the piston's events by CVODE's root finding).
 Built here with the system's C compiler against Debian's libsundials-dev (`apt-get install

@@ -2,9 +2,10 @@
 compare the core with), compiled with numba: the right-hand side a careful Python user would
 write for scipy or CVODE, with a compiled finite-difference Jacobian. A transcription, line for
 line (the parameters as a namedtuple, the fits and nodes unrolled, the helper classes as
-functions); `check()` compares it with the NumPy model at random states.
+functions); `check()` compares it with the NumPy model at random states, in every combination
+of the readings it implements (READINGS).
 
-Used by engine.py (the strongest peer); needs the `bench` extra (numba).
+Used by engine.py (numba-LSODA, numba-CVODE); needs the `bench` extra (numba).
 """
 
 from __future__ import annotations
