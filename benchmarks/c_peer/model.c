@@ -82,20 +82,84 @@ static double hunt_crossley(double depth, double rate, double k, double c) {
     return k * depth * (f > 0.0 ? f : 0.0);
 }
 
-/* the accumulator: contact pressure of its screen and full-stretch limit, oil-side pressure,
-   contact engagement */
-static double acc_contact(double d, double k, double dc) {
-    if (d <= 0) return 0.0;
-    if (d < dc) return k * d * d / (2 * dc);
-    return k * (d - dc / 2);
+/* the accumulator of rockdrill.verification.accumulator, as numba_model has it. The oil pocket
+   behind a contact: a closed volume at absolute pressure q_ref when it has taken in nothing,
+   obeying the chambers' law (oil, free air, vanishing at vacuum). The oil it has taken in to
+   reach q = exp(u): */
+static double pocket_taken_in(double u, double volume, double q_ref, double beta, double air, double p_cavity) {
+    double q = exp(u);
+    double log_ratio = u - log(q + p_cavity) - (log(q_ref) - log(q_ref + p_cavity));
+    return volume * ((q - q_ref) / beta + air / p_cavity * log_ratio);
 }
 
-static double acc_pressure(double oil, double p0, double v0, double kappa, double vmax, double k, double dc) {
-    double gas = p0 * pow(v0 / (v0 - oil), kappa);
-    return gas - acc_contact(-oil, k, dc) + acc_contact(oil - vmax, k, dc);
+/* the pocket's gauge pressure once `inflow` has been taken in: Newton's method in ln q inside an
+   expanding bracket (bisecting where Newton would leave it) */
+static double pocket_pressure(double inflow, double volume, double q_ref, double beta, double air, const Params *p) {
+    double pc = p->P_CAVITY, u0 = log(q_ref);
+    double lo = u0 - 1.0, hi = u0 + 1.0, step = 1.0;
+    while (pocket_taken_in(hi, volume, q_ref, beta, air, pc) < inflow) {
+        step *= 2;
+        hi = u0 + step;
+    }
+    step = 1.0;
+    while (pocket_taken_in(lo, volume, q_ref, beta, air, pc) > inflow) {
+        step *= 2;
+        lo = u0 - step;
+    }
+    double u = 0.5 * (lo + hi);
+    for (int k = 0; k < 300; k++) {
+        double miss = pocket_taken_in(u, volume, q_ref, beta, air, pc) - inflow;
+        if (miss > 0) hi = u;
+        else lo = u;
+        double q = exp(u);
+        double rate = volume * (q / beta + air / (q + pc)); /* d(taken in)/du */
+        double next = u - miss / rate;
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (fabs(next - u) <= 1e-15 * (1 + fabs(u))) {
+            u = next;
+            break;
+        }
+        u = next;
+    }
+    return exp(u) - p->P_ATM;
 }
 
-static double acc_engagement(double oil, double vmax, double dc) { return step01(-oil, dc) + step01(oil - vmax, dc); }
+/* the screen (direction -1) or the stop (+1), starting at gauge pressure `start` with the gas's
+   stiffness g: its stiffness rises linearly with the depth to the pocket's over the first
+   CONTACT_RAMP_PRESSURE (at most half the absolute start pressure); critically damped against
+   the line's inertance */
+typedef struct {
+    double direction, start, g, volume, beta, air, ramp, k, q_end, damping;
+} Contact;
+
+static Contact contact(double direction, double start, double g, double pocket_volume, double beta, double air,
+                       double inertance, const Params *p) {
+    double ramp_pressure = fmin(p->CONTACT_RAMP_PRESSURE, 0.5 * (start + p->P_ATM));
+    double q_end = start + p->P_ATM + direction * ramp_pressure;
+    double k = 1 / ((1 / beta + air / (q_end * (q_end + p->P_CAVITY))) * pocket_volume);
+    return (Contact){direction, start, g, pocket_volume, beta, air, 2 * ramp_pressure / (k + g), k, q_end, 2 * sqrt(k * inertance)};
+}
+
+/* the contact's pressure at depth e >= 0 past its start: the ramp's quadratic, then the pocket */
+static double contact_pressure(const Contact *c, double e, const Params *p) {
+    if (e <= c->ramp) return c->start + c->direction * (c->g * e + (c->k - c->g) * e * e / (2 * c->ramp));
+    return pocket_pressure(c->direction * (e - c->ramp), c->volume, c->q_end, c->beta, c->air, p);
+}
+
+/* an accumulator's oil-side pressure at oil volume `oil` (polytropic gas while the diaphragm is
+   free, the screen's contact when seated, the stop's past full stretch); the contacts' damping
+   against the line, rising over their ramps, in *damping */
+static double acc_pressure(double oil, double p0, double v0, double kappa, double min_frac, double screen_volume,
+                           double beta, double air, double inertance, const Params *p, double *damping) {
+    double vmax = v0 * (1 - min_frac), gas_min = v0 - vmax;
+    double p_full = p0 * pow(v0 / gas_min, kappa);
+    Contact seat = contact(-1.0, p0, kappa * p0 / v0, screen_volume, beta, air, inertance, p);
+    Contact full = contact(1.0, p_full, kappa * p_full / gas_min, vmax + screen_volume, beta, air, inertance, p);
+    *damping = step01(-oil, seat.ramp) * seat.damping + step01(oil - vmax, full.ramp) * full.damping;
+    if (oil < 0) return contact_pressure(&seat, -oil, p);
+    if (oil > vmax) return contact_pressure(&full, oil - vmax, p);
+    return p0 * pow(v0 / (v0 - oil), kappa);
+}
 
 /* p_abs / beta_e: entrained air (isothermal down to the cavity pressure) and the oil */
 static double bulk_capacity(double p_gauge, const Params *p) {
@@ -326,19 +390,21 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
     double f_spool = f_press_v + f_flow + f_v_fric + f_cush + f_lo - f_hi;
 
     /* accumulators and their lines */
-    double k_screen = p->oil_bulk_modulus_Pa / p->acc_screen_volume_m3;
-    double kappa = p->gas_polytropic_exponent, minf = p->acc_min_gas_fraction;
-    double dc = 2 * p->CONTACT_RAMP_PRESSURE / k_screen;
-    double hp_vmax = p->hp_volume_m3 * (1 - minf), lp_vmax = p->lp_volume_m3 * (1 - minf);
     double dl = p->acc_line_diameter_m, ll = p->acc_line_length_m;
     double a_line = PI / 4 * dl * dl;
     double inertance = p->oil_density_kg_m3 * ll / a_line;
+    double kappa = p->gas_polytropic_exponent, minf = p->acc_min_gas_fraction;
+    double air = (p->entrained_air_fraction > p->MIN_AIR ? p->entrained_air_fraction : p->MIN_AIR) * p->P_ATM;
+    double damping_h, damping_l;
+    double p_hp = acc_pressure(y[VH], p->hp_precharge_Pa, p->hp_volume_m3, kappa, minf, p->acc_screen_volume_m3,
+                               p->oil_bulk_modulus_Pa, air, inertance, p, &damping_h);
+    double p_lp = acc_pressure(y[VL], p->lp_precharge_Pa, p->lp_volume_m3, kappa, minf, p->acc_screen_volume_m3,
+                               p->oil_bulk_modulus_Pa, air, inertance, p, &damping_l);
     double k_turb = (p->acc_line_friction_factor * ll / dl + p->acc_line_minor_loss) * p->oil_density_kg_m3 / (2 * a_line * a_line);
     double r_lam = 128 * mu * ll / (PI * pow(dl, 4));
-    double c_contact = 2 * sqrt(k_screen * inertance);
     double qh = y[QH], ql = y[QL];
-    double loss_h = k_turb * qh * fabs(qh) + r_lam * qh + c_contact * acc_engagement(y[VH], hp_vmax, dc) * qh;
-    double loss_l = k_turb * ql * fabs(ql) + r_lam * ql + c_contact * acc_engagement(y[VL], lp_vmax, dc) * ql;
+    double loss_h = k_turb * qh * fabs(qh) + r_lam * qh + damping_h * qh;
+    double loss_l = k_turb * ql * fabs(ql) + r_lam * ql + damping_l * ql;
 
     /* passages from the valve chambers to the piston chambers, by the set's flow law (n bores of
        d x l in parallel: inertance rho l / (n A)) */
@@ -388,8 +454,8 @@ void peer_rates(const Params *p, const double *y, int free, double *dydt, double
     for (int k = 0; k < 8; k++) dydt[PS + k] = dlnp[k] * (pres[k] + p->P_ATM);
     dydt[VH] = qh;
     dydt[VL] = ql;
-    dydt[QH] = (ps - acc_pressure(y[VH], p->hp_precharge_Pa, p->hp_volume_m3, kappa, hp_vmax, k_screen, dc) - loss_h) / inertance;
-    dydt[QL] = (pt - acc_pressure(y[VL], p->lp_precharge_Pa, p->lp_volume_m3, kappa, lp_vmax, k_screen, dc) - loss_l) / inertance;
+    dydt[QH] = (ps - p_hp - loss_h) / inertance;
+    dydt[QL] = (pt - p_lp - loss_l) / inertance;
     if (inertial) {
         dydt[QA] = (pa - pf - loss_a) / i_pass;
         dydt[QB] = (pb - pr - loss_b) / i_pass;
