@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 from rockdrill import _core
 from rockdrill.verification import numpy_model as nm
+from rockdrill.verification.accumulator import Accumulator
 
 P_REF = 1e6
 # solver coordinates as in the core: mm, m/s, mL, L/s, and ln(p_abs / 1 MPa) for the pressures
@@ -91,22 +92,56 @@ def check_transcription(values, readings: dict[str, set[str]], rates_for, sample
 
 def largest_difference(values, rates, samples: int = 20, seed: int = 0) -> float:
     """Largest relative difference of a peer's `rates(y, free) -> (dy/dt, d ln p/dt)` to the
-    NumPy model's at random states near the initial one, in both modes: a transcription's test."""
+    NumPy model's at random states near the initial one, in both modes: a transcription's test.
+    The accumulators go through the regions of their law in turn (ACCUMULATOR_REGIONS), the HP
+    and the LP unit out of step."""
     pd_ = dict(values)
     y0 = np.array(_core.derived(values.vector())["initial_state"], dtype=float)
     rng = np.random.default_rng(seed)
+    units = {nm.VH: accumulator(values, "hp"), nm.VL: accumulator(values, "lp")}
     worst = 0.0
-    for _ in range(samples):
+    for k in range(samples):
         y = y0 * (1 + 0.2 * rng.standard_normal(nm.N_STATES)) + rng.standard_normal(nm.N_STATES) * np.array(
             [5e-3, 2.0, 1e-3, 1.0] + [2e6] * 8 + [1e-5, 1e-3, 1e-5, 1e-3, 1e-3, 1e-3])
         y[nm.X] = abs(y[nm.X]) % values["max_stroke_m"]
         y[nm.Y] = abs(y[nm.Y]) % values["spool_stroke_m"]
+        for shift, (index, acc) in enumerate(units.items()):
+            region = ACCUMULATOR_REGIONS[(k + 3 * shift) % len(ACCUMULATOR_REGIONS)]
+            y[index] = accumulator_volume(acc, values["acc_screen_volume_m3"], region, rng.uniform())
         for mode in ("free", "resting"):
             ref, _, ref_dlnp = nm.evaluate_with_log_rates(pd_, y, mode)
             got, got_dlnp = rates(y, mode == "free")
             worst = max(worst, float(np.max(np.abs(got - ref) / np.maximum(np.abs(ref), 1e-12))),
                         float(np.max(np.abs(got_dlnp - ref_dlnp) / np.maximum(np.abs(ref_dlnp), 1e-12))))
     return worst
+
+
+# the regions of the accumulator's law a transcription is checked in: the free diaphragm; seated
+# on its screen inside the contact's ramp, just past it and drawn deep into the oil pocket
+# (towards vacuum); fully stretched inside the stop's ramp, just past it and deep into the oil
+ACCUMULATOR_REGIONS = ("free", "screen ramp", "screen pocket", "screen deep", "stop ramp", "stop pocket", "stop deep")
+
+
+def accumulator(values, unit: str) -> Accumulator:
+    """The NumPy model's accumulator `unit` ('hp' or 'lp') of a parameter set."""
+    p = dict(values)
+    inertance = p["oil_density_kg_m3"] * p["acc_line_length_m"] / (math.pi / 4 * p["acc_line_diameter_m"] ** 2)
+    air = max(p["entrained_air_fraction"], nm.MIN_AIR) * nm.P_ATM
+    return Accumulator(p[f"{unit}_precharge_Pa"], p[f"{unit}_volume_m3"], p["gas_polytropic_exponent"], p["acc_min_gas_fraction"],
+                       p["acc_screen_volume_m3"], p["oil_bulk_modulus_Pa"], air, nm.P_CAVITY, inertance)
+
+
+def accumulator_volume(acc: Accumulator, screen_volume: float, region: str, u: float) -> float:
+    """An oil volume (m^3) in `region` of the accumulator's law, `u` in [0, 1) placing it there:
+    in a ramp, past it by up to ten ramps, and deep on from there (log-uniform) to a whole screen
+    volume drawn out or 1 % of the held oil pushed in."""
+    seat, stop = acc.screen.ramp, acc.stop.ramp
+    held = acc.vmax + screen_volume
+    return {"free": acc.vmax * u,
+            "screen ramp": -seat * u, "screen pocket": -seat * (1 + 10 * u),
+            "screen deep": -11 * seat * (screen_volume / (11 * seat)) ** u,
+            "stop ramp": acc.vmax + stop * u, "stop pocket": acc.vmax + stop * (1 + 10 * u),
+            "stop deep": acc.vmax + 11 * stop * (1e-2 * held / (11 * stop)) ** u}[region]
 
 
 def tolerances(p, atol):
