@@ -66,7 +66,11 @@ pub fn to_js(o: &Outcome, parameter_set: &str) -> Object {
     if let Some(s) = &o.series {
         let series = Object::new();
         set(&series, "time", Float64Array::from(&s.time_s[..]));
-        set(&series, "values", Float64Array::from(&s.values[..]));
+        // the page reads the series row by row (values[i * columns + j]); the core keeps a vector
+        // per column
+        let rows = s.time_s.len();
+        let flat: Vec<f64> = (0..rows).flat_map(|i| s.values.iter().map(move |c| c[i])).collect();
+        set(&series, "values", Float64Array::from(&flat[..]));
         let columns: Array = s.columns.iter().map(|(n, u)| JsValue::from(strings([n.to_string(), u.to_string()]))).collect();
         set(&series, "columns", columns);
         set(&r, "series", series);
