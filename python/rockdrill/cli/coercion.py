@@ -14,7 +14,11 @@ from pathlib import Path
 from typing import Annotated, Any, Callable, Union, get_args, get_origin
 
 import typer.core
-from typer._coercion import RuntimeParam
+
+try:  # typer's coercion internals, as of typer 0.29.5; without them typer's own coercion stays
+    from typer._coercion import RuntimeParam
+except ImportError:  # pragma: no cover - another typer
+    RuntimeParam = None
 
 _BOOLEANS = {"1": True, "true": True, "yes": True, "y": True, "on": True, "t": True,
              "0": False, "false": False, "no": False, "n": False, "off": False, "f": False}
@@ -63,7 +67,7 @@ def _plain(annotation: Any) -> tuple[Callable[[Any], Any], bool] | None:
 
 
 @dataclass(frozen=True)
-class PlainRuntimeParam(RuntimeParam):
+class PlainRuntimeParam(RuntimeParam or object):
     """typer's runtime coercion for a plain annotation."""
 
     convert: Callable[[Any], Any]
@@ -78,12 +82,14 @@ class PlainRuntimeParam(RuntimeParam):
             raise typer.BadParameter(str(e), ctx=ctx, param=param) from None
 
 
-_typers_own = typer.core._TyperParameter.get_runtime_param
+_typers_own = getattr(getattr(typer.core, "_TyperParameter", None), "get_runtime_param", None)
 
 
-def _runtime_param(self) -> RuntimeParam:
+def _runtime_param(self):
     if self._runtime_param is None:
         d = self.type_descriptor
+        if not hasattr(d, "validation_annotation"):  # an older typer (0.29.1 on Python 3.10): its own coercion
+            return _typers_own(self)
         info = d.parameter_info
         checks_path = d.is_path and (info.exists or info.writable or info.resolve_path or not info.file_okay or not info.dir_okay)
         special = d.file_annotation is not None or info.min is not None or info.max is not None \
@@ -97,4 +103,5 @@ def _runtime_param(self) -> RuntimeParam:
     return self._runtime_param
 
 
-typer.core._TyperParameter.get_runtime_param = _runtime_param
+if RuntimeParam is not None and _typers_own is not None:
+    typer.core._TyperParameter.get_runtime_param = _runtime_param
