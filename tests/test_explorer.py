@@ -155,10 +155,13 @@ def test_the_page_loads_clean_and_shows_the_clis_metrics(open_page):
     assert p.errors == []
     cli = cli_metrics("reference", "--duration", "1")
     assert page["parameter_set"] == "reference" and page["simulated_s"] == 1.0
-    assert_same_metrics(page, cli, native_spread(load("reference"), 1.0))
-    # the headline numbers need no allowance at all
+    spread = native_spread(load("reference"), 1.0)
+    assert_same_metrics(page, cli, spread)
+    # the headline numbers: within 1e-4 where the native run itself holds that well (on the
+    # reference's 1 s, impact velocity and energy move by 1.3e-4 and 2.7e-4 of themselves under
+    # a 1e-12 nudge of S_R: then within twice that move, as every other metric)
     for key in ("impact_velocity_m_s", "impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm", "efficiency"):
-        assert abs(page[key] / cli[key] - 1) <= 1e-4, key
+        assert abs(page[key] - cli[key]) <= max(1e-4 * abs(cli[key]), 2 * spread.get(key, 0.0)), key
     # every panel drew
     for panel in ("plot-piston", "plot-velocity", "plot-spool", "plot-pressures", "plot-gauge"):
         assert p.page.locator(f"#{panel} canvas").count() >= 1, panel

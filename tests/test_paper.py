@@ -6,7 +6,7 @@ import json
 import pytest
 
 import rockdrill as rd
-from rockdrill.studies.paper import IMPROVED, PAPER_SR, as_built_changes
+from rockdrill.studies.paper import PAPER_SR
 from cli_helpers import cli
 
 
@@ -46,7 +46,10 @@ def test_the_json_holds_each_study_as_rows(paper_run):
     designs = {r["design"]: r for r in d["improvement"]}
     assert set(designs) == {"as built", "improved"}
     assert designs["improved"]["max_stroke_mm"] == pytest.approx(57.0)
-    assert designs["as built"]["max_stroke_mm"] == pytest.approx(rd.load_params("paper-as-built")["max_stroke_m"] * 1e3)
+    # the as-built S_max by its rule on the set studied: its free stroke less the assumed overrun
+    from rockdrill.studies.paper import as_built_max_stroke
+
+    assert designs["as built"]["max_stroke_mm"] == pytest.approx(as_built_max_stroke("reference") * 1e3)
     # the statements: each with what the paper says, what the model shows and whether it holds
     names = {c["check"] for c in d["checks"]}
     assert {"power peaks at S_R 28.5 mm", "the piston rebounds from the shank", "the as-built piston strikes the casing",
@@ -87,7 +90,7 @@ def test_the_shipped_as_built_and_improved_sets_are_the_papers_designs():
     assert improved["return_signal_position_m"] == pytest.approx(28.5e-3) and improved["hp_precharge_Pa"] == pytest.approx(8e6)
     assert improved["max_stroke_m"] == pytest.approx(57e-3)
     # both on the calibrated readings and settings: they differ from it only in their own changes
-    for s, changes in ((built, as_built_changes()), (improved, IMPROVED)):
+    for s in (built, improved):
         differ = {n for n in calibrated.entries if s[n] != calibrated[n]}
         assert differ <= {"return_signal_position_m", "hp_precharge_Pa", "max_stroke_m"}, differ
         assert s.entries["max_stroke_m"].note

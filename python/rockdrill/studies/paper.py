@@ -37,7 +37,7 @@ PAPER_SAYS = {
                    "overran its design stroke and struck the casing",
 }
 # the two designs of the improvement: the changes they make to the set the study runs on; the
-# as-built drill's maximum stroke is the assumption of the shipped set `paper-as-built`
+# as-built drill's maximum stroke follows the rule of AS_BUILT_OVERRUN_M on that set
 IMPROVED = {"S_R": "28.5 mm", "P_H": "8 MPa", "S_max": "57 mm"}
 METRICS = ("impact_velocity_m_s", "impact_energy_J", "frequency_Hz", "impact_power_kW", "stroke_mm",
            "mean_supply_pressure_MPa", "efficiency", "rebound_velocity_m_s", "secondary_impacts_per_blow",
@@ -100,11 +100,10 @@ def write_as_built(path, base: str = "paper-calibrated") -> float:
     return s_max
 
 
-def as_built_changes() -> dict[str, str]:
-    """The drill as built against the set it is run on: S_R 26.5 mm, P_H 6 MPa and the maximum
-    stroke the shipped `paper-as-built` set assumes (with its reason there)."""
-    s_max = load("paper-as-built")["max_stroke_m"]
-    return {**AS_BUILT, "S_max": f"{s_max * 1e3!r} mm"}
+def as_built_changes(base: ParameterSet | str = "paper-calibrated") -> dict[str, str]:
+    """The drill as built on `base`: S_R 26.5 mm, P_H 6 MPa and the maximum stroke of the rule
+    (`as_built_max_stroke`; on paper-calibrated, the shipped `paper-as-built` set's)."""
+    return {**AS_BUILT, "S_max": f"{as_built_max_stroke(base) * 1e3:.2f} mm"}
 
 
 @dataclass
@@ -140,8 +139,8 @@ def run(params: ParameterSet | str = "paper-calibrated", executor=None, options:
     base = params if isinstance(params, ParameterSet) else load(params)
     options = dict(options or {})
     srs = sorted(PAPER_SR)
-    designs = ([{"S_R": f"{s!r} mm"} for s in srs] + [{"P_H": f"{p!r} MPa"} for p in PH_MPA]
-               + [as_built_changes(), dict(IMPROVED)])
+    built = as_built_changes(base)
+    designs = ([{"S_R": f"{s!r} mm"} for s in srs] + [{"P_H": f"{p!r} MPa"} for p in PH_MPA] + [built, dict(IMPROVED)])
     rows = run_designs(tasks_for(designs, base, options), executor, progress=progress, label="paper studies")
     sr_rows, ph_rows, imp_rows = rows[:3], rows[3:6], rows[6:]
     sr_study = []
@@ -153,7 +152,7 @@ def run(params: ParameterSet | str = "paper-calibrated", executor=None, options:
                      power_error=row["impact_power_kW"] / pp - 1)
         sr_study.append(r)
     ph_study = [{"P_H_MPa": p, **_row(row)} for p, row in zip(PH_MPA, ph_rows)]
-    changes = [as_built_changes(), dict(IMPROVED)]
+    changes = [built, dict(IMPROVED)]
     improvement = [{"design": name, "changes": ch, "max_stroke_mm": convert("S_max", ch["S_max"]) * 1e3, **_row(row)}
                    for name, ch, row in zip(("as built", "improved"), changes, imp_rows)]
     # the runs the figures and the qualitative checks read: the set itself, and the two designs
