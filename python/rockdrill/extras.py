@@ -14,6 +14,7 @@ MODULES = {
     "dask": ("dask", "running a study on a Dask cluster"),
     "pymoo": ("studies", "Pareto fronts (NSGA-II)"),
     "SALib": ("studies", "sensitivity analysis"),
+    "markdown": ("report", "the HTML report of `rockdrill paper --html`"),
 }
 
 
