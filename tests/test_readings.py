@@ -83,3 +83,13 @@ def test_the_command_refuses_bad_readings_before_running(capsys, tmp_path):
     code, out, err = cli(capsys, "calibrate-metrics", f, "--free", "relief_pressure_Pa=18 MPa:24 MPa",
                          "--reading", "passage_flow_law", "--global")
     assert code == 2 and "--global" in err
+
+
+def test_params_shows_each_reading_and_its_options(capsys):
+    code, out, _ = cli(capsys, "params")
+    assert code == 0
+    for name, options in [("passage_model", "inertial | none | resistive"), ("passage_flow_law", "constant | churchill | laminar"),
+                          ("piston_clamping_law", "static | sliding"), ("fit_shear_law", "eccentric | concentric"),
+                          ("return_line_law", "turbulent | laminar")]:
+        line = out.index(f"  {name} ")
+        assert f"options: {options}" in out[line:line + 400], name

@@ -272,11 +272,16 @@ def params(
 
     # each parameter on one line, its note wrapped below it to the terminal's width (at most 100)
     width = min(shutil.get_terminal_size((100, 24)).columns, 100)
+    from ..params import specs
+
     typer.echo(f"{p.name}: {p.title}")
     for _, r in df.iterrows():
         sym = f"({r['symbol']})" if r["symbol"] else ""
         value = r["value"] if isinstance(r["value"], str) else f"{r['value']:.6g}"
         typer.echo(f"  {r['name']:<38} {sym:<10} {value:>12} {r['unit']:<8} {r['provenance']}")
+        options = specs()[r["name"]].options
+        if options:  # a choice (a reading, a topology): what it could be instead
+            typer.echo(f"      options: {' | '.join(options)}")
         if r["note"]:
             typer.echo(textwrap.fill(r["note"], width, initial_indent=" " * 6, subsequent_indent=" " * 6))
 
