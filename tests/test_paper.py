@@ -49,7 +49,7 @@ def test_the_json_holds_each_study_as_rows(paper_run):
     # the as-built S_max by its rule on the set studied: its free stroke less the assumed overrun
     from rockdrill.studies.paper import as_built_max_stroke
 
-    assert designs["as built"]["max_stroke_mm"] == pytest.approx(as_built_max_stroke("reference") * 1e3)
+    assert designs["as built"]["max_stroke_mm"] == pytest.approx(as_built_max_stroke("reference") * 1e3, abs=0.005)  # given to 0.01 mm
     # the statements: each with what the paper says, what the model shows and whether it holds
     names = {c["check"] for c in d["checks"]}
     assert {"power peaks at S_R 28.5 mm", "the piston rebounds from the shank", "the as-built piston strikes the casing",

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..calibration.report import _plain as plain_json
 from .paper import PAPER_SAYS, PaperStudies
 
 
@@ -61,38 +62,34 @@ def _figure(figures: dict, key: str, caption: str) -> list[str]:
     return ["", f"![{caption}]({figures[key]})", "", f"*{caption.capitalize()}.*"] if key in figures else []
 
 
-def figure_sr(st: PaperStudies):
+TRENDS = [("impact_velocity_m_s", "impact velocity [m/s]"), ("frequency_Hz", "frequency [Hz]"),
+          ("impact_power_kW", "impact power [kW]")]
+
+
+def _trends(rows: list[dict], x: str, xlabel: str, name: str, paper: bool = False):
+    """Impact velocity, frequency and power against `x`, the paper's points beside (`paper`)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
-    ok = [r for r in st.sr_study if r["status"] == "ok"]
-    for ax, (key, paper, label) in zip(axes, [("impact_velocity_m_s", "paper_impact_velocity_m_s", "impact velocity [m/s]"),
-                                             ("frequency_Hz", "paper_frequency_Hz", "frequency [Hz]"),
-                                             ("impact_power_kW", "paper_impact_power_kW", "impact power [kW]")]):
-        ax.plot([r["S_R_mm"] for r in st.sr_study], [r[paper] for r in st.sr_study], "ks--", label="paper")
-        ax.plot([r["S_R_mm"] for r in ok], [r[key] for r in ok], "o-", label=st.set_name)
-        ax.set_xlabel("return-signal advance S_R [mm]")
+    ok = [r for r in rows if r["status"] == "ok"]
+    for ax, (key, label) in zip(axes, TRENDS):
+        if paper:
+            ax.plot([r[x] for r in rows], [r[f"paper_{key}"] for r in rows], "ks--", label="paper")
+        ax.plot([r[x] for r in ok], [r[key] for r in ok], "o-", label=name)
+        ax.set_xlabel(xlabel)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend()
     fig.tight_layout()
     return fig
+
+
+def figure_sr(st: PaperStudies):
+    return _trends(st.sr_study, "S_R_mm", "return-signal advance S_R [mm]", st.set_name, paper=True)
 
 
 def figure_ph(st: PaperStudies):
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
-    ok = [r for r in st.ph_study if r["status"] == "ok"]
-    for ax, (key, label) in zip(axes, [("impact_velocity_m_s", "impact velocity [m/s]"), ("frequency_Hz", "frequency [Hz]"),
-                                       ("impact_power_kW", "impact power [kW]")]):
-        ax.plot([r["P_H_MPa"] for r in ok], [r[key] for r in ok], "o-", label=st.set_name)
-        ax.set_xlabel("HP accumulator pre-charge P_H [MPa]")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    axes[0].legend()
-    fig.tight_layout()
-    return fig
+    return _trends(st.ph_study, "P_H_MPa", "HP accumulator pre-charge P_H [MPa]", st.set_name)
 
 
 def _last_cycle(r):
@@ -176,16 +173,8 @@ def write(st: PaperStudies, out: Path, html: bool = False) -> list[Path]:
         written.append(atomic_write(out / "report.html", _html(text)))
     else:
         written.append(atomic_write(out / "report.md", text))
-    written.append(atomic_write(out / "report.json", json.dumps(st.to_dict(), indent=2, default=_plain) + "\n"))
+    written.append(atomic_write(out / "report.json", json.dumps(st.to_dict(), indent=2, default=plain_json) + "\n"))
     return written
-
-
-def _plain(x):
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return str(x)
 
 
 def _html(md: str) -> str:
